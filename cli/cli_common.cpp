@@ -1,0 +1,93 @@
+#include "cli/cli_common.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "core/config/config_error.hpp"
+#include "core/errors.hpp"
+
+namespace timerig::cli {
+
+Verbosity& verbosity() {
+  static Verbosity v;
+  return v;
+}
+
+void add_session_options(CLI::App& sub, SessionOptions& options, bool bench_required) {
+  auto* bench = sub.add_option("--bench", options.bench_path, "Bench description (YAML)");
+  if (bench_required) {
+    bench->required();
+  }
+  sub.add_option("--out", options.out_dir, "Directory for records and reports")->capture_default_str();
+  sub.add_option("--seed", options.seed, "Seed of the simulated world (default: the bench's, else 1)");
+  sub.add_option("--conditions", options.conditions, "Test conditions: cold, loaded, endurance or live")
+      ->capture_default_str();
+  sub.callback([&options] {
+    options.verbose = verbosity().verbose;
+    options.quiet = verbosity().quiet;
+  });
+}
+
+Duration parse_duration(const std::string& text, const std::string& flag) {
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    throw BadInput(fmt::format("{}: got \"{}\", expected a duration such as 600s, 10m, 250ms", flag, text));
+  }
+  const std::string unit = text.substr(used);
+  double scale = 0.0;
+  if (unit.empty() || unit == "s") {
+    scale = 1.0;
+  } else if (unit == "ms") {
+    scale = 1e-3;
+  } else if (unit == "us") {
+    scale = 1e-6;
+  } else if (unit == "m" || unit == "min") {
+    scale = 60.0;
+  } else if (unit == "h") {
+    scale = 3600.0;
+  }
+  if (scale == 0.0 || !std::isfinite(value) || value < 0) {
+    throw BadInput(
+        fmt::format("{}: got \"{}\", expected a non-negative duration such as 600s, 10m, 250ms", flag, text));
+  }
+  return from_seconds(value * scale);
+}
+
+int guarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const config::ConfigError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return exit_code::bad_input;
+  } catch (const BadInput& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return exit_code::bad_input;
+  } catch (const DeviceError& e) {
+    fmt::print(stderr, "device error: {}\n", e.what());
+    return exit_code::device_failure;
+  } catch (const std::filesystem::filesystem_error& e) {
+    fmt::print(stderr, "I/O error: {}\n", e.what());
+    return exit_code::device_failure;
+  }
+}
+
+int exit_code_for(const record::Record& r) {
+  switch (r.outcome()) {
+    case record::RecordOutcome::pass:
+      return exit_code::ok;
+    case record::RecordOutcome::fail:
+      return exit_code::out_of_limits;
+    case record::RecordOutcome::error:
+    case record::RecordOutcome::aborted:
+      return exit_code::device_failure;
+  }
+  return exit_code::device_failure;
+}
+
+}  // namespace timerig::cli

@@ -1,0 +1,35 @@
+#pragma once
+// Shared pieces of the subcommands: the session flags every procedure takes, duration parsing, and
+// the mapping of failures to exit codes (0 ok, 1 out of limits, 2 bad input, 3 device/IO failure).
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/record/record.hpp"
+#include "core/time/duration.hpp"
+#include "procedures/session.hpp"
+
+namespace timerig::cli {
+
+/// Adds --bench, --out, --seed, --conditions to a procedure subcommand.
+void add_session_options(CLI::App& sub, SessionOptions& options, bool bench_required = true);
+
+/// "600s", "10m", "250ms", "1.5h", or a bare number of seconds.
+Duration parse_duration(const std::string& text, const std::string& flag);
+
+/// Runs a subcommand body and turns exceptions into an exit code with a one-line message on stderr.
+int guarded(const std::function<int()>& body);
+
+/// The exit code a finished record calls for.
+int exit_code_for(const record::Record& r);
+
+/// Global verbosity (-v / --quiet), applied to spdlog and inherited by sessions.
+struct Verbosity {
+  bool verbose = false;
+  bool quiet = false;
+};
+Verbosity& verbosity();
+
+}  // namespace timerig::cli

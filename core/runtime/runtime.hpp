@@ -1,0 +1,97 @@
+#pragma once
+// How a procedure lets time pass. A procedure never sleeps or reads a clock itself: it asks its
+// Runtime to wait, and the Runtime either runs the simulated world's scheduler up to that instant
+// (a ten-minute mocked session runs in milliseconds) or sleeps on the host while pumping the real
+// devices' I/O.
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/sim/sim_world.hpp"
+#include "core/time/clock.hpp"
+
+namespace timerig {
+
+/// Wall-clock time for provenance (record start/end). Simulated runs use a fixed epoch plus sim time
+/// so that reruns under one seed produce identical records.
+class WallClock {
+ public:
+  virtual ~WallClock() = default;
+  /// Nanoseconds since the Unix epoch, UTC.
+  [[nodiscard]] virtual std::int64_t utc_ns() const = 0;
+  /// ISO 8601 with milliseconds and a Z suffix.
+  [[nodiscard]] std::string utc_iso() const;
+};
+
+class SystemWallClock final : public WallClock {
+ public:
+  [[nodiscard]] std::int64_t utc_ns() const override;
+};
+
+class Runtime {
+ public:
+  virtual ~Runtime() = default;
+  [[nodiscard]] virtual const HostClock& clock() const = 0;
+  [[nodiscard]] virtual const WallClock& wall_clock() const = 0;
+  [[nodiscard]] HostTime now() const { return clock().now(); }
+  /// Lets time pass until `t` (returns early only when a stop was requested).
+  virtual void wait_until(HostTime t) = 0;
+  void wait_for(Duration d) { wait_until(now() + d); }
+  [[nodiscard]] virtual bool simulated() const = 0;
+  /// The simulated world, or nullptr on real hardware.
+  [[nodiscard]] virtual sim::SimWorld* world() { return nullptr; }
+
+  /// Ctrl-C and watchdogs ask a running procedure to stop; procedures check between steps.
+  void request_stop() { stop_requested_ = true; }
+  [[nodiscard]] bool stop_requested() const { return stop_requested_; }
+
+ private:
+  std::atomic<bool> stop_requested_{false};
+};
+
+class SimRuntime final : public Runtime {
+ public:
+  /// `epoch_utc_ns` is the wall-clock instant that sim time 0 stands for.
+  explicit SimRuntime(sim::SimWorld& world, std::int64_t epoch_utc_ns = 1767225600LL * 1000000000LL);
+  [[nodiscard]] const HostClock& clock() const override { return host_clock_; }
+  [[nodiscard]] const WallClock& wall_clock() const override { return wall_; }
+  void wait_until(HostTime t) override;
+  [[nodiscard]] bool simulated() const override { return true; }
+  [[nodiscard]] sim::SimWorld* world() override { return &world_; }
+
+ private:
+  class SimWallClock final : public WallClock {
+   public:
+    SimWallClock(const sim::SimWorld& world, std::int64_t epoch) : world_(world), epoch_(epoch) {}
+    [[nodiscard]] std::int64_t utc_ns() const override { return epoch_ + world_.now().ns(); }
+
+   private:
+    const sim::SimWorld& world_;
+    std::int64_t epoch_;
+  };
+  sim::SimWorld& world_;
+  sim::SimHostClock host_clock_;
+  SimWallClock wall_;
+};
+
+class RealRuntime final : public Runtime {
+ public:
+  /// A device's I/O pump: handles whatever is ready, waiting at most `max_wait`.
+  using Pump = std::function<void(Duration max_wait)>;
+
+  [[nodiscard]] const HostClock& clock() const override { return clock_; }
+  [[nodiscard]] const WallClock& wall_clock() const override { return wall_; }
+  void wait_until(HostTime t) override;
+  [[nodiscard]] bool simulated() const override { return false; }
+  void add_pump(Pump pump) { pumps_.push_back(std::move(pump)); }
+
+ private:
+  MonotonicHostClock clock_;
+  SystemWallClock wall_;
+  std::vector<Pump> pumps_;
+};
+
+}  // namespace timerig

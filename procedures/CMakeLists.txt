@@ -1,0 +1,4 @@
+add_library(timerig_procedures STATIC
+  session.cpp
+)
+target_link_libraries(timerig_procedures PUBLIC timerig_core)
