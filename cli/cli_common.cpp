@@ -25,10 +25,12 @@ void add_session_options(CLI::App& sub, SessionOptions& options, bool bench_requ
   sub.add_option("--seed", options.seed, "Seed of the simulated world (default: the bench's, else 1)");
   sub.add_option("--conditions", options.conditions, "Test conditions: cold, loaded, endurance or live")
       ->capture_default_str();
-  sub.callback([&options] {
-    options.verbose = verbosity().verbose;
-    options.quiet = verbosity().quiet;
-  });
+}
+
+std::unique_ptr<Session> open_session(SessionOptions options) {
+  options.verbose = verbosity().verbose;
+  options.quiet = verbosity().quiet;
+  return std::make_unique<Session>(std::move(options));
 }
 
 Duration parse_duration(const std::string& text, const std::string& flag) {

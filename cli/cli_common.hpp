@@ -3,6 +3,7 @@
 // the mapping of failures to exit codes (0 ok, 1 out of limits, 2 bad input, 3 device/IO failure).
 
 #include <functional>
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -15,6 +16,9 @@ namespace timerig::cli {
 
 /// Adds --bench, --out, --seed, --conditions to a procedure subcommand.
 void add_session_options(CLI::App& sub, SessionOptions& options, bool bench_required = true);
+
+/// Opens the session a procedure runs in, with the global -v/--quiet applied.
+std::unique_ptr<Session> open_session(SessionOptions options);
 
 /// "600s", "10m", "250ms", "1.5h", or a bare number of seconds.
 Duration parse_duration(const std::string& text, const std::string& flag);

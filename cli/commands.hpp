@@ -1,5 +1,10 @@
 #pragma once
-// Each subcommand registers itself on the app; main() lists them in the order `--help` shows.
+// Each subcommand lives in cli/cmd_<name>.cpp and defines
+//   void register_<name>(CLI::App& app, Runner& run);
+// which adds the subcommand and, in its callback, sets `run` to the body to execute after parsing.
+// The list of registrations is generated (build/generated/cli_registry.hpp).
+
+#include <functional>
 
 #include <CLI/CLI.hpp>
 
@@ -7,8 +12,5 @@ namespace timerig::cli {
 
 /// A subcommand's body runs after parsing; it returns the process exit code.
 using Runner = std::function<int()>;
-
-void register_validate(CLI::App& app, Runner& run);
-void register_demo(CLI::App& app, Runner& run);
 
 }  // namespace timerig::cli

@@ -5,6 +5,7 @@
 
 #include "cli/cli_common.hpp"
 #include "cli/commands.hpp"
+#include "cli_registry.hpp"
 #include "core/errors.hpp"
 #include "timerig_version.hpp"
 
@@ -18,8 +19,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", verbosity.quiet, "Print only results and errors");
 
   cli::Runner run;
-  cli::register_demo(app, run);
-  cli::register_validate(app, run);
+  cli::register_all_commands(app, run);
 
   try {
     app.parse(argc, argv);
