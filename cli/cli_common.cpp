@@ -79,6 +79,14 @@ int guarded(const std::function<int()>& body) {
   }
 }
 
+std::string write_outputs(const record::Record& record, const Session& session) {
+  const std::string path = record.write(session.out_dir());
+  if (!session.quiet()) {
+    fmt::print("record: {}\n", path);
+  }
+  return path;
+}
+
 int exit_code_for(const record::Record& r) {
   switch (r.outcome()) {
     case record::RecordOutcome::pass:

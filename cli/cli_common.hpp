@@ -26,6 +26,10 @@ Duration parse_duration(const std::string& text, const std::string& flag);
 /// Runs a subcommand body and turns exceptions into an exit code with a one-line message on stderr.
 int guarded(const std::function<int()>& body);
 
+/// Writes a finished record into the session's --out folder (and its HTML report once the report
+/// module renders it), prints where it went unless --quiet, and returns the record's path.
+std::string write_outputs(const record::Record& record, const Session& session);
+
 /// The exit code a finished record calls for.
 int exit_code_for(const record::Record& r);
 
