@@ -1,0 +1,11 @@
+# Cameras: the FrameSource interface, the mock camera on the simulated clock, and the real backends
+# (V4L2, Aravis 0.8, libcamera).
+add_library(timerig_camera STATIC
+  frame.cpp
+  mock_camera_params.cpp
+  mock_camera.cpp
+  camera_factory.cpp
+  tmp_backends.cpp
+)
+target_link_libraries(timerig_camera PUBLIC timerig_core timerig_led opencv_core opencv_imgproc
+                      PRIVATE PkgConfig::ARAVIS PkgConfig::LIBCAMERA)

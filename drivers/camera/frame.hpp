@@ -1,0 +1,60 @@
+#pragma once
+// One frame as a FrameSource delivers it: pixels (zero-copy where the backend allows: the frame
+// keeps the backend's buffer alive and hands it back when the last copy of the frame goes away),
+// and every stamp the stack offers, each in its own clock domain with its meaning spelled out.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <opencv2/core/mat.hpp>
+
+#include "core/time/timestamp.hpp"
+
+namespace timerig::drivers::camera {
+
+enum class PixelFormat { mono8, mono16, yuyv, other };
+
+/// What instant a driver/kernel stamp marks. The LED procedure measures the offset from this stamp
+/// to the frame's true exposure midpoint, so the meaning is only a hint for humans and sanity checks.
+enum class StampMeaning {
+  start_of_exposure,  ///< V4L2_BUF_FLAG_TSTAMP_SRC_SOE; a mock camera with `stamp: start_of_exposure`
+  end_of_readout,     ///< end of the last row's exposure; a mock camera with `stamp: end_of_readout`
+  end_of_frame,       ///< V4L2_BUF_FLAG_TSTAMP_SRC_EOF: last pixel received by the driver
+  buffer_dequeued,    ///< stamped by us when the buffer left the driver (no kernel stamp available)
+  unknown,
+};
+
+std::string to_string(StampMeaning m);
+std::string to_string(PixelFormat f);
+
+struct Frame {
+  std::uint64_t id = 0;      ///< wrap-extended, strictly increasing across the device counter's wraps
+  std::uint64_t raw_id = 0;  ///< the id as the device counts it (16-bit GigE block ids wrap 65535 -> 1)
+  int width = 0;
+  int height = 0;
+  int stride = 0;  ///< bytes per row
+  PixelFormat format = PixelFormat::mono8;
+  const std::uint8_t* data = nullptr;
+  std::size_t size = 0;
+  /// Keeps `data` valid; releasing the last copy returns the buffer to the backend.
+  std::shared_ptr<const void> owner;
+
+  /// The driver/kernel stamp on the canonical host clock, with its meaning.
+  std::optional<HostTime> driver_stamp;
+  StampMeaning stamp_meaning = StampMeaning::unknown;
+  /// The stamp the camera embedded (device clock), when the camera provides one.
+  std::optional<CameraTime> camera_stamp;
+  /// When the frame reached our process (host clock, read as the frame was taken from the backend).
+  HostTime arrival{};
+  std::optional<Duration> exposure;
+  std::optional<double> gain;
+  /// The backend delivered the frame with missing data (lost packets, short buffer).
+  bool incomplete = false;
+
+  /// The pixels as an OpenCV header over the same memory (no copy); mono8/mono16 only.
+  [[nodiscard]] cv::Mat view() const;
+};
+
+}  // namespace timerig::drivers::camera

@@ -1,0 +1,221 @@
+#include "drivers/camera/mock_camera.hpp"
+
+#include <algorithm>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+
+namespace timerig::drivers::camera {
+
+MockCamera::MockCamera(MockCameraParams params, sim::SimWorld& world)
+    : params_(std::move(params)),
+      world_(world),
+      led_(params_.led_line.empty() ? nullptr : &world.line(params_.led_line)),
+      phase_rng_(world.rng("camera.phase")),
+      pipeline_rng_(world.rng("camera.pipeline")),
+      drop_rng_(world.rng("camera.drop")),
+      noise_rng_(world.rng("camera.noise").next_u64()),
+      clock_({params_.clock_offset_s, params_.clock_drift_ppm, 0.0}, world.rng("camera.clock")) {
+  if (!params_.trigger_line.empty()) {
+    std::weak_ptr<bool> alive = alive_;
+    world.line(params_.trigger_line).subscribe([this, alive](SimTime when, double level) {
+      if (!alive.expired() && running_ && mode_ == TriggerMode::line && level > 0.5) {
+        begin_exposure(when);
+      }
+    });
+  }
+}
+
+MockCamera::~MockCamera() { *alive_ = false; }
+
+void MockCamera::start() {
+  if (running_) {
+    return;
+  }
+  running_ = true;
+  ++generation_;
+  if (mode_ == TriggerMode::free_run) {
+    // The frame clock runs at an arbitrary phase against everything else in the world.
+    schedule_free_run(world_.now() + from_seconds(phase_rng_.uniform(0.0, to_seconds(period()))));
+  }
+}
+
+void MockCamera::stop() {
+  running_ = false;
+  ++generation_;
+}
+
+void MockCamera::schedule_free_run(SimTime start) {
+  const std::uint64_t gen = generation_;
+  std::weak_ptr<bool> alive = alive_;
+  world_.scheduler().schedule_at(start, [this, alive, gen, start] {
+    if (alive.expired() || gen != generation_ || !running_ || mode_ != TriggerMode::free_run) {
+      return;
+    }
+    begin_exposure(start);
+    schedule_free_run(start + period());
+  });
+}
+
+void MockCamera::begin_exposure(SimTime start) {
+  if (busy_until_ && start < *busy_until_) {
+    return;  // a trigger while the sensor is still exposing or reading out is ignored, as sensors do
+  }
+  busy_until_ = start + readout_span();
+  const std::uint64_t index = next_index_++;
+  const Duration exposure = params_.exposure;
+  std::weak_ptr<bool> alive = alive_;
+  world_.scheduler().schedule_at(start + readout_span(), [this, alive, index, start, exposure] {
+    if (!alive.expired()) {
+      finish_readout(index, start, exposure);
+    }
+  });
+}
+
+cv::Mat MockCamera::render(SimTime start, Duration exposure) {
+  cv::Mat light(params_.height, params_.width, CV_32F);
+  noise_rng_.fill(light, cv::RNG::NORMAL, params_.black_level, params_.noise * gain_);
+  if (led_ != nullptr) {
+    const Roi& roi = params_.led_roi;
+    for (int r = roi.y; r < roi.y + roi.height; ++r) {
+      const SimTime row_start = start + params_.line_time * r;
+      const double collected_ms = led_->integral(row_start, row_start + exposure) * 1e3;
+      if (collected_ms <= 0.0) {
+        continue;
+      }
+      auto* row = light.ptr<float>(r);
+      const auto add = static_cast<float>(collected_ms * params_.led_gain * gain_);
+      for (int c = roi.x; c < roi.x + roi.width; ++c) {
+        row[c] += add;
+      }
+    }
+  }
+  cv::Mat pixels;
+  light.convertTo(pixels, CV_8U);  // rounds and saturates at 0 and 255, as an ADC clips
+  return pixels;
+}
+
+void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exposure) {
+  const SimTime end = start + params_.line_time * (params_.height - 1) + exposure;
+  MockFrameTruth truth;
+  truth.id = index;
+  truth.start_of_exposure = start;
+  truth.end_of_readout = end;
+  truth.measure = start + Duration{static_cast<std::int64_t>(params_.line_time.count() * (params_.height - 1) / 2)} +
+                  exposure / 2;
+  Duration pipeline{0};
+  for (const auto& stage : params_.pipeline) {
+    pipeline += stage.latency->sample(pipeline_rng_);
+  }
+  truth.arrival = end + pipeline;
+  truth.dropped = drop_rng_.bernoulli(params_.drop_prob);
+  truth_.push_back(truth);
+  if (truth.dropped || !running_) {
+    return;
+  }
+
+  auto pixels = std::make_shared<cv::Mat>(render(start, exposure));
+  Frame frame;
+  frame.id = index;
+  frame.raw_id = index % 65535 + 1;  // a 16-bit block id that skips 0, as GigE Vision counts
+  cv::Mat view = roi_ ? (*pixels)(cv::Rect(roi_->x, roi_->y, roi_->width, roi_->height)) : *pixels;
+  frame.width = view.cols;
+  frame.height = view.rows;
+  frame.stride = static_cast<int>(view.step[0]);
+  frame.format = PixelFormat::mono8;
+  frame.data = view.ptr<std::uint8_t>(0);
+  frame.size = static_cast<std::size_t>(frame.stride) * static_cast<std::size_t>(frame.height);
+  frame.owner = pixels;
+  frame.stamp_meaning = params_.stamp;
+  const SimTime stamped = (params_.stamp == StampMeaning::start_of_exposure ? start : end) + params_.stamp_offset;
+  frame.driver_stamp = sim::to_host(stamped);
+  frame.camera_stamp = CameraTime::from_ns(clock_.local_ns(start));
+  frame.exposure = exposure;
+  frame.gain = gain_;
+
+  std::weak_ptr<bool> alive = alive_;
+  world_.scheduler().schedule_at(truth.arrival, [this, alive, frame]() mutable {
+    if (alive.expired() || !running_) {
+      return;
+    }
+    frame.arrival = sim::to_host(world_.now());
+    queue_.push_back(std::move(frame));
+    ++counters_.delivered;
+  });
+}
+
+std::vector<Frame> MockCamera::take_frames() {
+  std::vector<Frame> out(std::make_move_iterator(queue_.begin()), std::make_move_iterator(queue_.end()));
+  queue_.clear();
+  return out;
+}
+
+void MockCamera::set_exposure(Duration exposure) {
+  if (exposure <= Duration{0} || exposure >= period()) {
+    throw DeviceError(fmt::format("mock camera: exposure {} us outside (0, frame period)", to_microseconds(exposure)));
+  }
+  params_.exposure = exposure;
+}
+
+void MockCamera::set_gain(double gain) {
+  if (gain <= 0) {
+    throw DeviceError("mock camera: gain must be > 0");
+  }
+  gain_ = gain;
+}
+
+void MockCamera::set_frame_rate(double fps) {
+  if (!(fps > 0) || from_seconds(1.0 / fps) <= params_.exposure) {
+    throw DeviceError(fmt::format("mock camera: {} fps leaves no room for the exposure", fps));
+  }
+  params_.fps = fps;
+}
+
+void MockCamera::set_trigger_mode(TriggerMode mode) {
+  if (mode == TriggerMode::line && params_.trigger_line.empty()) {
+    throw DeviceError("mock camera: line trigger needs a trigger input (the bench's `trigger:` section)");
+  }
+  mode_ = mode;
+  if (running_) {
+    ++generation_;
+    if (mode_ == TriggerMode::free_run) {
+      schedule_free_run(world_.now());
+    }
+  }
+}
+
+void MockCamera::software_trigger() {
+  if (mode_ != TriggerMode::software) {
+    throw DeviceError("mock camera: software_trigger() outside software trigger mode");
+  }
+  if (running_) {
+    begin_exposure(world_.now());
+  }
+}
+
+void MockCamera::set_roi(const Roi& roi) {
+  if (roi.x < 0 || roi.y < 0 || roi.width <= 0 || roi.height <= 0 || roi.x + roi.width > params_.width ||
+      roi.y + roi.height > params_.height) {
+    throw DeviceError(fmt::format("mock camera: ROI {}x{}+{}+{} outside the {}x{} sensor", roi.width, roi.height,
+                                  roi.x, roi.y, params_.width, params_.height));
+  }
+  roi_ = roi;
+}
+
+Duration MockCamera::truth_stamp_to_measure() const {
+  const Duration measure_from_start =
+      Duration{static_cast<std::int64_t>(params_.line_time.count() * (params_.height - 1) / 2)} + params_.exposure / 2;
+  const Duration stamp_from_start =
+      (params_.stamp == StampMeaning::start_of_exposure ? Duration{0} : readout_span()) + params_.stamp_offset;
+  return measure_from_start - stamp_from_start;
+}
+
+Duration MockCamera::truth_measure_to_readout_end() const {
+  const Duration measure_from_start =
+      Duration{static_cast<std::int64_t>(params_.line_time.count() * (params_.height - 1) / 2)} + params_.exposure / 2;
+  return readout_span() - measure_from_start;
+}
+
+}  // namespace timerig::drivers::camera

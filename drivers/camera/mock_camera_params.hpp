@@ -1,0 +1,61 @@
+#pragma once
+// The ground truth of a mock camera, read from the bench's `camera: {driver: mock, mock: {...}}`.
+//
+//   width, height, fps            sensor size and free-running frame rate
+//   exposure_us                   exposure of every row
+//   shutter: global|rolling       rolling: row r starts line_time_us after row r-1
+//   line_time_us                  (rolling only; a global shutter has 0)
+//   stamp: start_of_exposure|end_of_readout, stamp_offset_us
+//                                 what the driver stamp marks, plus a constant offset
+//   clock: {offset_s, drift_ppm}  the camera's own clock, for the embedded stamp (start of exposure)
+//   pipeline: [{name, <distribution>}, ...]   latency stages from end of readout to host arrival
+//   noise                         pixel noise, DN (one sigma)
+//   drop_prob                     probability that a frame never reaches the host
+//   led_roi: {x, y, width, height}  where the LED's light falls on the sensor
+//   led_gain                      DN per millisecond of LED light (level 1) collected by a row
+//   black_level                   DN of a dark pixel (default 16)
+//   trigger_line                  world line whose rising edges start exposures in trigger mode
+//                                 (default: the rig output of the bench's `trigger:` section)
+
+#include <string>
+#include <vector>
+
+#include "core/config/config_node.hpp"
+#include "core/stats/distribution.hpp"
+#include "core/time/duration.hpp"
+#include "drivers/camera/frame.hpp"
+#include "drivers/camera/frame_source.hpp"
+
+namespace timerig::drivers::camera {
+
+struct PipelineStage {
+  std::string name;
+  stats::DistributionPtr latency;
+};
+
+struct MockCameraParams {
+  int width = 640;
+  int height = 480;
+  double fps = 30.0;
+  Duration exposure = microseconds(4000);
+  bool rolling = false;
+  Duration line_time{0};
+  StampMeaning stamp = StampMeaning::end_of_readout;
+  Duration stamp_offset{0};
+  double clock_offset_s = 0.0;
+  double clock_drift_ppm = 0.0;
+  std::vector<PipelineStage> pipeline;
+  double noise = 0.0;
+  double drop_prob = 0.0;
+  Roi led_roi{0, 0, 0, 0};
+  double led_gain = 100.0;
+  double black_level = 16.0;
+  std::string led_line;      ///< filled by the factory from the bench's `led:` section
+  std::string trigger_line;  ///< empty: no trigger input wired
+  std::string model = "mock";
+
+  /// Reads the `mock:` block; errors name file, line and key.
+  static MockCameraParams parse(const config::ConfigNode& mock);
+};
+
+}  // namespace timerig::drivers::camera

@@ -1,0 +1,9 @@
+# `timerig camera-latency`: LED-flash timing of a camera.
+add_library(timerig_camera_latency STATIC
+  led_detector.cpp
+  timing_fit.cpp
+  results.cpp
+  camera_latency.cpp
+)
+target_link_libraries(timerig_camera_latency PUBLIC timerig_procedures timerig_camera timerig_led opencv_core opencv_imgproc)
+set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_camera_latency)

@@ -1,0 +1,532 @@
+#include "procedures/camera_latency/camera_latency.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+#include <spdlog/spdlog.h>
+
+#include "core/errors.hpp"
+#include "core/stats/latency_histogram.hpp"
+#include "drivers/camera/camera_factory.hpp"
+#include "drivers/led/led_factory.hpp"
+#include "procedures/camera_latency/led_detector.hpp"
+#include "procedures/camera_latency/timing_fit.hpp"
+#include "procedures/camera_latency/results.hpp"
+
+namespace timerig::procedures::camera_latency {
+
+using drivers::FiredPulse;
+using drivers::camera::Frame;
+using drivers::camera::FrameSource;
+
+Options options_from_bench(const config::Bench& bench, int flashes) {
+  Options o;
+  if (const auto procs = bench.root().optional_child("procedures")) {
+    if (const auto node = procs->optional_child("camera_latency")) {
+      node->expect_map();
+      node->expect_keys({"pulse_us", "flash_spacing_frames", "phase_sweep", "sweep_flashes", "dark_frames", "flashes"});
+      o.flashes = static_cast<int>(node->integer_or("flashes", o.flashes, config::Range::between(10, 1000000)));
+      o.pulse = from_microseconds(node->number_or("pulse_us", 200.0, config::Range::between(1.0, 1e5)));
+      o.flash_spacing_frames =
+          static_cast<int>(node->integer_or("flash_spacing_frames", o.flash_spacing_frames, config::Range::between(3, 100)));
+      o.phase_sweep = node->boolean_or("phase_sweep", o.phase_sweep);
+      o.sweep_flashes = static_cast<int>(node->integer_or("sweep_flashes", o.sweep_flashes, config::Range::between(4, 10000)));
+      o.dark_frames = static_cast<int>(node->integer_or("dark_frames", o.dark_frames, config::Range::between(2, 1000)));
+    }
+  }
+  if (flashes > 0) {
+    o.flashes = flashes;
+  }
+  return o;
+}
+
+namespace {
+
+/// A measurement failure the operator can act on; ends the procedure with a clear record error.
+class LedFailure : public DeviceError {
+ public:
+  explicit LedFailure(const std::string& what) : DeviceError(what, false) {}
+};
+
+struct FrameInfo {
+  std::uint64_t id = 0;
+  HostTime stamp;
+  HostTime arrival;
+  bool incomplete = false;
+  std::optional<Band> band;
+  double light = 0.0;
+  double row_slope = 0.0;
+};
+
+struct FrameClock {
+  HostTime origin;
+  std::uint64_t origin_id = 0;
+  double period_ns = 0.0;
+  [[nodiscard]] HostTime predict(std::uint64_t id) const {
+    const double dt = (static_cast<double>(id) - static_cast<double>(origin_id)) * period_ns;
+    return origin + Duration{static_cast<std::int64_t>(std::llround(dt))};
+  }
+};
+
+FrameClock fit_frame_clock(const std::vector<FrameInfo>& frames) {
+  // Least squares of stamp against id, anchored at the first frame so the numbers stay small.
+  FrameClock clock;
+  clock.origin = frames.front().stamp;
+  clock.origin_id = frames.front().id;
+  double sx = 0;
+  double sy = 0;
+  double sxx = 0;
+  double sxy = 0;
+  const double n = static_cast<double>(frames.size());
+  for (const auto& f : frames) {
+    const double x = static_cast<double>(f.id - clock.origin_id);
+    const double y = static_cast<double>((f.stamp - clock.origin).count());
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+  }
+  const double den = n * sxx - sx * sx;
+  clock.period_ns = den > 0 ? (n * sxy - sx * sy) / den : 0.0;
+  const double intercept = (sy - clock.period_ns * sx) / n;
+  clock.origin = clock.origin + Duration{static_cast<std::int64_t>(std::llround(intercept))};
+  return clock;
+}
+
+class Run {
+ public:
+  Run(Session& session, FrameSource& camera, drivers::PulseOutput& led, const Options& options)
+      : session_(session),
+        rt_(session.runtime()),
+        camera_(camera),
+        led_(led),
+        options_(options),
+        rng_(sim::Rng::stream(session.seed(), "camera_latency.phase")),
+        record_(kProcedureName, kProcedureVersion, session.provenance()) {}
+
+  record::Record execute();
+
+ private:
+  void collect();
+  void process(const Frame& frame);
+  void wait_for_frames(std::size_t count, Duration timeout);
+  void wait_for_stamp_after(HostTime t, Duration timeout);
+  void phase_frame_clock();
+  void phase_locate();
+  void flash_at(HostTime at);
+  void phase_flashes();
+  void phase_sweep();
+  std::vector<FlashObservation> observations();
+  void analyse();
+  [[nodiscard]] double period_us() const { return clock_.period_ns * 1e-3; }
+
+  Session& session_;
+  Runtime& rt_;
+  FrameSource& camera_;
+  drivers::PulseOutput& led_;
+  Options options_;
+  sim::Rng rng_;
+  record::Record record_;
+
+  std::vector<Frame> early_;  // pixels kept until the LED is located
+  std::vector<FrameInfo> frames_;
+  std::vector<FiredPulse> fired_;
+  std::size_t dark_count_ = 0;
+  FrameClock clock_;
+  cv::Rect roi_;
+  std::vector<float> dark_profile_;
+  std::vector<float> profile_;
+  double high_ = 0;
+  double low_ = 0;
+  double e_end_hi_us_ = 0;  // upper bound of stamp -> end of the last row's exposure
+  std::size_t first_flash_frame_ = 0;
+  std::size_t locate_frame_count_ = 0;
+  int sensor_height_ = 0;
+  bool rolling_ = false;
+  std::string stamp_meaning_ = "unknown";
+  std::optional<RollingFit> rolling_fit_;
+  std::optional<GlobalFit> global_fit_;
+};
+
+void Run::collect() {
+  for (auto& frame : camera_.take_frames()) {
+    if (roi_.area() == 0) {
+      early_.push_back(frame);
+    }
+    process(frame);
+  }
+  for (auto& p : led_.take_fired()) {
+    fired_.push_back(p);
+  }
+}
+
+void Run::process(const Frame& frame) {
+  FrameInfo info;
+  info.id = frame.id;
+  info.stamp = frame.driver_stamp.value_or(frame.arrival);
+  stamp_meaning_ = frame.driver_stamp ? drivers::camera::to_string(frame.stamp_meaning) : "arrival";
+  info.arrival = frame.arrival;
+  info.incomplete = frame.incomplete;
+  sensor_height_ = frame.height;
+  if (roi_.area() > 0 && !frame.incomplete) {
+    row_profile(frame.view(), roi_, profile_);
+    double sum = 0;
+    double sxy = 0;
+    double sxx = 0;
+    const double mid = 0.5 * (static_cast<double>(profile_.size()) - 1.0);
+    for (std::size_t i = 0; i < profile_.size(); ++i) {
+      profile_[i] -= dark_profile_[i];
+      sum += profile_[i];
+      const double x = static_cast<double>(i) - mid;
+      sxy += x * profile_[i];
+      sxx += x * x;
+    }
+    info.light = sum / static_cast<double>(profile_.size());
+    info.row_slope = sxx > 0 ? sxy / sxx : 0.0;
+    info.band = find_band(profile_, high_, low_);
+    if (info.band) {
+      info.band->centroid += roi_.y;
+    }
+  }
+  frames_.push_back(info);
+}
+
+void Run::wait_for_frames(std::size_t count, Duration timeout) {
+  const HostTime deadline = rt_.now() + timeout;
+  while (frames_.size() < count && rt_.now() < deadline && !rt_.stop_requested()) {
+    rt_.wait_for(milliseconds(5));
+    collect();
+  }
+  if (frames_.size() < count) {
+    throw DeviceError(fmt::format("camera-latency: the camera delivered {} frame(s) in {} s, expected {}",
+                                  frames_.size(), to_seconds(timeout), count));
+  }
+}
+
+void Run::wait_for_stamp_after(HostTime t, Duration timeout) {
+  const HostTime deadline = rt_.now() + timeout;
+  while (rt_.now() < deadline && !rt_.stop_requested()) {
+    rt_.wait_for(milliseconds(5));
+    collect();
+    if (!frames_.empty() && frames_.back().stamp > t) {
+      return;
+    }
+  }
+}
+
+void Run::phase_frame_clock() {
+  camera_.start();
+  wait_for_frames(static_cast<std::size_t>(options_.dark_frames) + 4, seconds(5));
+  clock_ = fit_frame_clock(frames_);
+  if (clock_.period_ns <= 0) {
+    throw DeviceError("camera-latency: driver stamps do not advance with the frame id");
+  }
+  dark_count_ = frames_.size();
+}
+
+void Run::phase_locate() {
+  const Duration period{static_cast<std::int64_t>(clock_.period_ns)};
+  const Duration long_pulse = period * 3;
+  const HostTime f0 = rt_.now() + led_.lead_time() + period * 2 + period / 3;
+  led_.schedule(f0, long_pulse);
+  wait_for_stamp_after(f0 + long_pulse + period * 3, seconds(5));
+
+  // The dark reference: the frames before any light.
+  cv::Mat acc = cv::Mat::zeros(early_.front().height, early_.front().width, CV_32F);
+  for (std::size_t i = 0; i < dark_count_; ++i) {
+    cv::Mat f;
+    early_[i].view().convertTo(f, CV_32F);
+    acc += f;
+  }
+  acc /= static_cast<double>(dark_count_);
+  cv::Mat dark8;
+  acc.convertTo(dark8, CV_8U);
+  std::size_t brightest = dark_count_;
+  double best = -1;
+  for (std::size_t i = dark_count_; i < early_.size(); ++i) {
+    const double m = cv::mean(early_[i].view())[0];
+    if (m > best) {
+      best = m;
+      brightest = i;
+    }
+  }
+  if (brightest >= early_.size()) {
+    throw LedFailure("no frame arrived after the locating flash");
+  }
+  const auto where = locate_led(dark8, early_[brightest].view(), 12.0);
+  if (!where) {
+    throw LedFailure(fmt::format(
+        "the LED was never seen: a {} ms flash brightened no pixel by 12 DN (check the LED wiring, its aim and "
+        "`led:` in the bench)",
+        to_milliseconds(long_pulse)));
+  }
+  roi_ = where->roi;
+
+  // Dark profile and the row noise, then every frame so far through the detector.
+  std::vector<std::vector<float>> dark_profiles;
+  for (std::size_t i = 0; i < dark_count_; ++i) {
+    std::vector<float> p;
+    row_profile(early_[i].view(), roi_, p);
+    dark_profiles.push_back(std::move(p));
+  }
+  dark_profile_.assign(static_cast<std::size_t>(roi_.height), 0.0F);
+  for (const auto& p : dark_profiles) {
+    for (std::size_t r = 0; r < p.size(); ++r) {
+      dark_profile_[r] += p[r] / static_cast<float>(dark_profiles.size());
+    }
+  }
+  std::vector<double> deviations;
+  for (const auto& p : dark_profiles) {
+    for (std::size_t r = 0; r < p.size(); ++r) {
+      deviations.push_back(std::abs(p[r] - dark_profile_[r]));
+    }
+  }
+  std::nth_element(deviations.begin(), deviations.begin() + static_cast<std::ptrdiff_t>(deviations.size() / 2),
+                   deviations.end());
+  const double sigma = 1.4826 * deviations[deviations.size() / 2] *
+                       std::sqrt(static_cast<double>(dark_count_) / std::max<double>(1.0, dark_count_ - 1.0));
+  high_ = std::max(8.0 * sigma, 1.5);
+  low_ = std::max(3.0 * sigma, 0.5);
+  auto early = std::move(early_);
+  early_.clear();
+  frames_.clear();
+  for (const auto& f : early) {
+    process(f);
+  }
+
+  // The first frame the long flash reached bounds the stamp -> end-of-last-row lag from above.
+  std::optional<std::size_t> first_lit;
+  for (std::size_t i = dark_count_; i < frames_.size(); ++i) {
+    if (frames_[i].band) {
+      first_lit = i;
+      break;
+    }
+  }
+  if (!first_lit) {
+    throw LedFailure("the LED was seen in one frame but its region shows no band (flickering light source?)");
+  }
+  const HostTime before = clock_.predict(frames_[*first_lit].id - 1);
+  e_end_hi_us_ = to_microseconds(f0 - before);
+  locate_frame_count_ = frames_.size();
+  spdlog::debug("camera-latency: LED at {}x{}+{}+{}, row noise {:.2f} DN, stamp->readout end < {:.0f} us", roi_.width,
+                roi_.height, roi_.x, roi_.y, sigma, e_end_hi_us_);
+}
+
+void Run::flash_at(HostTime at) {
+  const Duration period{static_cast<std::int64_t>(clock_.period_ns)};
+  rt_.wait_until(at - led_.lead_time() - period / 4);
+  collect();
+  led_.schedule(at, options_.pulse);
+}
+
+void Run::phase_flashes() {
+  first_flash_frame_ = frames_.size();
+  clock_ = fit_frame_clock(frames_);
+  const Duration period{static_cast<std::int64_t>(clock_.period_ns)};
+  std::uint64_t target = frames_.back().id + 3;
+  HostTime last{};
+  for (int j = 0; j < options_.flashes && !rt_.stop_requested(); ++j) {
+    HostTime at = clock_.predict(target) + from_seconds(rng_.uniform(0.0, 1.0) * clock_.period_ns * 1e-9);
+    while (at < rt_.now() + led_.lead_time() + period / 2) {
+      target += static_cast<std::uint64_t>(options_.flash_spacing_frames);
+      at = clock_.predict(target) + from_seconds(rng_.uniform(0.0, 1.0) * clock_.period_ns * 1e-9);
+    }
+    flash_at(at);
+    last = at;
+    target += static_cast<std::uint64_t>(options_.flash_spacing_frames);
+  }
+  wait_for_stamp_after(last + from_microseconds(e_end_hi_us_) + period * 2, seconds(5));
+}
+
+void Run::phase_sweep() {
+  // Pulses stepped across each exposure edge found so far, so that many straddle it.
+  const auto coarse = fit_global(observations(), period_us() * 4 / std::max(1, options_.flashes));
+  if (!coarse) {
+    return;
+  }
+  clock_ = fit_frame_clock(frames_);
+  const double w = to_microseconds(options_.pulse);
+  const double reach = w + 4.0 * period_us() / std::max(1, options_.flashes);
+  const double start = coarse->start_us.value;
+  const double end = start + coarse->exposure_us.value;
+  const Duration period{static_cast<std::int64_t>(clock_.period_ns)};
+  std::uint64_t target = frames_.back().id + 3;
+  HostTime last{};
+  for (int edge = 0; edge < 2; ++edge) {
+    for (int i = 0; i < options_.sweep_flashes && !rt_.stop_requested(); ++i) {
+      const double frac = (i + 0.5) / options_.sweep_flashes;
+      // Rising edges from (edge - w - reach) to (edge + reach - w) around the start; mirrored at the end.
+      const double rise = edge == 0 ? start - w - reach + frac * (w + 2 * reach) : end - reach + frac * (2 * reach) - w;
+      HostTime at = clock_.predict(target) + from_microseconds(rise);
+      while (at < rt_.now() + led_.lead_time() + period / 2) {
+        target += static_cast<std::uint64_t>(options_.flash_spacing_frames);
+        at = clock_.predict(target) + from_microseconds(rise);
+      }
+      flash_at(at);
+      last = at;
+      target += static_cast<std::uint64_t>(options_.flash_spacing_frames);
+    }
+  }
+  wait_for_stamp_after(last + from_microseconds(e_end_hi_us_) + period * 2, seconds(5));
+}
+
+std::vector<FlashObservation> Run::observations() {
+  std::vector<FlashObservation> out;
+  std::sort(fired_.begin(), fired_.end(), [](const auto& a, const auto& b) { return a.fired < b.fired; });
+  std::size_t lit = 0;
+  std::size_t unexplained = 0;
+  std::size_t saturated = 0;
+  const double dark_level = dark_profile_.empty() ? 0.0 : dark_profile_[dark_profile_.size() / 2];
+  const Duration spacing{static_cast<std::int64_t>(clock_.period_ns * (options_.flash_spacing_frames - 1))};
+  for (std::size_t i = first_flash_frame_; i < frames_.size(); ++i) {
+    const auto& f = frames_[i];
+    if (!f.band) {
+      continue;
+    }
+    ++lit;
+    const HostTime bound = f.stamp + from_microseconds(e_end_hi_us_);
+    auto it = std::upper_bound(fired_.begin(), fired_.end(), bound,
+                               [](HostTime t, const FiredPulse& p) { return t < p.fired; });
+    if (it == fired_.begin() || bound - std::prev(it)->fired > spacing + Duration{static_cast<std::int64_t>(clock_.period_ns)}) {
+      ++unexplained;
+      continue;
+    }
+    const auto& pulse = *std::prev(it);
+    if (f.band->plateau + dark_level >= 250.0) {
+      ++saturated;
+    }
+    FlashObservation o;
+    o.width_us = to_microseconds(pulse.width);
+    o.tau_us = to_microseconds(pulse.fired - f.stamp) + o.width_us / 2;
+    o.centroid_row = f.band->centroid;
+    o.band_sum = f.band->sum;
+    o.plateau = f.band->plateau;
+    o.light = f.light;
+    o.row_slope = f.row_slope;
+    o.touches_edge = f.band->first <= 0 || f.band->last >= roi_.height - 1;
+    o.spans_region = f.band->first <= 0 && f.band->last >= roi_.height - 1;
+    out.push_back(o);
+  }
+  const std::size_t considered = frames_.size() - first_flash_frame_;
+  if (lit == 0) {
+    throw LedFailure(fmt::format("the LED was never seen during {} short flashes of {} us (lengthen pulse_us)",
+                                 fired_.size(), to_microseconds(options_.pulse)));
+  }
+  if (considered > 0 && static_cast<double>(lit) > 0.9 * static_cast<double>(considered)) {
+    throw LedFailure(fmt::format("the LED was seen in every frame ({} of {}): it is stuck on, or the region holds "
+                                 "another light",
+                                 lit, considered));
+  }
+  if (static_cast<double>(unexplained) > 0.1 * static_cast<double>(lit)) {
+    throw LedFailure(fmt::format("light in {} of {} lit frames matches no flash: another light or flicker in the "
+                                 "LED region",
+                                 unexplained, lit));
+  }
+  if (static_cast<double>(saturated) > 0.05 * static_cast<double>(out.size())) {
+    throw LedFailure(fmt::format("the LED saturates the sensor in {} of {} flashes: shorten pulse_us, dim the LED or "
+                                 "lower the gain",
+                                 saturated, out.size()));
+  }
+  return out;
+}
+
+record::Record Run::execute() {
+  record_.subject() = {"camera_model", camera_.model(), ""};
+  const std::string started = rt_.wall_clock().utc_iso();
+  const auto clock_s = [this] { return session_.elapsed_s(); };
+  if (auto* real = dynamic_cast<RealRuntime*>(&rt_)) {
+    real->add_pump([this](Duration max_wait) { camera_.pump(max_wait); });
+  }
+  bool ok = record_.phase("frame_clock", clock_s, [this] { phase_frame_clock(); }) &&
+            record_.phase("locate", clock_s, [this] { phase_locate(); }) &&
+            record_.phase("flashes", clock_s, [this] {
+              phase_flashes();
+              const auto obs = observations();
+              std::size_t spanning = 0;
+              for (const auto& o : obs) {
+                spanning += o.spans_region ? 1 : 0;
+              }
+              // A global shutter lights the whole region or nothing; a rolling one lights a band.
+              rolling_ = static_cast<double>(spanning) < 0.9 * static_cast<double>(obs.size());
+            });
+  if (ok && !rolling_ && options_.phase_sweep) {
+    ok = record_.phase("phase_sweep", clock_s, [this] { phase_sweep(); });
+  }
+  if (ok) {
+    record_.phase("analyse", clock_s, [this] { analyse(); });
+  }
+  camera_.stop();
+  record_.set_times(started, rt_.wall_clock().utc_iso());
+  return std::move(record_);
+}
+
+void Run::analyse() {
+  const auto obs = observations();
+  const double centre_row = 0.5 * (sensor_height_ - 1);
+  Estimate exposure;
+  Estimate line_time;
+  Estimate stamp_to_measure;
+  if (rolling_) {
+    rolling_fit_ = fit_rolling(obs, centre_row);
+    if (!rolling_fit_) {
+      throw LedFailure(fmt::format("only {} flashes lit a band clear of the frame's edges; at least 8 are needed "
+                                   "(more --flashes)",
+                                   obs.size()));
+    }
+    exposure = rolling_fit_->exposure_us;
+    line_time = rolling_fit_->line_time_us;
+    stamp_to_measure = rolling_fit_->stamp_to_measure_us;
+  } else {
+    global_fit_ = fit_global(obs, period_us() * 4 / std::max(1, options_.flashes));
+    if (!global_fit_) {
+      throw LedFailure("no flash fell wholly inside an exposure (more --flashes or a shorter pulse_us)");
+    }
+    exposure = global_fit_->exposure_us;
+    line_time = global_fit_->line_time_us;
+    stamp_to_measure = global_fit_->stamp_to_measure_us;
+  }
+
+  // t_measure -> arrival of every frame, through the calibrated stamp offset.
+  std::vector<double> ages_us;
+  stats::LatencyHistogram histogram;
+  std::uint64_t dropped = 0;
+  std::uint64_t duplicated = 0;
+  std::uint64_t incomplete = 0;
+  std::optional<std::uint64_t> previous;
+  for (const auto& f : frames_) {
+    if (previous) {
+      if (f.id <= *previous) {
+        ++duplicated;
+      } else {
+        dropped += f.id - *previous - 1;
+      }
+    }
+    previous = previous ? std::max(*previous, f.id) : f.id;
+    incomplete += f.incomplete ? 1 : 0;
+    const double age = to_microseconds(f.arrival - f.stamp) - stamp_to_measure.value;
+    ages_us.push_back(age);
+    histogram.add(from_microseconds(age));
+  }
+  write_results(record_,
+                ResultsInput{camera_.model(), rolling_, exposure, line_time, stamp_to_measure, ages_us, histogram,
+                             obs, dropped, duplicated, incomplete, fired_.size(), roi_, stamp_meaning_,
+                             rolling_fit_ ? std::optional<double>(rolling_fit_->residual_us) : std::nullopt,
+                             centre_row});
+}
+
+}  // namespace
+
+record::Record run(Session& session, FrameSource& camera, drivers::PulseOutput& led, const Options& options) {
+  return Run(session, camera, led, options).execute();
+}
+
+record::Record run(Session& session, const Options& options) {
+  auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
+  auto led = drivers::make_led_output(session.bench().device("led"), session.runtime());
+  return run(session, *camera, *led, options);
+}
+
+}  // namespace timerig::procedures::camera_latency

@@ -1,0 +1,41 @@
+#pragma once
+// Finding the LED in a frame and reading its light row by row.
+//
+// locate_led: the LED's region from the difference of a lit and a dark frame (OpenCV: absdiff,
+// threshold at half the peak difference, largest connected component).
+// row_profile: the mean brightness of each row of a region, the one per-frame cost of the LED
+// procedure; it reads only the region's bytes, summing 16 at a time (SSE2 PSADBW where available).
+// find_band: the lit band of a background-subtracted profile, with hysteresis (a band starts above
+// `high` and extends while above `low`), so noise neither starts a band nor splits one.
+
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace timerig::procedures::camera_latency {
+
+struct LedLocation {
+  cv::Rect roi;
+  double contrast = 0.0;  ///< peak lit-minus-dark difference, DN
+};
+
+/// The LED region, or nullopt when the lit frame is no brighter than `min_contrast` anywhere.
+std::optional<LedLocation> locate_led(const cv::Mat& dark, const cv::Mat& lit, double min_contrast);
+
+/// out[i] = mean of row roi.y + i over columns [roi.x, roi.x + roi.width) of a mono8 frame.
+void row_profile(const cv::Mat& frame, const cv::Rect& roi, std::vector<float>& out);
+
+struct Band {
+  int first = 0;  ///< first row of the band (index into the profile)
+  int last = 0;   ///< last row, inclusive
+  double sum = 0.0;       ///< total light over the band and `margin` rows either side
+  double centroid = 0.0;  ///< light-weighted mean row over the same rows
+  double peak = 0.0;
+  double plateau = 0.0;  ///< median of the rows at >= 90 % of the peak: a fully lit row's light
+};
+
+/// The strongest band of `profile` (background already subtracted), or nullopt when no row passes `high`.
+std::optional<Band> find_band(const std::vector<float>& profile, double high, double low, int margin = 2);
+
+}  // namespace timerig::procedures::camera_latency

@@ -1,0 +1,180 @@
+#include "procedures/camera_latency/results.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace timerig::procedures::camera_latency {
+
+using nlohmann::json;
+
+double quantile_sigma(const std::vector<double>& sorted, double p) {
+  const double n = static_cast<double>(sorted.size());
+  if (sorted.size() < 2) {
+    return 0.0;
+  }
+  const double half = 1.96 * std::sqrt(n * p * (1.0 - p));
+  const auto at = [&](double rank) {
+    const auto i = static_cast<std::size_t>(std::clamp(rank, 0.0, n - 1.0));
+    return sorted[i];
+  };
+  return (at(std::ceil(n * p + half)) - at(std::floor(n * p - half))) / 3.92;
+}
+
+namespace {
+
+json estimate_json(const Estimate& e) { return record::with_uncertainty(e.value, e.sigma); }
+
+json histogram_plot(const std::vector<double>& sorted, const json& summary) {
+  constexpr int kBins = 60;
+  const double lo = sorted.front();
+  const double hi = sorted.back();
+  const double width = hi > lo ? (hi - lo) / kBins : 1.0;
+  std::vector<double> x(kBins);
+  std::vector<double> y(kBins, 0.0);
+  for (int i = 0; i < kBins; ++i) {
+    x[static_cast<std::size_t>(i)] = lo + (i + 0.5) * width;
+  }
+  for (const double v : sorted) {
+    const int i = std::min(kBins - 1, static_cast<int>((v - lo) / width));
+    y[static_cast<std::size_t>(i)] += 1;
+  }
+  return json{{"id", "camera_latency_measure_to_arrival"},
+              {"title", "t_measure -> host arrival"},
+              {"kind", "histogram"},
+              {"x_label", "latency (us)"},
+              {"y_label", "frames"},
+              {"series", json::array({json{{"label", "frames"}, {"x", x}, {"y", y}, {"style", "bars"}}})},
+              {"markers", json::array({json{{"label", "p50"}, {"x", summary["p50"]}},
+                                       json{{"label", "p99"}, {"x", summary["p99"]}},
+                                       json{{"label", "p99.9"}, {"x", summary["p999"]}}})}};
+}
+
+json timing_plot(const ResultsInput& in) {
+  std::vector<double> x;
+  std::vector<double> y;
+  if (in.rolling) {
+    // Each flash's band: its centroid row against when the flash came after the stamp. The fit line
+    // is the rolling shutter: slope = line time.
+    for (const auto& o : in.observations) {
+      if (!o.touches_edge) {
+        x.push_back(o.centroid_row);
+        y.push_back(o.tau_us);
+      }
+    }
+    // The fit passes through the centre row at the stamp -> t_measure offset, with slope = line time.
+    json series = json::array({json{{"label", "flashes"}, {"x", x}, {"y", y}, {"style", "points"}}});
+    if (!x.empty()) {
+      const auto [mn, mx] = std::minmax_element(x.begin(), x.end());
+      std::vector<double> fx = {*mn, *mx};
+      std::vector<double> fy;
+      for (const double row : fx) {
+        fy.push_back(in.stamp_to_measure_us.value + in.line_time_us.value * (row - in.centre_row));
+      }
+      series.push_back(json{{"label", "fit"}, {"x", fx}, {"y", fy}, {"style", "line"}});
+    }
+    return json{{"id", "camera_latency_rolling_shutter"},
+                {"title", "Rolling shutter: band centroid row vs flash time after the driver stamp"},
+                {"kind", "timing"},
+                {"x_label", "row"},
+                {"y_label", "flash centre - stamp (us)"},
+                {"series", series}};
+  }
+  for (const auto& o : in.observations) {
+    x.push_back(o.tau_us - o.width_us / 2);
+    y.push_back(o.light);
+  }
+  return json{{"id", "camera_latency_global_shutter"},
+              {"title", "Global shutter: light collected vs flash time after the driver stamp"},
+              {"kind", "timing"},
+              {"x_label", "flash rise - stamp (us)"},
+              {"y_label", "mean light (DN)"},
+              {"series", json::array({json{{"label", "flashes"}, {"x", x}, {"y", y}, {"style", "points"}}})}};
+}
+
+}  // namespace
+
+void write_results(record::Record& record, const ResultsInput& in) {
+  std::vector<double> sorted = in.measure_to_arrival_us;
+  std::sort(sorted.begin(), sorted.end());
+  const double s2m_sigma = in.stamp_to_measure_us.sigma;
+  const auto q = [&](double p) { return stats::sample_quantile(sorted, p); };
+  const auto q_sigma = [&](double p) { return std::hypot(quantile_sigma(sorted, p), s2m_sigma); };
+  double mean = 0.0;
+  for (const double v : sorted) {
+    mean += v;
+  }
+  mean /= static_cast<double>(sorted.size());
+  double ss = 0.0;
+  for (const double v : sorted) {
+    ss += (v - mean) * (v - mean);
+  }
+  const double sd = sorted.size() > 1 ? std::sqrt(ss / static_cast<double>(sorted.size() - 1)) : 0.0;
+
+  json arrival{{"p50", q(0.5)},
+               {"p90", q(0.9)},
+               {"p99", q(0.99)},
+               {"p999", q(0.999)},
+               {"max", sorted.back()},
+               {"min", sorted.front()},
+               {"mean", mean},
+               {"n", sorted.size()}};
+  arrival["uncertainty_us"] = json{{"p50", q_sigma(0.5)},
+                                   {"p90", q_sigma(0.9)},
+                                   {"p99", q_sigma(0.99)},
+                                   {"p999", q_sigma(0.999)},
+                                   {"max", s2m_sigma},
+                                   {"mean", std::hypot(sd / std::sqrt(static_cast<double>(sorted.size())), s2m_sigma)}};
+
+  std::size_t clear = 0;
+  for (const auto& o : in.observations) {
+    clear += o.touches_edge ? 0 : 1;
+  }
+  auto& r = record.results();
+  r["shutter"] = in.rolling ? "rolling" : "global";
+  r["exposure_us"] = estimate_json(in.exposure_us);
+  r["line_time_us"] = estimate_json(in.line_time_us);
+  r["stamp_to_measure_us"] = estimate_json(in.stamp_to_measure_us);
+  r["measure_to_arrival_us"] = arrival;
+  r["stamp_meaning"] = in.stamp_meaning;
+  r["frames"] = {{"received", in.measure_to_arrival_us.size()},
+                 {"dropped", in.dropped},
+                 {"duplicated", in.duplicated},
+                 {"incomplete", in.incomplete}};
+  r["flashes"] = {{"fired", in.flashes_fired}, {"seen", in.observations.size()}, {"clear_of_edges", clear}};
+  r["led_roi"] = {{"x", in.led_roi.x}, {"y", in.led_roi.y}, {"width", in.led_roi.width}, {"height", in.led_roi.height}};
+  if (in.band_residual_us) {
+    r["band_residual_us"] = *in.band_residual_us;
+  }
+  const auto cal = [&](const std::string& quantity, double value, double sigma) {
+    return json{{"kind", "sensor_model"}, {"key", in.model},    {"quantity", quantity},
+                {"value", value},         {"unit", "us"},        {"uncertainty", sigma}};
+  };
+  r["calibration"] = json::array({cal("exposure_us", in.exposure_us.value, in.exposure_us.sigma),
+                                  cal("line_time_us", in.line_time_us.value, in.line_time_us.sigma),
+                                  cal("stamp_to_measure_us", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma),
+                                  cal("measure_to_arrival_p50_us", q(0.5), q_sigma(0.5)),
+                                  cal("measure_to_arrival_p99_us", q(0.99), q_sigma(0.99)),
+                                  cal("measure_to_arrival_p999_us", q(0.999), q_sigma(0.999))});
+
+  const auto measure = [&](const std::string& name, double value, double sigma, const std::string& what) {
+    record::Measurement m;
+    m.name = name;
+    m.value = value;
+    m.unit = "us";
+    m.uncertainty = sigma;
+    m.description = what;
+    record.measure(m);
+  };
+  measure("exposure", in.exposure_us.value, in.exposure_us.sigma, "exposure of a row");
+  measure("line_time", in.line_time_us.value, in.line_time_us.sigma, "rolling-shutter row-to-row delay");
+  measure("stamp_to_measure", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma,
+          "t_measure (centre row's exposure midpoint) - driver stamp");
+  measure("measure_to_arrival_p50", q(0.5), q_sigma(0.5), "median age of a frame on arrival");
+  measure("measure_to_arrival_p99", q(0.99), q_sigma(0.99), "99th percentile age of a frame on arrival");
+  measure("measure_to_arrival_p999", q(0.999), q_sigma(0.999), "99.9th percentile age of a frame on arrival");
+
+  record.raw()["measure_to_arrival_histogram_us"] = in.histogram.buckets_json();
+  record.raw()["plots"] = json::array({histogram_plot(sorted, arrival), timing_plot(in)});
+}
+
+}  // namespace timerig::procedures::camera_latency

@@ -1,0 +1,68 @@
+#pragma once
+// The sensor timing model from LED observations, pure arithmetic (no devices, no clocks).
+//
+// One observation is one short flash seen in one frame: tau = flash centre - the frame's driver
+// stamp, and the row profile of the light the frame collected from it.
+//
+// Rolling shutter: row r of a frame exposes over [c + r*L, c + r*L + E] after the stamp. A flash
+// lights the rows whose window contains it; the light-weighted centroid row of the band is the row
+// whose window is centred on the flash, so tau = (c + E/2) + L * centroid: a straight line over
+// flashes at random phase, whose slope is the line time and whose value at the centre row is the
+// stamp -> t_measure offset. Summed over the band, the light is gain * width * E / L, and a fully
+// lit row holds gain * width: E = L * sum / plateau.
+//
+// Global shutter: every row shares [c, c + E]. A flash straddling an edge delivers the fraction of
+// its width inside the window, which places that edge to a fraction of the pulse width: the start
+// edge at t + w(1 - f), the end edge at t + f w (t = the flash's rising edge after the stamp).
+// Any residual slope of that fraction over rows is a line time too small to show as a band.
+
+#include <optional>
+#include <vector>
+
+namespace timerig::procedures::camera_latency {
+
+struct Estimate {
+  double value = 0.0;
+  double sigma = 0.0;  ///< one sigma
+};
+
+struct FlashObservation {
+  double tau_us = 0.0;    ///< flash centre - driver stamp
+  double width_us = 0.0;  ///< flash width
+  double centroid_row = 0.0;
+  double band_sum = 0.0;  ///< DN-rows
+  double plateau = 0.0;   ///< DN of a fully lit row
+  double light = 0.0;     ///< mean over all region rows, DN
+  double row_slope = 0.0; ///< d light / d row over the region, DN per row
+  bool touches_edge = false;  ///< the band reaches the region's first or last row
+  bool spans_region = false;  ///< the band covers every row of the region
+};
+
+struct RollingFit {
+  Estimate line_time_us;
+  Estimate exposure_us;
+  Estimate stamp_to_measure_us;
+  double residual_us = 0.0;
+  int used = 0;
+};
+
+struct GlobalFit {
+  Estimate exposure_us;
+  Estimate start_us;  ///< exposure start after the stamp
+  Estimate line_time_us;
+  Estimate stamp_to_measure_us;
+  int start_edges = 0;
+  int end_edges = 0;
+};
+
+/// nullopt with fewer than 8 observations clear of the region's edges.
+std::optional<RollingFit> fit_rolling(const std::vector<FlashObservation>& obs, double centre_row);
+
+/// `resolution_us`: the spacing of flash phases, the edge uncertainty when no flash straddled it.
+/// nullopt when no flash was fully inside the exposure.
+std::optional<GlobalFit> fit_global(const std::vector<FlashObservation>& obs, double resolution_us);
+
+/// The fraction of a full flash each observation collected (global shutter), from the brightest ones.
+double full_flash_light(const std::vector<FlashObservation>& obs);
+
+}  // namespace timerig::procedures::camera_latency
