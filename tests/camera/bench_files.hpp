@@ -1,0 +1,61 @@
+#pragma once
+// Bench files for the camera tests, written to a temporary folder so that every test reads its
+// camera the way the CLI does (through the bench parser and the factories).
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <fmt/format.h>
+
+namespace timerig::test {
+
+struct MockCameraSpec {
+  std::string shutter = "rolling";
+  double line_time_us = 30;
+  std::string stamp = "end_of_readout";
+  double stamp_offset_us = 150;
+  double exposure_us = 4000;
+  std::string pipeline = R"(
+      - {name: dma, dist: fixed, value_us: 900}
+      - {name: queue, dist: uniform, min_ms: 0.5, max_ms: 3}
+      - {name: usb, dist: lognormal, median_ms: 4, sigma: 0.25})";
+  double led_gain = 180;
+  double drop_prob = 0.002;
+  std::string extra;  ///< further bench sections
+};
+
+inline std::string write_camera_bench(const std::string& tag, const MockCameraSpec& s) {
+  const auto dir = std::filesystem::temp_directory_path() / "timerig-camera-tests";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / (tag + "-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream out(path);
+  out << fmt::format(R"(bench: camera-test
+seed: 11
+camera:
+  driver: mock
+  model: test-cam
+  mock:
+    width: 320
+    height: 240
+    fps: 30
+    exposure_us: {}
+    shutter: {}
+    line_time_us: {}
+    stamp: {}
+    stamp_offset_us: {}
+    clock: {{offset_s: 1000.0, drift_ppm: -12.0}}
+    pipeline:{}
+    noise: 2.0
+    drop_prob: {}
+    led_roi: {{x: 150, y: 0, width: 40, height: 240}}
+    led_gain: {}
+led: {{driver: mock, mock: {{jitter_us: 2}}}}
+{}
+)",
+                     s.exposure_us, s.shutter, s.line_time_us, s.stamp, s.stamp_offset_us, s.pipeline, s.drop_prob,
+                     s.led_gain, s.extra);
+  return path.string();
+}
+
+}  // namespace timerig::test
