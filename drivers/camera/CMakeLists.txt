@@ -5,7 +5,10 @@ add_library(timerig_camera STATIC
   mock_camera_params.cpp
   mock_camera.cpp
   camera_factory.cpp
-  tmp_backends.cpp
+  v4l2_camera.cpp
+  v4l2_stamps.cpp
+  aravis_camera.cpp
+  libcamera_camera.cpp
 )
 target_link_libraries(timerig_camera PUBLIC timerig_core timerig_led opencv_core opencv_imgproc
                       PRIVATE PkgConfig::ARAVIS PkgConfig::LIBCAMERA)

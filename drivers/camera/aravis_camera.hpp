@@ -1,0 +1,71 @@
+#pragma once
+// Aravis 0.8: GigE Vision and USB3 Vision cameras (and Aravis's own fake ones) behind FrameSource.
+//
+// Stamps: `camera_stamp` is the buffer's device timestamp (the camera's clock, ns);
+// `driver_stamp` is Aravis's system timestamp, taken when the host received the frame's first data
+// (GigE leader packet), moved from CLOCK_REALTIME onto the canonical monotonic clock by the
+// realtime-minus-monotonic offset read beside it; `arrival` is when the buffer was popped.
+// Buffers are handed out zero-copy and pushed back to the stream when the last Frame copy goes.
+// Buffers whose status is MISSING_PACKETS are delivered flagged `incomplete`; other failures count
+// in `failed`. GigE Vision 1.x block ids are 16 bits (65535 -> 1) and are unwrapped.
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/time/clock.hpp"
+#include "drivers/camera/frame_id_unwrapper.hpp"
+#include "drivers/camera/frame_source.hpp"
+
+typedef struct _ArvCamera ArvCamera;
+typedef struct _ArvStream ArvStream;
+
+namespace timerig::drivers::camera {
+
+class AravisCamera final : public FrameSource {
+ public:
+  AravisCamera(const std::string& device_id, std::string model, int buffers, const HostClock& clock);
+  ~AravisCamera() override;
+  AravisCamera(const AravisCamera&) = delete;
+  AravisCamera& operator=(const AravisCamera&) = delete;
+
+  [[nodiscard]] std::string name() const override { return "aravis:" + device_id_; }
+  [[nodiscard]] std::string model() const override { return model_; }
+  void start() override;
+  void stop() override;
+  void pump(Duration max_wait) override;
+  std::vector<Frame> take_frames() override;
+  [[nodiscard]] FrameCounters counters() const override { return counters_; }
+
+  void set_exposure(Duration exposure) override;
+  void set_gain(double gain) override;
+  void set_frame_rate(double fps) override;
+  void set_trigger_mode(TriggerMode mode) override;
+  void software_trigger() override;
+  void set_roi(const Roi& roi) override;
+  [[nodiscard]] std::optional<Duration> exposure() const override;
+  [[nodiscard]] std::optional<double> frame_rate() const override;
+
+  /// The Line input used in line-trigger mode ("Line0" by default, the GenICam name).
+  void set_trigger_line(std::string line) { trigger_line_ = std::move(line); }
+
+ private:
+  void create_stream();
+  void destroy_stream();
+
+  std::string device_id_;
+  std::string model_;
+  int buffers_;
+  const HostClock& clock_;
+  ArvCamera* camera_ = nullptr;
+  ArvStream* stream_ = nullptr;
+  bool gige_ = false;
+  bool running_ = false;
+  std::string trigger_line_ = "Line0";
+  FrameIdUnwrapper gige_ids_{1, 65535};
+  std::deque<Frame> queue_;
+  FrameCounters counters_;
+};
+
+}  // namespace timerig::drivers::camera

@@ -1,0 +1,128 @@
+// The Aravis backend for real: Aravis's fake GigE Vision camera serving the real protocol on
+// loopback (one per network namespace: the ctest entries hold a RESOURCE_LOCK), and the in-process
+// Fake interface with software trigger.
+
+#include <catch2/catch.hpp>
+
+#include <arv.h>
+
+#include "core/time/clock.hpp"
+#include "drivers/camera/aravis_camera.hpp"
+
+using namespace timerig;
+using namespace timerig::drivers::camera;
+
+namespace {
+std::vector<Frame> collect(AravisCamera& cam, std::size_t count, Duration timeout, const HostClock& clock) {
+  std::vector<Frame> frames;
+  const HostTime deadline = clock.now() + timeout;
+  while (frames.size() < count && clock.now() < deadline) {
+    cam.pump(milliseconds(100));
+    for (auto& f : cam.take_frames()) {
+      // Keep only the metadata: the buffers go back to the stream as the copies are dropped.
+      f.owner.reset();
+      f.data = nullptr;
+      frames.push_back(std::move(f));
+    }
+  }
+  return frames;
+}
+}  // namespace
+
+TEST_CASE("aravis: 120 frames from the fake GigE Vision camera on loopback, ids and stamps checked") {
+  ArvGvFakeCamera* fake = arv_gv_fake_camera_new("127.0.0.1", "TIMERIG01");
+  REQUIRE(fake != nullptr);
+  REQUIRE(arv_gv_fake_camera_is_running(fake));
+  MonotonicHostClock clock;
+  {
+    AravisCamera cam("127.0.0.1", "", 16, clock);
+    CHECK(cam.model() == "Fake");
+    cam.set_frame_rate(100.0);
+    cam.set_exposure(microseconds(2000));
+    REQUIRE(cam.exposure().has_value());
+    CHECK(to_microseconds(*cam.exposure()) == Approx(2000).margin(1));
+    cam.start();
+    const auto frames = collect(cam, 120, seconds(15), clock);
+    cam.stop();
+    REQUIRE(frames.size() >= 120);
+    std::size_t gaps = 0;
+    bool wrapped = false;
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+      const auto& a = frames[i - 1];
+      const auto& b = frames[i];
+      CHECK(b.id > a.id);  // extended ids keep increasing through the 16-bit wrap
+      gaps += b.id - a.id - 1;
+      wrapped = wrapped || b.raw_id < a.raw_id;
+      REQUIRE(b.camera_stamp.has_value());
+      REQUIRE(a.camera_stamp.has_value());
+      CHECK(*b.camera_stamp > *a.camera_stamp);
+      CHECK(b.arrival >= a.arrival);
+    }
+    CHECK(gaps <= frames.size() / 50);
+    // The camera clock advances at least one frame period (10 ms) per id (the fake's thread sleeps
+    // a period after each frame, so a loaded machine stretches it), and the host's system stamps
+    // see the same mean period as the camera's own clock.
+    const double ids = static_cast<double>(frames.back().id - frames.front().id);
+    const double camera_ms = to_milliseconds(*frames.back().camera_stamp - *frames.front().camera_stamp) / ids;
+    const double host_ms = to_milliseconds(*frames.back().driver_stamp - *frames.front().driver_stamp) / ids;
+    CHECK(camera_ms >= 9.9);
+    CHECK(camera_ms < 20.0);
+    CHECK(host_ms == Approx(camera_ms).epsilon(0.03));
+    INFO("first raw id " << frames.front().raw_id);
+    CHECK((wrapped || frames.front().raw_id + frames.size() < 65535));
+    for (const auto& f : frames) {
+      CHECK(f.width == 512);
+      CHECK(f.height == 512);
+      CHECK(f.format == PixelFormat::mono8);
+      CHECK_FALSE(f.incomplete);
+      REQUIRE(f.driver_stamp.has_value());
+      // The system stamp (first packet in) precedes our pop, by less than a frame's worth of slack.
+      CHECK(*f.driver_stamp <= f.arrival + milliseconds(1));
+      CHECK(f.arrival - *f.driver_stamp < milliseconds(500));
+    }
+    CHECK(cam.counters().delivered == frames.size());
+  }
+  g_object_unref(fake);
+}
+
+TEST_CASE("aravis: the in-process Fake camera exposes once per software trigger, zero-copy") {
+  arv_enable_interface("Fake");
+  MonotonicHostClock clock;
+  AravisCamera cam("Fake_1", "", 4, clock);
+  cam.set_trigger_mode(TriggerMode::software);
+  cam.start();
+  // Aravis's fake delivers one frame as acquisition starts, then waits for triggers; a free-running
+  // camera would deliver a dozen in this time.
+  cam.pump(milliseconds(500));
+  std::vector<Frame> frames = cam.take_frames();
+  CHECK(frames.size() <= 1);
+  for (int i = 0; i < 5; ++i) {
+    cam.software_trigger();
+    const HostTime deadline = clock.now() + seconds(5);
+    std::size_t before = frames.size();
+    while (frames.size() == before && clock.now() < deadline) {
+      cam.pump(milliseconds(50));
+      for (auto& f : cam.take_frames()) {
+        if (!frames.empty()) {
+          f.owner.reset();  // hand the buffer back; the first frame keeps one of the four
+          f.data = nullptr;
+        }
+        frames.push_back(std::move(f));
+      }
+    }
+  }
+  cam.pump(milliseconds(300));
+  for (auto& f : cam.take_frames()) {
+    frames.push_back(std::move(f));
+  }
+  cam.stop();
+  // One frame per trigger, plus the fake's frame at acquisition start, which may come late.
+  REQUIRE(frames.size() >= 5);
+  CHECK(frames.size() <= 7);
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    CHECK(frames[i].id == frames[i - 1].id + 1);
+  }
+  // The first frame still holds its buffer (zero-copy): its pixels are readable through a cv::Mat view.
+  CHECK(frames.front().data != nullptr);
+  CHECK(frames.front().view().cols == frames.front().width);
+}
