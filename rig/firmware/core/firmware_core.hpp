@@ -44,6 +44,8 @@ class FirmwareCore {
   /// The extended counter now (reads the hardware).
   uint64_t now_ticks() { return clock_.update(hal_.counter()); }
 
+  /// The extended counter as of the last hardware read (no new read: for simulators' ground truth).
+  [[nodiscard]] uint64_t last_extended_ticks() const { return clock_.last(); }
   [[nodiscard]] uint32_t frames_rejected() const { return frames_rejected_; }
   [[nodiscard]] uint32_t edges_dropped() const { return edges_.dropped(); }
   [[nodiscard]] uint32_t edges_pending() const { return edges_.size(); }

@@ -1,0 +1,49 @@
+#pragma once
+// Ground truth of a simulated rig, from the bench's `rig: {driver: sim, mock: {...}}` section:
+//
+//   rig:
+//     driver: sim
+//     serial: SIM-RIG-0001
+//     mock:
+//       offset_s: 12.5          # rig time - host time at host time 0
+//       drift_ppm: 23.0         # oscillator frequency error
+//       random_walk_ppm: 0.002  # frequency noise, ppm per sqrt(s)
+//       boot_at_s: 0            # the rig powers up then (silent before)
+//       reset_at_s: [300]       # resets: the counter restarts at 0, the boot counter increments
+//       link: {latency_us: 400, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50],
+//              asymmetry_us: 0, loss_prob: 0.005, corrupt_prob: 0.002}
+//
+// Every key is checked with file:line:key errors; unknown keys are errors too.
+
+#include <string>
+#include <vector>
+
+#include "core/config/config_node.hpp"
+#include "core/sim/oscillator.hpp"
+
+namespace timerig::rig::sim_port {
+
+struct SimLinkParams {
+  double latency_us = 400.0;  ///< one-way base latency
+  double jitter_us = 0.0;     ///< mean of the non-negative (exponential) queueing delay, per direction
+  double spike_prob = 0.0;    ///< chance that one direction of one message is delayed by a spike
+  double spike_min_ms = 20.0;
+  double spike_max_ms = 50.0;
+  double asymmetry_us = 0.0;  ///< extra one-way delay host -> rig (negative: rig -> host is slower)
+  double loss_prob = 0.0;     ///< chance that a message is lost, per direction
+  double corrupt_prob = 0.0;  ///< chance that one byte of a message is flipped, per direction
+};
+
+struct SimRigParams {
+  std::string serial = "SIM-RIG-0001";
+  sim::OscillatorParams oscillator;
+  double boot_at_s = 0.0;
+  std::vector<double> reset_at_s;
+  SimLinkParams link;
+
+  /// Reads the whole `rig:` section (driver, serial, mock, ...). `extra_keys` are keys of the
+  /// section that other layers read (the host driver's own settings).
+  static SimRigParams parse(const config::ConfigNode& rig_section, const std::vector<std::string>& extra_keys = {});
+};
+
+}  // namespace timerig::rig::sim_port
