@@ -71,8 +71,7 @@ std::optional<SyncExchange> RigClient::timesync(Duration timeout) {
   return last_exchange_;
 }
 
-std::uint32_t RigClient::schedule_pulse(std::uint8_t channel, RigTime at, Duration width,
-                                        protocol::Polarity polarity) {
+std::uint32_t RigClient::schedule_pulse(std::uint8_t channel, RigTime at, Duration width, protocol::Polarity polarity) {
   protocol::SchedulePulse request{};
   request.pulse_id = next_pulse_id_++;
   request.at_ticks = rig_to_ticks(at);
@@ -154,8 +153,11 @@ std::uint64_t RigClient::rig_to_ticks(RigTime t) const {
 void RigClient::receive(HostTime arrival, std::span<const std::uint8_t> bytes) {
   for (const std::uint8_t b : bytes) {
     switch (decoder_.push(b)) {
-      case protocol::FrameDecoder::Result::pending: break;
-      case protocol::FrameDecoder::Result::frame: handle(decoder_.frame(), arrival); break;
+      case protocol::FrameDecoder::Result::pending:
+        break;
+      case protocol::FrameDecoder::Result::frame:
+        handle(decoder_.frame(), arrival);
+        break;
       case protocol::FrameDecoder::Result::error:
         ++stats_.frames_rejected;
         spdlog::debug("{}: rejected frame from rig: {}", link_.name(), protocol::error_code_name(decoder_.error()));
@@ -201,7 +203,10 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
       fresh.edge_log_capacity = id.edge_log_capacity;
       if (id.nonce == 0) {
         // The announcement of a boot: if we knew the rig already, it has reset.
-        if (identified_) {
+        if (!identified_) {
+          identity_ = fresh;
+          identified_ = true;
+        } else {
           const std::uint32_t boots = fresh.boot_counter;
           fresh.boot_counter = identity_.boot_counter;
           identity_ = fresh;
@@ -270,7 +275,9 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
                     protocol::error_code_name(static_cast<protocol::ErrorCode>(e.code)), e.request_seq);
       break;
     }
-    default: ++stats_.frames_rejected; break;  // a host -> rig message coming back
+    default:
+      ++stats_.frames_rejected;
+      break;  // a host -> rig message coming back
   }
 }
 

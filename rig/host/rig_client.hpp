@@ -54,7 +54,7 @@ struct RigPulseReport {
 
 struct RigClientStats {
   std::uint64_t frames_received = 0;
-  std::uint64_t frames_rejected = 0;  ///< failed COBS/CRC/length on the host side
+  std::uint64_t frames_rejected = 0;    ///< failed COBS/CRC/length on the host side
   std::uint64_t rig_frames_missed = 0;  ///< gaps in the rig's sequence numbers
   std::uint64_t errors_from_rig = 0;
   std::uint64_t resets_seen = 0;

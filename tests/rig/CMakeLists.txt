@@ -30,3 +30,8 @@ timerig_add_test_suite(rig_firmware_core_tests
   SOURCES test_firmware_core.cpp
   LIBS timerig_rig_firmware_core
   LABELS rig)
+
+timerig_add_test_suite(rig_host_tests
+  SOURCES test_sim_rig.cpp
+  LIBS timerig_rig_host
+  LABELS rig)

@@ -71,7 +71,9 @@ void SimLink::do_close() {
 void SimRig::boot() {
   ++generation_;
   ++boots_;
-  boot_local_ns_ = oscillator_.local_ns(world_.now());
+  // The first boot shows the oscillator's own reading (rig time = offset_s + (1 + drift) * host
+  // time); after a reset the hardware counter starts again from zero.
+  boot_local_ns_ = boots_ == 1 ? 0 : oscillator_.local_ns(world_.now());
   count_adjust_ = 0;
   poll_pending_ = false;
   for (auto& events : armed_events_) {

@@ -1,0 +1,105 @@
+#include "rig/host/rig_device.hpp"
+
+#include <algorithm>
+#include <mutex>
+
+#include <fmt/format.h>
+
+#include "rig/firmware/ports/sim/sim_rig.hpp"
+#include "rig/host/hid_link.hpp"
+#include "rig/host/rig_pulse_output.hpp"
+#include "rig/host/usb_link.hpp"
+
+namespace timerig::rig::host {
+
+namespace {
+
+std::map<std::string, LinkOpener>& registry() {
+  static std::map<std::string, LinkOpener> drivers = {
+      {"hid", [](const config::DeviceConfig& section, Runtime& runtime) { return open_hid_link(section, runtime); }},
+      {"usb", [](const config::DeviceConfig& section, Runtime& runtime) { return open_usb_link(section, runtime); }},
+      // "qemu" and "serial" are registered by the modules that implement them.
+  };
+  return drivers;
+}
+
+}  // namespace
+
+void register_rig_link_driver(const std::string& driver, LinkOpener opener) { registry()[driver] = std::move(opener); }
+
+std::vector<std::string> rig_link_drivers() {
+  std::vector<std::string> names = {"sim"};
+  for (const auto& [name, opener] : registry()) {
+    names.push_back(name);
+  }
+  return names;
+}
+
+RigDevice::RigDevice(std::unique_ptr<Link> link, Runtime& runtime, std::unique_ptr<ClockSyncEstimator> estimator,
+                     std::string driver, Duration lead_time)
+    : link_(std::move(link)), driver_(std::move(driver)), lead_time_(lead_time) {
+  if (auto* real = dynamic_cast<RealRuntime*>(&runtime)) {
+    real->add_pump([link = link_.get()](Duration max_wait) { link->poll(max_wait); });
+  }
+  client_ = std::make_unique<RigClient>(*link_, runtime);
+  sync_ = std::make_unique<RigSync>(*client_, std::move(estimator));
+}
+
+RigDevice::~RigDevice() {
+  sync_.reset();
+  client_.reset();
+  link_.reset();
+}
+
+std::unique_ptr<drivers::PulseOutput> RigDevice::pulse_output(std::uint8_t channel, std::string name) {
+  if (client_->identified() && channel >= client_->identity().output_channels) {
+    throw BadInput(fmt::format("rig {} has {} output channels; channel {} does not exist", client_->identity().serial,
+                               client_->identity().output_channels, channel));
+  }
+  return std::make_unique<RigPulseOutput>(*this, channel, std::move(name));
+}
+
+std::vector<RigPulseReport> RigDevice::take_pulses(std::uint8_t channel) {
+  for (auto& report : client_->take_pulses()) {
+    pulses_by_channel_[report.channel].push_back(report);
+  }
+  std::vector<RigPulseReport> out;
+  out.swap(pulses_by_channel_[channel]);
+  return out;
+}
+
+std::unique_ptr<RigDevice> open_rig(const config::Bench& bench, Runtime& runtime,
+                                    std::unique_ptr<ClockSyncEstimator> estimator) {
+  const config::DeviceConfig& section = bench.device("rig");
+  const Duration lead = from_milliseconds(section.node.number_or("lead_time_ms", 100.0, config::Range::positive()));
+  if (section.driver == "sim") {
+    sim::SimWorld* world = runtime.world();
+    if (world == nullptr) {
+      section.node.fail("driver", "a driver of real hardware: the sim rig needs a simulated bench");
+    }
+    auto params = sim_port::SimRigParams::parse(section.node, {"lead_time_ms"});
+    const bool boots_now = params.boot_at_s <= runtime.now().seconds() + 1e-3;
+    auto rig = std::make_shared<sim_port::SimRig>(*world, std::move(params));
+    auto device = std::make_unique<RigDevice>(rig->make_link(), runtime, std::move(estimator), "sim", lead);
+    device->set_sim_rig(rig);
+    // A rig that boots later than now is greeted when it announces itself.
+    if (boots_now) {
+      device->client().hello();
+    }
+    return device;
+  }
+  const auto it = registry().find(section.driver);
+  if (it == registry().end()) {
+    std::string known;
+    for (const auto& name : rig_link_drivers()) {
+      known += (known.empty() ? "" : ", ") + name;
+    }
+    section.node.fail("driver", "one of " + known);
+  }
+  auto device =
+      std::make_unique<RigDevice>(it->second(section, runtime), runtime, std::move(estimator), section.driver, lead);
+  device->client().hello();
+  return device;
+}
+
+}  // namespace timerig::rig::host

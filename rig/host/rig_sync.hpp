@@ -1,0 +1,59 @@
+#pragma once
+// Clock sync running in the background of a session: a timesync exchange every 1/rate seconds
+// (bursts allowed), each reply fed to the estimator, the estimator reset when the rig resets. It is
+// driven by the Runtime: events of the simulated world's scheduler, or a pump of the real runtime,
+// so a procedure that only waits still keeps the clock model fresh.
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "core/runtime/runtime.hpp"
+#include "rig/host/rig_client.hpp"
+#include "rig/sync/clock_sync_estimator.hpp"
+
+namespace timerig::rig::host {
+
+class RigSync {
+ public:
+  /// Called for every exchange with whether the estimator accepted it.
+  using Observer = std::function<void(const SyncExchange&, bool accepted)>;
+
+  RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimator);
+  ~RigSync();
+  RigSync(const RigSync&) = delete;
+  RigSync& operator=(const RigSync&) = delete;
+
+  /// Starts periodic exchanges at `rate_hz`, `burst` exchanges each time, spaced `burst_gap` apart.
+  void start(double rate_hz, int burst = 1, Duration burst_gap = milliseconds(5));
+  void stop();
+  [[nodiscard]] bool running() const { return running_; }
+
+  [[nodiscard]] SyncEstimate estimate(HostTime at) const { return estimator_->estimate(at); }
+  [[nodiscard]] const ClockSyncEstimator& estimator() const { return *estimator_; }
+  void observe(Observer observer) { observers_.push_back(std::move(observer)); }
+  [[nodiscard]] std::uint64_t accepted() const { return accepted_; }
+  [[nodiscard]] std::uint64_t rejected() const { return rejected_; }
+  [[nodiscard]] std::uint64_t resets() const { return resets_; }
+
+ private:
+  void tick();
+  void schedule_next(HostTime when);
+
+  RigClient& client_;
+  std::unique_ptr<ClockSyncEstimator> estimator_;
+  std::vector<Observer> observers_;
+  Duration period_{seconds(1)};
+  Duration burst_gap_{milliseconds(5)};
+  int burst_ = 1;
+  bool running_ = false;
+  HostTime next_due_;
+  std::uint64_t accepted_ = 0;
+  std::uint64_t rejected_ = 0;
+  std::uint64_t resets_ = 0;
+  // Shared with scheduled events and pumps that may outlive this object.
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+  std::uint64_t epoch_ = 0;  // bumps on start/stop so stale scheduled ticks do nothing
+};
+
+}  // namespace timerig::rig::host
