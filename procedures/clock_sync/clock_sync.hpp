@@ -1,0 +1,79 @@
+#pragma once
+// The clock-sync procedure behind `timerig sync`: runs ping-pong exchanges with the rig for a
+// duration, publishes the estimate once a second (offset rig - host, drift, uncertainty,
+// convergence, the last RTT) and ends with a record. On a simulated rig every second also carries
+// the simulator's true offset, which the estimator never sees, and the record judges the estimate
+// against it: p99 error after convergence, time to converge, band violations, re-convergence after
+// resets.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/record/record.hpp"
+#include "procedures/session.hpp"
+#include "rig/sync/clock_sync_estimator.hpp"
+
+namespace timerig::procedures {
+
+struct SyncSecond {
+  double t_host_s = 0;
+  double offset_us = 0;  ///< rig time - canonical host time
+  double drift_ppm = 0;
+  double uncertainty_us = 0;  ///< one sigma
+  bool converged = false;
+  std::optional<double> rtt_us;           ///< the last exchange's RTT in this second, if any
+  std::optional<double> truth_offset_us;  ///< simulated rigs only
+  std::size_t samples_used = 0;
+  bool empty = true;
+};
+
+/// One exchange as the rig reported it: host stamps in ns, rig stamps in timer ticks.
+struct ExchangeRow {
+  std::int64_t t1_ns = 0;
+  std::uint64_t t2_ticks = 0;
+  std::uint64_t t3_ticks = 0;
+  std::int64_t t4_ns = 0;
+  bool accepted = false;
+};
+
+struct SyncOptions {
+  Duration duration = seconds(600);
+  double rate_hz = 1.0;
+  int burst = 1;
+  std::string estimator = "robust";
+  /// Errors are judged against this band: |estimate - truth| <= band_sigmas * uncertainty.
+  double band_sigmas = 3.0;
+  std::function<void(const SyncSecond&)> on_second;
+  /// Every exchange, with whether the estimator used it.
+  std::function<void(const ExchangeRow&)> on_exchange;
+};
+
+struct SyncSummary {
+  std::size_t seconds = 0;
+  std::size_t exchanges = 0;
+  std::size_t accepted = 0;
+  std::size_t rejected = 0;
+  std::size_t resets = 0;
+  std::optional<double> convergence_time_s;  ///< first convergence, from the start
+  /// After each reset: seconds until converged again (nothing if it never did).
+  std::vector<std::optional<double>> reconvergence_s;
+  std::optional<double> p99_error_us;  ///< converged seconds, simulated rigs only
+  std::optional<double> max_error_us;
+  std::size_t band_checked = 0;
+  std::size_t band_violations = 0;
+  SyncSecond final;
+};
+
+struct SyncRun {
+  record::Record record;
+  SyncSummary summary;
+  std::vector<SyncSecond> seconds;
+};
+
+/// Runs the procedure on the session's rig. Device failures end it with a partial record.
+SyncRun run_clock_sync(Session& session, const SyncOptions& options);
+
+}  // namespace timerig::procedures
