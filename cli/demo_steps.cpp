@@ -5,8 +5,10 @@
 
 #include <fmt/format.h>
 
+#include "cli/cli_common.hpp"
 #include "core/config/airframe.hpp"
 #include "core/errors.hpp"
+#include "procedures/camera_latency/camera_latency.hpp"
 
 namespace timerig::cli {
 
@@ -16,7 +18,20 @@ using Step = std::function<DemoStepResult(const DemoOptions&)>;
 std::vector<std::pair<std::string, Step>> demo_steps() {
   // Procedures join this list as they land; each runs on its own fresh session of the same bench
   // and seed so that the steps stay independent and each record is reproducible on its own.
-  return {};
+  std::vector<std::pair<std::string, Step>> steps;
+  steps.emplace_back("camera-latency", [](const DemoOptions& o) {
+    namespace cl = procedures::camera_latency;
+    auto session = open_session(o.session);
+    const auto record = cl::run(*session, cl::options_from_bench(session->bench(), 0));
+    DemoStepResult result{"camera-latency", write_outputs(record, *session), "", exit_code_for(record)};
+    const auto& r = record.results();
+    result.summary = r.contains("shutter")
+                         ? fmt::format("{} shutter, t_measure->arrival p99 {:.2f} ms", r["shutter"].get<std::string>(),
+                                       r["measure_to_arrival_us"]["p99"].get<double>() / 1e3)
+                         : std::string("failed: see the record's error");
+    return result;
+  });
+  return steps;
 }
 }  // namespace
 

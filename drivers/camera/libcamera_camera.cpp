@@ -252,8 +252,8 @@ void LibcameraCamera::set_trigger_mode(TriggerMode mode) {
 void LibcameraCamera::software_trigger() { throw DeviceError("libcamera: no software trigger"); }
 
 void LibcameraCamera::set_roi(const Roi& roi) {
-  impl_->controls.set(lc::controls::ScalerCrop, lc::Rectangle(roi.x, roi.y, static_cast<unsigned>(roi.width),
-                                                              static_cast<unsigned>(roi.height)));
+  impl_->controls.set(lc::controls::ScalerCrop,
+                      lc::Rectangle(roi.x, roi.y, static_cast<unsigned>(roi.width), static_cast<unsigned>(roi.height)));
 }
 
 std::optional<Duration> LibcameraCamera::exposure() const { return impl_->last_exposure; }

@@ -103,8 +103,8 @@ void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exp
   truth.id = index;
   truth.start_of_exposure = start;
   truth.end_of_readout = end;
-  truth.measure = start + Duration{static_cast<std::int64_t>(params_.line_time.count() * (params_.height - 1) / 2)} +
-                  exposure / 2;
+  truth.measure =
+      start + Duration{static_cast<std::int64_t>(params_.line_time.count() * (params_.height - 1) / 2)} + exposure / 2;
   Duration pipeline{0};
   for (const auto& stage : params_.pipeline) {
     pipeline += stage.latency->sample(pipeline_rng_);
@@ -198,8 +198,8 @@ void MockCamera::software_trigger() {
 void MockCamera::set_roi(const Roi& roi) {
   if (roi.x < 0 || roi.y < 0 || roi.width <= 0 || roi.height <= 0 || roi.x + roi.width > params_.width ||
       roi.y + roi.height > params_.height) {
-    throw DeviceError(fmt::format("mock camera: ROI {}x{}+{}+{} outside the {}x{} sensor", roi.width, roi.height,
-                                  roi.x, roi.y, params_.width, params_.height));
+    throw DeviceError(fmt::format("mock camera: ROI {}x{}+{}+{} outside the {}x{} sensor", roi.width, roi.height, roi.x,
+                                  roi.y, params_.width, params_.height));
   }
   roi_ = roi;
 }

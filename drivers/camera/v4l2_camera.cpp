@@ -232,9 +232,7 @@ void V4l2Camera::set_trigger_mode(TriggerMode mode) {
   }
 }
 
-void V4l2Camera::software_trigger() {
-  throw DeviceError(fmt::format("v4l2 {}: no software trigger in V4L2", device_));
-}
+void V4l2Camera::software_trigger() { throw DeviceError(fmt::format("v4l2 {}: no software trigger in V4L2", device_)); }
 
 void V4l2Camera::set_roi(const Roi& roi) {
   v4l2_selection sel{};

@@ -1,11 +1,10 @@
 #pragma once
 // Builds the bench's LED output from its `led:` section:
 //   led: {driver: mock, mock: {jitter_us: 2}}   a MockPulseOutput on the world line kMockLedLine
-//   led: {driver: rig, channel: N}              the rig's output N (sim::rig_output_line(N)), built by
-//                                               the builder the rig host driver registers under "rig"
-// and names the world line the LED lights, so a mock camera can look at it.
+// and names the world line the bench's LED lights (for `led: {driver: rig, channel: N}` the rig's
+// output line sim::rig_output_line(N)), so a mock camera can look at it. The rig's own output is
+// built with the rig (procedures/camera_latency/led_output.hpp), which owns the connection.
 
-#include <functional>
 #include <memory>
 #include <string>
 
@@ -17,12 +16,7 @@ namespace timerig::drivers {
 
 inline const std::string kMockLedLine = "led.mock";
 
-using PulseOutputBuilder = std::function<std::unique_ptr<PulseOutput>(const config::DeviceConfig&, Runtime&)>;
-
-/// Lets a module that owns a pulse-output backend (the rig host driver) make it available by name.
-void register_pulse_output_driver(const std::string& driver, PulseOutputBuilder builder);
-
-/// The LED output the bench describes; BadInput (file:line:key) for an unknown or malformed section.
+/// The mock LED output of a `led: {driver: mock}` section; BadInput (file:line:key) otherwise.
 std::unique_ptr<PulseOutput> make_led_output(const config::DeviceConfig& led, Runtime& runtime);
 
 /// The world line the bench's LED drives (empty when the LED is not simulated).

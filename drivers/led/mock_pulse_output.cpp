@@ -16,8 +16,7 @@ std::uint32_t MockPulseOutput::schedule(HostTime at, Duration width) {
   const SimTime now = world_.now();
   const SimTime requested = sim::to_sim(at);
   const bool late = requested < now;
-  const SimTime edge =
-      std::max(now, (late ? now : requested) + from_seconds(rng_.normal(0.0, to_seconds(jitter_))));
+  const SimTime edge = std::max(now, (late ? now : requested) + from_seconds(rng_.normal(0.0, to_seconds(jitter_))));
   FiredPulse pulse;
   pulse.id = id;
   pulse.fired = late ? sim::to_host(now) : at;

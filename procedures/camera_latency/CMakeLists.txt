@@ -4,6 +4,7 @@ add_library(timerig_camera_latency STATIC
   timing_fit.cpp
   results.cpp
   camera_latency.cpp
+  led_output.cpp
 )
-target_link_libraries(timerig_camera_latency PUBLIC timerig_procedures timerig_camera timerig_led opencv_core opencv_imgproc)
+target_link_libraries(timerig_camera_latency PUBLIC timerig_procedures timerig_camera timerig_led timerig_rig_host opencv_core opencv_imgproc)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_camera_latency)

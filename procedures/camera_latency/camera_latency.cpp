@@ -5,16 +5,17 @@
 #include <map>
 
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
 #include <spdlog/spdlog.h>
+#include <opencv2/core.hpp>
 
 #include "core/errors.hpp"
 #include "core/stats/latency_histogram.hpp"
 #include "drivers/camera/camera_factory.hpp"
 #include "drivers/led/led_factory.hpp"
 #include "procedures/camera_latency/led_detector.hpp"
-#include "procedures/camera_latency/timing_fit.hpp"
+#include "procedures/camera_latency/led_output.hpp"
 #include "procedures/camera_latency/results.hpp"
+#include "procedures/camera_latency/timing_fit.hpp"
 
 namespace timerig::procedures::camera_latency {
 
@@ -30,10 +31,11 @@ Options options_from_bench(const config::Bench& bench, int flashes) {
       node->expect_keys({"pulse_us", "flash_spacing_frames", "phase_sweep", "sweep_flashes", "dark_frames", "flashes"});
       o.flashes = static_cast<int>(node->integer_or("flashes", o.flashes, config::Range::between(10, 1000000)));
       o.pulse = from_microseconds(node->number_or("pulse_us", 200.0, config::Range::between(1.0, 1e5)));
-      o.flash_spacing_frames =
-          static_cast<int>(node->integer_or("flash_spacing_frames", o.flash_spacing_frames, config::Range::between(3, 100)));
+      o.flash_spacing_frames = static_cast<int>(
+          node->integer_or("flash_spacing_frames", o.flash_spacing_frames, config::Range::between(3, 100)));
       o.phase_sweep = node->boolean_or("phase_sweep", o.phase_sweep);
-      o.sweep_flashes = static_cast<int>(node->integer_or("sweep_flashes", o.sweep_flashes, config::Range::between(4, 10000)));
+      o.sweep_flashes =
+          static_cast<int>(node->integer_or("sweep_flashes", o.sweep_flashes, config::Range::between(4, 10000)));
       o.dark_frames = static_cast<int>(node->integer_or("dark_frames", o.dark_frames, config::Range::between(2, 1000)));
     }
   }
@@ -390,7 +392,8 @@ std::vector<FlashObservation> Run::observations() {
     const HostTime bound = f.stamp + from_microseconds(e_end_hi_us_);
     auto it = std::upper_bound(fired_.begin(), fired_.end(), bound,
                                [](HostTime t, const FiredPulse& p) { return t < p.fired; });
-    if (it == fired_.begin() || bound - std::prev(it)->fired > spacing + Duration{static_cast<std::int64_t>(clock_.period_ns)}) {
+    if (it == fired_.begin() ||
+        bound - std::prev(it)->fired > spacing + Duration{static_cast<std::int64_t>(clock_.period_ns)}) {
       ++unexplained;
       continue;
     }
@@ -416,19 +419,22 @@ std::vector<FlashObservation> Run::observations() {
                                  fired_.size(), to_microseconds(options_.pulse)));
   }
   if (considered > 0 && static_cast<double>(lit) > 0.9 * static_cast<double>(considered)) {
-    throw LedFailure(fmt::format("the LED was seen in every frame ({} of {}): it is stuck on, or the region holds "
-                                 "another light",
-                                 lit, considered));
+    throw LedFailure(
+        fmt::format("the LED was seen in every frame ({} of {}): it is stuck on, or the region holds "
+                    "another light",
+                    lit, considered));
   }
   if (static_cast<double>(unexplained) > 0.1 * static_cast<double>(lit)) {
-    throw LedFailure(fmt::format("light in {} of {} lit frames matches no flash: another light or flicker in the "
-                                 "LED region",
-                                 unexplained, lit));
+    throw LedFailure(
+        fmt::format("light in {} of {} lit frames matches no flash: another light or flicker in the "
+                    "LED region",
+                    unexplained, lit));
   }
   if (static_cast<double>(saturated) > 0.05 * static_cast<double>(out.size())) {
-    throw LedFailure(fmt::format("the LED saturates the sensor in {} of {} flashes: shorten pulse_us, dim the LED or "
-                                 "lower the gain",
-                                 saturated, out.size()));
+    throw LedFailure(
+        fmt::format("the LED saturates the sensor in {} of {} flashes: shorten pulse_us, dim the LED or "
+                    "lower the gain",
+                    saturated, out.size()));
   }
   return out;
 }
@@ -441,8 +447,7 @@ record::Record Run::execute() {
     real->add_pump([this](Duration max_wait) { camera_.pump(max_wait); });
   }
   bool ok = record_.phase("frame_clock", clock_s, [this] { phase_frame_clock(); }) &&
-            record_.phase("locate", clock_s, [this] { phase_locate(); }) &&
-            record_.phase("flashes", clock_s, [this] {
+            record_.phase("locate", clock_s, [this] { phase_locate(); }) && record_.phase("flashes", clock_s, [this] {
               phase_flashes();
               const auto obs = observations();
               std::size_t spanning = 0;
@@ -472,9 +477,10 @@ void Run::analyse() {
   if (rolling_) {
     rolling_fit_ = fit_rolling(obs, centre_row);
     if (!rolling_fit_) {
-      throw LedFailure(fmt::format("only {} flashes lit a band clear of the frame's edges; at least 8 are needed "
-                                   "(more --flashes)",
-                                   obs.size()));
+      throw LedFailure(
+          fmt::format("only {} flashes lit a band clear of the frame's edges; at least 8 are needed "
+                      "(more --flashes)",
+                      obs.size()));
     }
     exposure = rolling_fit_->exposure_us;
     line_time = rolling_fit_->line_time_us;
@@ -510,11 +516,11 @@ void Run::analyse() {
     ages_us.push_back(age);
     histogram.add(from_microseconds(age));
   }
-  write_results(record_,
-                ResultsInput{camera_.model(), rolling_, exposure, line_time, stamp_to_measure, ages_us, histogram,
-                             obs, dropped, duplicated, incomplete, fired_.size(), roi_, stamp_meaning_,
-                             rolling_fit_ ? std::optional<double>(rolling_fit_->residual_us) : std::nullopt,
-                             centre_row});
+  write_results(
+      record_,
+      ResultsInput{camera_.model(), rolling_, exposure, line_time, stamp_to_measure, ages_us, histogram, obs, dropped,
+                   duplicated, incomplete, fired_.size(), roi_, stamp_meaning_,
+                   rolling_fit_ ? std::optional<double>(rolling_fit_->residual_us) : std::nullopt, centre_row});
 }
 
 }  // namespace
@@ -525,7 +531,7 @@ record::Record run(Session& session, FrameSource& camera, drivers::PulseOutput& 
 
 record::Record run(Session& session, const Options& options) {
   auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
-  auto led = drivers::make_led_output(session.bench().device("led"), session.runtime());
+  auto led = open_led(session);
   return run(session, *camera, *led, options);
 }
 

@@ -27,8 +27,8 @@ std::optional<LedLocation> locate_led(const cv::Mat& dark, const cv::Mat& lit, d
 void row_profile(const cv::Mat& frame, const cv::Rect& roi, std::vector<float>& out);
 
 struct Band {
-  int first = 0;  ///< first row of the band (index into the profile)
-  int last = 0;   ///< last row, inclusive
+  int first = 0;          ///< first row of the band (index into the profile)
+  int last = 0;           ///< last row, inclusive
   double sum = 0.0;       ///< total light over the band and `margin` rows either side
   double centroid = 0.0;  ///< light-weighted mean row over the same rows
   double peak = 0.0;

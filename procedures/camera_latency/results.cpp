@@ -110,20 +110,12 @@ void write_results(record::Record& record, const ResultsInput& in) {
   }
   const double sd = sorted.size() > 1 ? std::sqrt(ss / static_cast<double>(sorted.size() - 1)) : 0.0;
 
-  json arrival{{"p50", q(0.5)},
-               {"p90", q(0.9)},
-               {"p99", q(0.99)},
-               {"p999", q(0.999)},
-               {"max", sorted.back()},
-               {"min", sorted.front()},
-               {"mean", mean},
-               {"n", sorted.size()}};
-  arrival["uncertainty_us"] = json{{"p50", q_sigma(0.5)},
-                                   {"p90", q_sigma(0.9)},
-                                   {"p99", q_sigma(0.99)},
-                                   {"p999", q_sigma(0.999)},
-                                   {"max", s2m_sigma},
-                                   {"mean", std::hypot(sd / std::sqrt(static_cast<double>(sorted.size())), s2m_sigma)}};
+  json arrival{{"p50", q(0.5)},        {"p90", q(0.9)},         {"p99", q(0.99)}, {"p999", q(0.999)},
+               {"max", sorted.back()}, {"min", sorted.front()}, {"mean", mean},   {"n", sorted.size()}};
+  arrival["uncertainty_us"] =
+      json{{"p50", q_sigma(0.5)},  {"p90", q_sigma(0.9)},
+           {"p99", q_sigma(0.99)}, {"p999", q_sigma(0.999)},
+           {"max", s2m_sigma},     {"mean", std::hypot(sd / std::sqrt(static_cast<double>(sorted.size())), s2m_sigma)}};
 
   std::size_t clear = 0;
   for (const auto& o : in.observations) {
@@ -146,15 +138,15 @@ void write_results(record::Record& record, const ResultsInput& in) {
     r["band_residual_us"] = *in.band_residual_us;
   }
   const auto cal = [&](const std::string& quantity, double value, double sigma) {
-    return json{{"kind", "sensor_model"}, {"key", in.model},    {"quantity", quantity},
-                {"value", value},         {"unit", "us"},        {"uncertainty", sigma}};
+    return json{{"kind", "sensor_model"}, {"key", in.model}, {"quantity", quantity},
+                {"value", value},         {"unit", "us"},    {"uncertainty", sigma}};
   };
-  r["calibration"] = json::array({cal("exposure_us", in.exposure_us.value, in.exposure_us.sigma),
-                                  cal("line_time_us", in.line_time_us.value, in.line_time_us.sigma),
-                                  cal("stamp_to_measure_us", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma),
-                                  cal("measure_to_arrival_p50_us", q(0.5), q_sigma(0.5)),
-                                  cal("measure_to_arrival_p99_us", q(0.99), q_sigma(0.99)),
-                                  cal("measure_to_arrival_p999_us", q(0.999), q_sigma(0.999))});
+  r["calibration"] = json::array(
+      {cal("exposure_us", in.exposure_us.value, in.exposure_us.sigma),
+       cal("line_time_us", in.line_time_us.value, in.line_time_us.sigma),
+       cal("stamp_to_measure_us", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma),
+       cal("measure_to_arrival_p50_us", q(0.5), q_sigma(0.5)), cal("measure_to_arrival_p99_us", q(0.99), q_sigma(0.99)),
+       cal("measure_to_arrival_p999_us", q(0.999), q_sigma(0.999))});
 
   const auto measure = [&](const std::string& name, double value, double sigma, const std::string& what) {
     record::Measurement m;

@@ -137,9 +137,16 @@ std::optional<GlobalFit> fit_global(const std::vector<FlashObservation>& obs, do
   fit.start_edges = static_cast<int>(starts.size());
   fit.end_edges = static_cast<int>(ends.size());
   // Without a straddling flash an edge is only bracketed: the first fully lit flash bounds it.
-  const Estimate start = starts.empty() ? Estimate{first_full, resolution_us / std::sqrt(12.0)} : mean_of(starts);
-  const Estimate end =
-      ends.empty() ? Estimate{last_full + width_us, resolution_us / std::sqrt(12.0)} : mean_of(ends);
+  // One straddling flash gives an edge without a spread: keep the bracketing uncertainty for it.
+  const double bracket = resolution_us / std::sqrt(12.0);
+  Estimate start = starts.empty() ? Estimate{first_full, bracket} : mean_of(starts);
+  Estimate end = ends.empty() ? Estimate{last_full + width_us, bracket} : mean_of(ends);
+  if (starts.size() == 1) {
+    start.sigma = bracket;
+  }
+  if (ends.size() == 1) {
+    end.sigma = bracket;
+  }
   fit.start_us = start;
   fit.exposure_us = {end.value - start.value, std::hypot(start.sigma, end.sigma)};
   fit.stamp_to_measure_us = {0.5 * (start.value + end.value), 0.5 * std::hypot(start.sigma, end.sigma)};

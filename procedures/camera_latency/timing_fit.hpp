@@ -30,10 +30,10 @@ struct FlashObservation {
   double tau_us = 0.0;    ///< flash centre - driver stamp
   double width_us = 0.0;  ///< flash width
   double centroid_row = 0.0;
-  double band_sum = 0.0;  ///< DN-rows
-  double plateau = 0.0;   ///< DN of a fully lit row
-  double light = 0.0;     ///< mean over all region rows, DN
-  double row_slope = 0.0; ///< d light / d row over the region, DN per row
+  double band_sum = 0.0;      ///< DN-rows
+  double plateau = 0.0;       ///< DN of a fully lit row
+  double light = 0.0;         ///< mean over all region rows, DN
+  double row_slope = 0.0;     ///< d light / d row over the region, DN per row
   bool touches_edge = false;  ///< the band reaches the region's first or last row
   bool spans_region = false;  ///< the band covers every row of the region
 };

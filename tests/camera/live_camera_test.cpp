@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   try {
     if (backend == "libcamera") {
       if (LibcameraCamera::cameras_present() == 0) {
-        std::printf("skipped: libcamera lists no camera on this machine (no pipeline handler matched a kernel device)\n");
+        std::printf(
+            "skipped: libcamera lists no camera on this machine (no pipeline handler matched a kernel device)\n");
         return kSkipped;
       }
       auto cam = make_libcamera_camera("", "", clock);

@@ -26,7 +26,7 @@ TEST_CASE("frame ids extend across the 16-bit GigE wrap (65535 -> 1) and show ga
   CHECK(ids.extend(65535) == 65534);  // 65534 dropped: a gap of one
   CHECK(ids.extend(1) == 65535);      // wrapped
   CHECK(ids.extend(2) == 65536);
-  CHECK(ids.extend(2) == 65536);  // a repeat maps onto the same id
+  CHECK(ids.extend(2) == 65536);      // a repeat maps onto the same id
   CHECK(ids.extend(65535) == 65534);  // a late frame from before the wrap stays before it
   CHECK(ids.extend(3) == 65537);
 }
@@ -107,8 +107,7 @@ TEST_CASE("mock camera keys are checked with file, line and key") {
   so.bench_path = test::write_camera_bench("bad", spec);
   Session session(so);
   CHECK_THROWS_WITH(make_frame_source(session.bench(), session.runtime()),
-                    Catch::Contains("camera.mock.shutter") && Catch::Contains("sideways") &&
-                        Catch::Contains(".yaml:"));
+                    Catch::Contains("camera.mock.shutter") && Catch::Contains("sideways") && Catch::Contains(".yaml:"));
 }
 
 TEST_CASE("the LED is located from a flash/no-flash difference; bands are found with hysteresis") {
