@@ -10,6 +10,7 @@
 #include "drivers/camera/mock_camera.hpp"
 #include "drivers/led/led_factory.hpp"
 #include "procedures/camera_latency/camera_latency.hpp"
+#include "procedures/camera_latency/led_output.hpp"
 #include "tests/camera/bench_files.hpp"
 #include "tests/support/schema.hpp"
 
@@ -176,4 +177,22 @@ TEST_CASE("camera-latency: fails clearly when the LED is seen in every frame") {
   const auto r = cl::run(session, *camera, stuck, cl::options_from_bench(session.bench(), 60)).to_json();
   CHECK(r["outcome"] == "error");
   CHECK_THAT(r["error"].get<std::string>(), Catch::Contains("every frame"));
+}
+
+TEST_CASE("camera-latency through the sim rig's LED output on the demo bench") {
+  SessionOptions so;
+  so.bench_path = test::source_path("fixtures/benches/mock.yaml");
+  so.quiet = true;
+  Session session(so);
+  auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
+  const auto& mock = dynamic_cast<MockCamera&>(*camera);
+  auto led = cl::open_led(session);  // opens the sim rig and waits for its clock sync
+  const auto r = cl::run(session, *camera, *led, cl::options_from_bench(session.bench(), 150)).to_json();
+  INFO(r.dump(1));
+  REQUIRE(r["outcome"] == "pass");
+  CHECK(r["results"]["shutter"] == "rolling");
+  CHECK(std::abs(r["results"]["stamp_to_measure_us"]["value"].get<double>() -
+                 to_microseconds(mock.truth_stamp_to_measure())) < 50.0);
+  CHECK(std::abs(r["results"]["exposure_us"]["value"].get<double>() - to_microseconds(mock.truth_params().exposure)) <
+        50.0);
 }
