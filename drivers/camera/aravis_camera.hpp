@@ -49,6 +49,8 @@ class AravisCamera final : public FrameSource {
 
   /// The Line input used in line-trigger mode ("Line0" by default, the GenICam name).
   void set_trigger_line(std::string line) { trigger_line_ = std::move(line); }
+  /// The Aravis camera, for device features this interface does not carry (a fake camera's trigger source).
+  [[nodiscard]] ArvCamera* native() { return camera_; }
 
  private:
   void create_stream();

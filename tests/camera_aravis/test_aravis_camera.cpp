@@ -126,3 +126,22 @@ TEST_CASE("aravis: the in-process Fake camera exposes once per software trigger,
   CHECK(frames.front().data != nullptr);
   CHECK(frames.front().view().cols == frames.front().width);
 }
+
+TEST_CASE("aravis: in Line0 trigger mode the Fake camera exposes at its trigger input's rate, not its frame rate") {
+  arv_enable_interface("Fake");
+  MonotonicHostClock clock;
+  AravisCamera cam("Fake_1", "", 4, clock);
+  cam.set_frame_rate(10.0);  // free running would be one frame per 100 ms
+  cam.set_trigger_mode(TriggerMode::line);
+  // The fake camera's stand-in for edges on Line0: a trigger source at 50 Hz.
+  ArvFakeCamera* fake = arv_fake_device_get_fake_camera(ARV_FAKE_DEVICE(arv_camera_get_device(cam.native())));
+  arv_fake_camera_set_trigger_frequency(fake, 50.0);
+  cam.start();
+  const auto frames = collect(cam, 20, seconds(10), clock);
+  cam.stop();
+  REQUIRE(frames.size() >= 20);
+  const double period_ms = to_milliseconds(*frames.back().camera_stamp - *frames.front().camera_stamp) /
+                           static_cast<double>(frames.back().id - frames.front().id);
+  CHECK(period_ms >= 19.8);
+  CHECK(period_ms < 40.0);
+}
