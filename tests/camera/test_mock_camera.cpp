@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/config/config_error.hpp"
+#include "core/errors.hpp"
 #include "core/runtime/runtime.hpp"
 #include "core/sim/wiring.hpp"
 #include "drivers/camera/camera_factory.hpp"
@@ -136,4 +137,38 @@ TEST_CASE("the LED is located from a flash/no-flash difference; bands are found 
   CHECK(band->plateau == Approx(20.0));
   CHECK(band->sum == Approx(20.0 * 20 + 2.0));
   CHECK_FALSE(cl::find_band(std::vector<float>(50, 0.5F), 8.0, 1.0));
+}
+
+TEST_CASE("mock camera controls: software trigger, exposure, ROI crop (zero-copy view of the sensor)") {
+  test::MockCameraSpec spec;
+  spec.drop_prob = 0;
+  SessionOptions so;
+  so.bench_path = test::write_camera_bench("controls", spec);
+  so.quiet = true;
+  Session session(so);
+  auto source = make_frame_source(session.bench(), session.runtime());
+  auto& cam = dynamic_cast<MockCamera&>(*source);
+  auto& world = *session.world();
+  cam.set_trigger_mode(TriggerMode::software);
+  cam.set_exposure(microseconds(1000));
+  cam.set_roi({10, 20, 64, 32});
+  CHECK_THROWS_AS(cam.set_roi({300, 0, 64, 32}), DeviceError);
+  CHECK_THROWS_AS(cam.set_exposure(milliseconds(40)), DeviceError);  // longer than the 33 ms frame period
+  cam.start();
+  world.scheduler().run_until(SimTime::from_ns(100000000));
+  CHECK(cam.truth_frames().empty());  // no trigger, no exposure
+  cam.software_trigger();
+  const SimTime triggered = world.now();
+  world.scheduler().run_until(SimTime::from_ns(300000000));
+  REQUIRE(cam.truth_frames().size() == 1);
+  const auto& truth = cam.truth_frames()[0];
+  CHECK(truth.start_of_exposure == triggered);
+  CHECK(truth.end_of_readout - truth.start_of_exposure == microseconds(30 * 239 + 1000));
+  const auto frames = cam.take_frames();
+  REQUIRE(frames.size() == 1);
+  CHECK(frames[0].width == 64);
+  CHECK(frames[0].height == 32);
+  CHECK(frames[0].stride == 320);  // a view into the full 320-pixel-wide sensor image
+  CHECK(frames[0].exposure == microseconds(1000));
+  CHECK(cv::mean(frames[0].view())[0] == Approx(16).margin(1));
 }
