@@ -23,9 +23,12 @@ void DelayFilter::observe(Duration rtt) {
   const auto mid = scratch_.begin() + static_cast<std::ptrdiff_t>(scratch_.size() / 2);
   std::nth_element(scratch_.begin(), mid, scratch_.end());
   median_excess_ = static_cast<double>(*mid - min_);
-  // The best of n draws near a density that rises linearly from the path's minimum (two summed
-  // queueing delays) lies about 0.75 median / sqrt(n) above it.
-  gap_ = 0.75 * median_excess_ / std::sqrt(static_cast<double>(ring_.size()));
+  // Rayleigh with scale s: mean s sqrt(pi/2), sd s sqrt(2 - pi/2). The leading-order scale is
+  // median / (1.678 sqrt n); the density's curvature and the loss of spiked exchanges push the real
+  // gap about 1.5 times higher (measured on exponential-queue traces), hence 1.12.
+  const double scale = median_excess_ / (1.12 * std::sqrt(static_cast<double>(ring_.size())));
+  gap_ = 1.2533 * scale;
+  gap_sd_ = 0.6551 * scale;
 }
 
 double DelayFilter::gate_ns() const {
@@ -47,6 +50,7 @@ void DelayFilter::clear() {
   min_ = 0;
   median_excess_ = 0;
   gap_ = 0;
+  gap_sd_ = 0;
 }
 
 }  // namespace timerig::rig

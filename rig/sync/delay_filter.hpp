@@ -5,8 +5,10 @@
 // so a lasting change of the link's base latency is followed once the window has turned over.
 //
 // The spread is the median excess RTT (robust to the spikes it is there to reject). Since the
-// window's minimum is itself only the best of a few draws, `min_gap` estimates how far above the
-// path's true minimum it lies; excess RTTs are reported with that gap added.
+// window's minimum is itself only the best of n draws, it lies above the path's true minimum by a
+// random gap; `min_gap_ns` is that gap's mean and `min_gap_sd_ns` its spread (for a density that
+// rises linearly from the true minimum, as the sum of two queueing delays does, the best of n draws
+// is roughly Rayleigh-distributed above it, with a scale proportional to median / sqrt n).
 
 #include <cstddef>
 #include <cstdint>
@@ -31,12 +33,13 @@ class DelayFilter {
   void observe(Duration rtt);
   /// Whether an exchange of this RTT passes the delay test against the current window.
   [[nodiscard]] bool accepts(Duration rtt) const;
-  /// RTT above the path's estimated true minimum, in ns (never negative).
+  /// RTT above the path's estimated true minimum (the window's minimum plus the mean gap), in ns.
   [[nodiscard]] double excess_ns(Duration rtt) const;
 
   [[nodiscard]] Duration min_rtt() const { return Duration{min_}; }
   [[nodiscard]] double median_excess_ns() const { return median_excess_; }
   [[nodiscard]] double min_gap_ns() const { return gap_; }
+  [[nodiscard]] double min_gap_sd_ns() const { return gap_sd_; }
   [[nodiscard]] double gate_ns() const;
   [[nodiscard]] std::size_t count() const { return ring_.size(); }
   void clear();
@@ -48,6 +51,7 @@ class DelayFilter {
   std::int64_t min_ = 0;
   double median_excess_ = 0;
   double gap_ = 0;
+  double gap_sd_ = 0;
   std::vector<std::int64_t> scratch_;
 };
 

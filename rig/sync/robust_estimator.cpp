@@ -12,6 +12,8 @@ namespace {
 // A sample's error is uniform within +-excess/2 when both directions' queueing delays are alike:
 // sigma = excess / (2 sqrt 3).
 constexpr double kExcessToSigma = 0.28867513459481287;
+// Points a fit needs before its predictions are scored.
+constexpr std::size_t kMinScoredFit = 4;
 
 double square(double v) { return v * v; }
 
@@ -34,12 +36,16 @@ void RobustEstimator::reset() {
     windows_[i].size = config_.windows[i];
   }
   chosen_ = windows_.size() - 1;
+  slope_prior_mean_ = 0;
+  slope_prior_var_ = square(config_.rate_prior_ppm * 1e3);  // ppm -> ns/s
   steps_ = 0;
   delay_rejections_ = 0;
 }
 
 double RobustEstimator::sample_variance(Duration rtt) const {
-  return square(static_cast<double>(config_.sigma_floor.count())) + square(kExcessToSigma * delay_.excess_ns(rtt));
+  // The true excess is the observed one plus the window minimum's random gap: E[S^2] = (mean)^2 + sd^2.
+  return square(static_cast<double>(config_.sigma_floor.count())) +
+         square(kExcessToSigma) * (square(delay_.excess_ns(rtt)) + square(delay_.min_gap_sd_ns()));
 }
 
 RobustEstimator::Prediction RobustEstimator::predict(const Window& w, std::int64_t t_ns) const {
@@ -48,8 +54,7 @@ RobustEstimator::Prediction RobustEstimator::predict(const Window& w, std::int64
 }
 
 double RobustEstimator::honesty(const Window& w) const {
-  // One pseudo-observation at ratio 1 keeps the factor sane before predictions have been scored.
-  return std::max(1.0, (w.ratio_num + 1.0) / (w.ratio_den + 1.0));
+  return w.excess_den > 0 ? std::max(1.0, w.excess_num / w.excess_den) : 1.0;
 }
 
 bool RobustEstimator::is_step_suspect(const Sample& s) const {
@@ -103,6 +108,7 @@ bool RobustEstimator::add(const SyncExchange& exchange) {
 }
 
 void RobustEstimator::restart_from_suspects() {
+  const double rate_before_step_ns_per_s = windows_[chosen_].fit.b;
   const std::vector<Sample> replay = std::move(suspects_);
   suspects_.clear();
   samples_.clear();
@@ -111,6 +117,8 @@ void RobustEstimator::restart_from_suspects() {
   }
   chosen_ = windows_.size() - 1;
   ++steps_;
+  slope_prior_mean_ = rate_before_step_ns_per_s;
+  slope_prior_var_ = square(config_.rate_prior_after_step_ppm * 1e3);
   for (const Sample& s : replay) {
     use(s);
   }
@@ -128,23 +136,26 @@ void RobustEstimator::use(const Sample& s) {
 void RobustEstimator::score_windows(const Sample& s) {
   const double keep = 1.0 - 1.0 / config_.score_memory;
   const double var_s = sample_variance(s.rtt);
+  // Before the delay window has its warm-up, sample variances are guesses and a fit of a few
+  // points predicts from its prior: scoring those would teach the honesty factor about neither.
+  if (delay_.count() < config_.delay.warmup) {
+    return;
+  }
   for (Window& w : windows_) {
-    if (!w.valid) {
+    if (!w.valid || w.fit.n < kMinScoredFit) {
       continue;
     }
     const Prediction p = predict(w, s.mid_ns);
     const double e2 = square(static_cast<double>(s.offset_ns) - p.offset_ns);
-    w.err_num = keep * w.err_num + e2 / var_s;
-    w.err_den = keep * w.err_den + 1.0 / var_s;
-    w.ratio_num = keep * w.ratio_num + e2 / (p.variance + var_s);
-    w.ratio_den = keep * w.ratio_den + 1.0;
+    const double u = 1.0 / square(p.variance + var_s);
+    w.excess_num = keep * w.excess_num + u * (e2 - var_s);
+    w.excess_den = keep * w.excess_den + u * p.variance;
   }
 }
 
 void RobustEstimator::refit() {
   ref_t_ns_ = samples_.back().mid_ns;
   ref_y_ns_ = samples_.back().offset_ns;
-  const double slope_prior_var = square(config_.rate_prior_ppm * 1e3);  // ppm -> ns/s
 
   // One sweep from the newest sample back, snapshotting the fit as each window fills.
   WeightedLineAccumulator acc;
@@ -158,14 +169,14 @@ void RobustEstimator::refit() {
     }
     acc.add(x_of(s), y_of(s), 1.0 / sample_variance(s.rtt));
     while (next_window < windows_.size() && acc.count() == windows_[next_window].size) {
-      windows_[next_window].fit = acc.solve(slope_prior_var);
+      windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
       windows_[next_window].oldest = i;
       windows_[next_window].valid = true;
       ++next_window;
     }
   }
   for (; next_window < windows_.size(); ++next_window) {
-    windows_[next_window].fit = acc.solve(slope_prior_var);
+    windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
     windows_[next_window].oldest = 0;
     windows_[next_window].valid = acc.count() > 0;
   }
@@ -185,22 +196,38 @@ void RobustEstimator::refit() {
     w.fit.scale = chi_square_scale(chi2, w.fit.n);
   }
 
-  // Publish the window with the best recent one-step predictions; before any are scored, the
-  // longest (which then holds every sample).
-  chosen_ = windows_.size() - 1;
-  double best = 0;
-  bool any = false;
-  for (std::size_t i = 0; i < windows_.size(); ++i) {
+  // Publish, among the windows that agree with every shorter one, the one whose honest variance at
+  // the newest sample is least; on a tie (windows longer than the history hold the same fit) the
+  // longer one. The shortest window is always a candidate.
+  chosen_ = 0;
+  double best = windows_[0].fit.variance_at(0) * honesty(windows_[0]);
+  for (std::size_t i = 1; i < windows_.size(); ++i) {
     const Window& w = windows_[i];
-    if (w.valid && w.err_den > 0) {
-      const double score = w.err_num / w.err_den;
-      if (!any || score < best) {
-        best = score;
-        chosen_ = i;
-        any = true;
-      }
+    if (!w.valid || !consistent_with_shorter(i)) {
+      continue;
+    }
+    const double honest = w.fit.variance_at(0) * honesty(w);
+    if (honest <= best) {
+      best = honest;
+      chosen_ = i;
     }
   }
+}
+
+bool RobustEstimator::consistent_with_shorter(std::size_t index) const {
+  const Window& longer = windows_[index];
+  for (std::size_t j = 0; j < index; ++j) {
+    const Window& shorter = windows_[j];
+    if (!shorter.valid || shorter.fit.n >= longer.fit.n) {
+      continue;  // the same samples: nothing to compare
+    }
+    const double diff = shorter.fit.at(0) - longer.fit.at(0);
+    const double diff_var = std::max(shorter.fit.variance_at(0) - longer.fit.variance_at(0), 0.0);
+    if (diff * diff > square(config_.consistency_sigmas) * diff_var) {
+      return false;
+    }
+  }
+  return true;
 }
 
 std::size_t RobustEstimator::window_in_use() const { return windows_[chosen_].size; }
@@ -219,7 +246,8 @@ SyncEstimate RobustEstimator::estimate(HostTime at) const {
   const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h) * 1e-9;
   e.model = model_at(at, p.offset_ns, w.fit.b * 1e-9, e.uncertainty, rate_sigma);
   e.samples_used = w.fit.n;
-  e.converged = samples_.size() >= config_.converge_min_samples && e.uncertainty <= config_.converge_sigma;
+  e.converged =
+      suspects_.empty() && samples_.size() >= config_.converge_min_samples && e.uncertainty <= config_.converge_sigma;
   return e;
 }
 

@@ -10,11 +10,19 @@
 //  3. Step test: a sample far outside the current prediction is held back; `step_confirm` of them
 //     in a row that agree with each other mean the rig's clock stepped (a reset restarts its
 //     counter), and the fit restarts from them.
-//  4. Offset and drift: weighted line fits over the last 4, 8, ... 256 used samples; the window
-//     whose one-step predictions have been best lately (linuxptp linreg's rule) is published.
-//  5. Uncertainty: the fit's covariance, scaled up by its residuals' chi-square and by how much
-//     worse its one-step predictions were than it claimed, so sigma stays honest under frequency
-//     wander and misjudged delays; `converged` means that sigma is below `converge_sigma`.
+//  4. Offset and drift: weighted line fits over the last 8, 16, ... 128 used samples. A longer
+//     window averages more noise away but lags a wandering frequency; whether it lags is tested
+//     directly: its value at the newest sample must agree with every shorter window's within
+//     `consistency_sigmas` of their difference's sigma (for nested least-squares fits of a right
+//     model, var(short - long) = var(short) - var(long)). Among the windows that pass, the one
+//     with the least honest variance is published (see 5), so a steady clock earns the longest
+//     window and a wandering one a shorter window.
+//  5. Uncertainty: the fit's covariance, scaled by its residuals' chi-square and by its honesty:
+//     how much worse than claimed its one-step predictions of the following samples were, so sigma
+//     stays honest under frequency wander and misjudged delays; `converged` means that sigma
+//     is at most `converge_sigma` and no step is pending.
+//  After a step the rig's frequency is assumed unchanged (same crystal): the old drift becomes the
+//  slope prior of the new fit, so re-convergence is quicker than a cold start.
 
 #include <array>
 #include <cstddef>
@@ -31,17 +39,21 @@ namespace timerig::rig {
 struct RobustConfig {
   DelayFilterConfig delay;
   /// Candidate fit windows in used samples, ascending.
-  std::vector<std::size_t> windows{4, 8, 16, 32, 64, 128, 256};
-  /// Samples over which window scores and the prediction-error ratio are averaged.
-  double score_memory = 16;
+  std::vector<std::size_t> windows{8, 16, 32, 64, 128};
+  /// A window disagreeing with a shorter one by more than this many sigmas lags the clock.
+  double consistency_sigmas = 2.5;
+  /// Samples over which each window's honesty is averaged.
+  double score_memory = 32;
   /// Sigma of a sample with no excess delay: stamping resolution and the rig's turnaround noise.
   Duration sigma_floor = microseconds(2);
   /// Prior sigma of the rig's frequency error (a crystal is well within this).
   double rate_prior_ppm = 200;
+  /// Prior sigma of the frequency after a step, around the frequency before it.
+  double rate_prior_after_step_ppm = 5;
   /// Declared sigma of the unobservable path asymmetry, added to every published uncertainty.
   Duration asymmetry_sigma{0};
   /// Published as converged once the one-sigma uncertainty is at most this.
-  Duration converge_sigma = microseconds(15);
+  Duration converge_sigma = microseconds(30);
   std::size_t converge_min_samples = 8;
   /// A sample beyond this many predicted sigmas (plus half its excess delay and the floor) is
   /// suspect; `step_confirm` agreeing suspects in a row are a step.
@@ -63,6 +75,10 @@ class RobustEstimator final : public ClockSyncEstimator {
   [[nodiscard]] std::size_t steps_detected() const { return steps_; }
   [[nodiscard]] std::size_t delay_rejections() const { return delay_rejections_; }
   [[nodiscard]] std::size_t window_in_use() const;
+  /// How much worse than claimed the published window's one-step predictions were (>= 1).
+  [[nodiscard]] double honesty_in_use() const { return honesty(windows_[chosen_]); }
+  /// The published fit's residual chi-square scale (>= 1).
+  [[nodiscard]] double chi_square_in_use() const { return windows_[chosen_].fit.scale; }
   [[nodiscard]] const DelayFilter& delay_filter() const { return delay_; }
 
  private:
@@ -76,10 +92,10 @@ class RobustEstimator final : public ClockSyncEstimator {
     LineFit fit;
     bool valid = false;
     std::size_t oldest = 0;  // index into samples_ of the oldest sample the fit reached
-    // Weighted mean of squared one-step prediction errors (the window choice) and mean of their
-    // ratio to the claimed variance (the uncertainty's honesty factor).
-    double err_num = 0, err_den = 0;
-    double ratio_num = 0, ratio_den = 0;
+    // Honesty = excess_num / excess_den: the squared one-step prediction errors less the samples'
+    // own variance, over the variance the fit claimed, each term weighted by the inverse variance
+    // of its squared error so that the low-delay samples, which see the fit clearly, dominate.
+    double excess_num = 0, excess_den = 0;
   };
   struct Prediction {
     double offset_ns;
@@ -89,6 +105,7 @@ class RobustEstimator final : public ClockSyncEstimator {
   [[nodiscard]] double sample_variance(Duration rtt) const;
   [[nodiscard]] Prediction predict(const Window& w, std::int64_t t_ns) const;
   [[nodiscard]] double honesty(const Window& w) const;
+  [[nodiscard]] bool consistent_with_shorter(std::size_t index) const;
   [[nodiscard]] bool is_step_suspect(const Sample& s) const;
   [[nodiscard]] bool suspects_agree() const;
   void use(const Sample& s);
@@ -104,6 +121,8 @@ class RobustEstimator final : public ClockSyncEstimator {
   std::size_t chosen_ = 0;
   std::int64_t ref_t_ns_ = 0;  // fits are relative to the newest used sample
   std::int64_t ref_y_ns_ = 0;
+  double slope_prior_mean_ = 0;  // ns/s
+  double slope_prior_var_ = 0;   // (ns/s)^2
   std::size_t steps_ = 0;
   std::size_t delay_rejections_ = 0;
 };

@@ -13,17 +13,18 @@ void WeightedLineAccumulator::add(double x, double y, double w) {
   ++n_;
 }
 
-LineFit WeightedLineAccumulator::solve(double slope_prior_var) const {
+LineFit WeightedLineAccumulator::solve(double slope_prior_mean, double slope_prior_var) const {
   LineFit f;
   f.n = n_;
   if (n_ == 0 || sw_ <= 0) {
     return f;
   }
-  // Normal equations with the slope prior's information added to the xx term.
+  // Normal equations with the slope prior as one more observation of b alone.
   const double sxx = swxx_ + 1.0 / slope_prior_var;
+  const double sxy = swxy_ + slope_prior_mean / slope_prior_var;
   const double det = sw_ * sxx - swx_ * swx_;
-  f.a = (sxx * swy_ - swx_ * swxy_) / det;
-  f.b = (sw_ * swxy_ - swx_ * swy_) / det;
+  f.a = (sxx * swy_ - swx_ * sxy) / det;
+  f.b = (sw_ * sxy - swx_ * swy_) / det;
   f.var_a = sxx / det;
   f.var_b = sw_ / det;
   f.cov_ab = -swx_ / det;

@@ -1,6 +1,6 @@
 #pragma once
 // Weighted least-squares line y = a + b x with a Gaussian prior on the slope (so one point already
-// gives a defined fit: offset known, drift as uncertain as the prior says). x in seconds relative to
+// gives a defined fit: offset known, drift as the prior says, as uncertain as the prior says). x in seconds relative to
 // the caller's reference, y in ns relative to the caller's reference, weights 1/sigma^2.
 
 #include <cstddef>
@@ -26,9 +26,9 @@ class WeightedLineAccumulator {
  public:
   void add(double x, double y, double w);
   [[nodiscard]] std::size_t count() const { return n_; }
-  /// The fit of the points added so far; `slope_prior_var` in (ns/s)^2. The scale is left at 1:
-  /// set it with the residuals (see chi_square_scale).
-  [[nodiscard]] LineFit solve(double slope_prior_var) const;
+  /// The fit of the points added so far with a slope prior N(slope_prior_mean, slope_prior_var) in
+  /// ns/s and (ns/s)^2. The scale is left at 1: set it from the residuals (see chi_square_scale).
+  [[nodiscard]] LineFit solve(double slope_prior_mean, double slope_prior_var) const;
 
  private:
   double sw_ = 0, swx_ = 0, swxx_ = 0, swy_ = 0, swxy_ = 0;
