@@ -86,6 +86,12 @@ bool RobustEstimator::suspects_agree() const {
 
 bool RobustEstimator::add(const SyncExchange& exchange) {
   const Sample s{exchange.midpoint().ns(), offset_sample_ns(exchange), exchange.rtt()};
+  if (s.rtt <= Duration{0}) {
+    // Impossible on a real link: stamps from two counter epochs (a reset between T2 and T3) or
+    // corrupt data. It must not become the minimum every later exchange is judged against.
+    ++delay_rejections_;
+    return false;
+  }
   delay_.observe(s.rtt);
   if (!delay_.accepts(s.rtt)) {
     ++delay_rejections_;

@@ -191,3 +191,16 @@ TEST_CASE("robust: the same trace gives the same estimates, reset() starts afres
   const ReplayResult second = replay(est, trace);
   CHECK(second.points.back().error_ns == first.points.back().error_ns);
 }
+
+TEST_CASE("robust: an exchange with an impossible RTT is rejected and does not become the minimum") {
+  using testing::exchange_at;
+  RobustEstimator est;
+  const Duration half = microseconds(500);
+  for (int i = 0; i < 20; ++i) {
+    est.add(exchange_at(HostTime{} + seconds(i), Duration{0}, half, half));
+  }
+  SyncExchange broken = exchange_at(HostTime{} + seconds(20), Duration{0}, half, half);
+  broken.t3 = broken.t2 + milliseconds(5);  // claims a turnaround longer than the whole round trip
+  CHECK_FALSE(est.add(broken));
+  CHECK(est.delay_filter().min_rtt() == milliseconds(1));
+}
