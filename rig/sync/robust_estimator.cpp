@@ -36,6 +36,7 @@ void RobustEstimator::reset() {
     windows_[i].size = config_.windows[i];
   }
   chosen_ = windows_.size() - 1;
+  lag_variance_ = 0;
   slope_prior_mean_ = 0;
   slope_prior_var_ = square(config_.rate_prior_ppm * 1e3);  // ppm -> ns/s
   steps_ = 0;
@@ -202,22 +203,31 @@ void RobustEstimator::refit() {
     w.fit.scale = chi_square_scale(chi2, w.fit.n);
   }
 
-  // Publish, among the windows that agree with every shorter one, the one whose honest variance at
-  // the newest sample is least; on a tie (windows longer than the history hold the same fit) the
-  // longer one. The shortest window is always a candidate.
+  // Publish the longest window that agrees with every shorter one (the shortest always qualifies).
   chosen_ = 0;
-  double best = windows_[0].fit.variance_at(0) * honesty(windows_[0]);
   for (std::size_t i = 1; i < windows_.size(); ++i) {
-    const Window& w = windows_[i];
-    if (!w.valid || !consistent_with_shorter(i)) {
-      continue;
-    }
-    const double honest = w.fit.variance_at(0) * honesty(w);
-    if (honest <= best) {
-      best = honest;
+    if (windows_[i].valid && consistent_with_shorter(i)) {
       chosen_ = i;
     }
   }
+  lag_variance_ = lag_variance(chosen_);
+}
+
+double RobustEstimator::lag_variance(std::size_t index) const {
+  // How far the published window's value sits from the shorter windows' beyond what their noise
+  // explains: evidence of lag that its own covariance does not know about.
+  const Window& longer = windows_[index];
+  double lag = 0;
+  for (std::size_t j = 0; j < index; ++j) {
+    const Window& shorter = windows_[j];
+    if (!shorter.valid || shorter.fit.n >= longer.fit.n) {
+      continue;
+    }
+    const double diff = shorter.fit.at(0) - longer.fit.at(0);
+    const double diff_var = std::max(shorter.fit.variance_at(0) - longer.fit.variance_at(0), 0.0);
+    lag = std::max(lag, diff * diff - diff_var);
+  }
+  return lag;
 }
 
 bool RobustEstimator::consistent_with_shorter(std::size_t index) const {
@@ -247,7 +257,7 @@ SyncEstimate RobustEstimator::estimate(HostTime at) const {
   }
   const Prediction p = predict(w, at.ns());
   const double h = honesty(w);
-  const double variance = p.variance * h + square(static_cast<double>(config_.asymmetry_sigma.count()));
+  const double variance = p.variance * h + lag_variance_ + square(static_cast<double>(config_.asymmetry_sigma.count()));
   e.uncertainty = Duration{static_cast<std::int64_t>(std::llround(std::sqrt(variance)))};
   const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h) * 1e-9;
   e.model = model_at(at, p.offset_ns, w.fit.b * 1e-9, e.uncertainty, rate_sigma);

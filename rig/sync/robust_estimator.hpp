@@ -14,13 +14,13 @@
 //     window averages more noise away but lags a wandering frequency; whether it lags is tested
 //     directly: its value at the newest sample must agree with every shorter window's within
 //     `consistency_sigmas` of their difference's sigma (for nested least-squares fits of a right
-//     model, var(short - long) = var(short) - var(long)). Among the windows that pass, the one
-//     with the least honest variance is published (see 5), so a steady clock earns the longest
-//     window and a wandering one a shorter window.
-//  5. Uncertainty: the fit's covariance, scaled by its residuals' chi-square and by its honesty:
-//     how much worse than claimed its one-step predictions of the following samples were, so sigma
-//     stays honest under frequency wander and misjudged delays; `converged` means that sigma
-//     is at most `converge_sigma` and no step is pending.
+//     model, var(short - long) = var(short) - var(long)). The longest window that passes is
+//     published, so a steady clock earns the longest window and a wandering one a shorter one.
+//  5. Uncertainty: the fit's covariance, scaled by its residuals' chi-square and by its honesty
+//     (how much worse than claimed its one-step predictions of the following samples were), plus
+//     the part of its disagreement with shorter windows that their noise does not explain (lag),
+//     plus the declared path asymmetry. `converged` means that sigma is at most `converge_sigma`
+//     and no step is pending.
 //  After a step the rig's frequency is assumed unchanged (same crystal): the old drift becomes the
 //  slope prior of the new fit, so re-convergence is quicker than a cold start.
 
@@ -41,7 +41,7 @@ struct RobustConfig {
   /// Candidate fit windows in used samples, ascending.
   std::vector<std::size_t> windows{8, 16, 32, 64, 128};
   /// A window disagreeing with a shorter one by more than this many sigmas lags the clock.
-  double consistency_sigmas = 2.5;
+  double consistency_sigmas = 3;
   /// Samples over which each window's honesty is averaged.
   double score_memory = 32;
   /// Sigma of a sample with no excess delay: stamping resolution and the rig's turnaround noise.
@@ -106,6 +106,7 @@ class RobustEstimator final : public ClockSyncEstimator {
   [[nodiscard]] Prediction predict(const Window& w, std::int64_t t_ns) const;
   [[nodiscard]] double honesty(const Window& w) const;
   [[nodiscard]] bool consistent_with_shorter(std::size_t index) const;
+  [[nodiscard]] double lag_variance(std::size_t index) const;
   [[nodiscard]] bool is_step_suspect(const Sample& s) const;
   [[nodiscard]] bool suspects_agree() const;
   void use(const Sample& s);
@@ -121,6 +122,7 @@ class RobustEstimator final : public ClockSyncEstimator {
   std::size_t chosen_ = 0;
   std::int64_t ref_t_ns_ = 0;  // fits are relative to the newest used sample
   std::int64_t ref_y_ns_ = 0;
+  double lag_variance_ = 0;      // ns^2, of the published window
   double slope_prior_mean_ = 0;  // ns/s
   double slope_prior_var_ = 0;   // (ns/s)^2
   std::size_t steps_ = 0;
