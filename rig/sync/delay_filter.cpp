@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace timerig::rig {
 
@@ -29,19 +28,6 @@ void DelayFilter::observe(Duration rtt) {
   const double scale = median_excess_ / (1.12 * std::sqrt(static_cast<double>(ring_.size())));
   gap_ = 1.2533 * scale;
   gap_sd_ = 0.6551 * scale;
-}
-
-double DelayFilter::gate_ns() const {
-  if (ring_.size() < config_.warmup) {
-    return std::numeric_limits<double>::infinity();
-  }
-  return std::max(config_.max_dev_ratio * median_excess_, static_cast<double>(config_.min_gate.count()));
-}
-
-bool DelayFilter::accepts(Duration rtt) const { return static_cast<double>(rtt.count() - min_) <= gate_ns(); }
-
-double DelayFilter::excess_ns(Duration rtt) const {
-  return std::max(0.0, static_cast<double>(rtt.count() - min_)) + gap_;
 }
 
 void DelayFilter::clear() {

@@ -10,8 +10,10 @@
 // rises linearly from the true minimum, as the sum of two queueing delays does, the best of n draws
 // is roughly Rayleigh-distributed above it, with a scale proportional to median / sqrt n).
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/time/duration.hpp"
@@ -32,15 +34,23 @@ class DelayFilter {
   /// Enters one exchange's RTT into the window.
   void observe(Duration rtt);
   /// Whether an exchange of this RTT passes the delay test against the current window.
-  [[nodiscard]] bool accepts(Duration rtt) const;
+  [[nodiscard]] bool accepts(Duration rtt) const { return static_cast<double>(rtt.count() - min_) <= gate_ns(); }
   /// RTT above the path's estimated true minimum (the window's minimum plus the mean gap), in ns.
-  [[nodiscard]] double excess_ns(Duration rtt) const;
+  [[nodiscard]] double excess_ns(Duration rtt) const {
+    return std::max(0.0, static_cast<double>(rtt.count() - min_)) + gap_;
+  }
 
   [[nodiscard]] Duration min_rtt() const { return Duration{min_}; }
   [[nodiscard]] double median_excess_ns() const { return median_excess_; }
   [[nodiscard]] double min_gap_ns() const { return gap_; }
   [[nodiscard]] double min_gap_sd_ns() const { return gap_sd_; }
-  [[nodiscard]] double gate_ns() const;
+  /// Largest excess RTT that passes; unbounded during the warm-up.
+  [[nodiscard]] double gate_ns() const {
+    if (ring_.size() < config_.warmup) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return std::max(config_.max_dev_ratio * median_excess_, static_cast<double>(config_.min_gate.count()));
+  }
   [[nodiscard]] std::size_t count() const { return ring_.size(); }
   void clear();
 

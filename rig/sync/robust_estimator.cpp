@@ -164,27 +164,33 @@ void RobustEstimator::refit() {
   ref_t_ns_ = samples_.back().mid_ns;
   ref_y_ns_ = samples_.back().offset_ns;
 
-  // One sweep from the newest sample back, snapshotting the fit as each window fills.
+  // The samples that pass today's delay test (the window has learned since older ones were
+  // taken), newest first, with their weights under today's delay statistics.
+  points_.clear();
+  for (std::size_t i = samples_.size(); i-- > 0;) {
+    const Sample& s = samples_[i];
+    if (delay_.accepts(s.rtt)) {
+      points_.push_back({static_cast<double>(s.mid_ns - ref_t_ns_) * 1e-9, static_cast<double>(s.offset_ns - ref_y_ns_),
+                         1.0 / sample_variance(s.rtt)});
+    }
+  }
+
+  // One sweep from the newest point back, snapshotting the fit as each window fills.
   WeightedLineAccumulator acc;
   std::size_t next_window = 0;
-  auto x_of = [this](const Sample& s) { return static_cast<double>(s.mid_ns - ref_t_ns_) * 1e-9; };
-  auto y_of = [this](const Sample& s) { return static_cast<double>(s.offset_ns - ref_y_ns_); };
-  for (std::size_t i = samples_.size(); i-- > 0 && next_window < windows_.size();) {
-    const Sample& s = samples_[i];
-    if (!delay_.accepts(s.rtt)) {
-      continue;  // the delay window has learned since this sample was taken
-    }
-    acc.add(x_of(s), y_of(s), 1.0 / sample_variance(s.rtt));
+  for (const Point& pt : points_) {
+    acc.add(pt.x, pt.y, pt.w);
     while (next_window < windows_.size() && acc.count() == windows_[next_window].size) {
       windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
-      windows_[next_window].oldest = i;
       windows_[next_window].valid = true;
       ++next_window;
+    }
+    if (next_window == windows_.size()) {
+      break;
     }
   }
   for (; next_window < windows_.size(); ++next_window) {
     windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
-    windows_[next_window].oldest = 0;
     windows_[next_window].valid = acc.count() > 0;
   }
 
@@ -194,11 +200,8 @@ void RobustEstimator::refit() {
       continue;
     }
     double chi2 = 0;
-    for (std::size_t i = samples_.size(); i-- > w.oldest;) {
-      const Sample& s = samples_[i];
-      if (delay_.accepts(s.rtt)) {
-        chi2 += square(y_of(s) - w.fit.at(x_of(s))) / sample_variance(s.rtt);
-      }
+    for (std::size_t i = 0; i < w.fit.n; ++i) {
+      chi2 += square(points_[i].y - w.fit.at(points_[i].x)) * points_[i].w;
     }
     w.fit.scale = chi_square_scale(chi2, w.fit.n);
   }

@@ -91,11 +91,15 @@ class RobustEstimator final : public ClockSyncEstimator {
     std::size_t size = 0;
     LineFit fit;
     bool valid = false;
-    std::size_t oldest = 0;  // index into samples_ of the oldest sample the fit reached
     // Honesty = excess_num / excess_den: the squared one-step prediction errors less the samples'
     // own variance, over the variance the fit claimed, each term weighted by the inverse variance
     // of its squared error so that the low-delay samples, which see the fit clearly, dominate.
     double excess_num = 0, excess_den = 0;
+  };
+  struct Point {
+    double x;  // s since the newest sample
+    double y;  // ns relative to the newest sample's offset
+    double w;  // 1 / sample variance
   };
   struct Prediction {
     double offset_ns;
@@ -118,6 +122,7 @@ class RobustEstimator final : public ClockSyncEstimator {
   DelayFilter delay_;
   std::deque<Sample> samples_;  // newest at the back
   std::vector<Sample> suspects_;
+  std::vector<Point> points_;  // scratch of refit(), kept to avoid reallocating
   std::vector<Window> windows_;
   std::size_t chosen_ = 0;
   std::int64_t ref_t_ns_ = 0;  // fits are relative to the newest used sample

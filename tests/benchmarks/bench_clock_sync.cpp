@@ -3,6 +3,7 @@
 // |offset - truth| over all seeds once every estimator has had time to converge (t >= 600 s; PX4's
 // filter needs 500 samples), the ratios to the robust estimator's, and the cost of add().
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -107,24 +108,28 @@ int main() {
       "clock_sync: robust p99 error is %.1fx lower than the PX4-style filter's in the worst condition (goal 3x)\n",
       worst_px4_ratio);
 
-  // Cost of add(): every exchange of every trace through a fresh estimator of each kind.
-  double ns_per_add[3] = {0, 0, 0};
+  // Cost of add(): every exchange of every trace through a fresh estimator of each kind; the
+  // kinds take turns, and each keeps its best of five rounds (the machine is shared).
+  double ns_per_add[3] = {1e300, 1e300, 1e300};
   double sink = 0;
-  for (std::size_t k = 0; k < kEstimatorKinds.size(); ++k) {
-    std::size_t n = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (const auto& per_condition : traces) {
-      for (const ExchangeTrace& trace : per_condition) {
-        auto estimator = make_clock_sync_estimator(kEstimatorKinds[k]);
-        for (const TracePoint& tp : trace.points()) {
-          sink += estimator->add(tp.exchange) ? 1 : 0;
+  for (int round = 0; round < 5; ++round) {
+    for (std::size_t k = 0; k < kEstimatorKinds.size(); ++k) {
+      std::size_t n = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (const auto& per_condition : traces) {
+        for (const ExchangeTrace& trace : per_condition) {
+          auto estimator = make_clock_sync_estimator(kEstimatorKinds[k]);
+          for (const TracePoint& tp : trace.points()) {
+            sink += estimator->add(tp.exchange) ? 1 : 0;
+          }
+          n += trace.points().size();
+          sink += static_cast<double>(estimator->estimate(trace.points().back().exchange.t4).uncertainty.count());
         }
-        n += trace.points().size();
-        sink += static_cast<double>(estimator->estimate(trace.points().back().exchange.t4).uncertainty.count());
       }
+      const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+                        static_cast<double>(n);
+      ns_per_add[k] = std::min(ns_per_add[k], ns);
     }
-    ns_per_add[k] = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
-                    static_cast<double>(n);
   }
   std::printf(
       "clock_sync: add() robust %.0f ns, lowpass %.0f ns, px4 %.0f ns: robust costs %.0fx the PX4 filter"

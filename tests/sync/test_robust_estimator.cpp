@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "exchange_builder.hpp"
+#include "rig/sync/px4_estimator.hpp"
 #include "rig/sync/robust_estimator.hpp"
 #include "rig/sync/trace_replay.hpp"
 #include "spec_traces.hpp"
@@ -203,4 +204,17 @@ TEST_CASE("robust: an exchange with an impossible RTT is rejected and does not b
   broken.t3 = broken.t2 + milliseconds(5);  // claims a turnaround longer than the whole round trip
   CHECK_FALSE(est.add(broken));
   CHECK(est.delay_filter().min_rtt() == milliseconds(1));
+}
+
+TEST_CASE("robust: on the same traces its p99 error is at least 3x below the PX4-style filter's") {
+  for (const std::uint64_t seed : {31, 32}) {
+    const ExchangeTrace trace(testing::spec_trace(seed % 2 == 0 ? 50 : -50, seed, seconds(1200)));
+    RobustEstimator robust;
+    Px4Estimator px4;
+    const ReplayResult r = replay(robust, trace);
+    const ReplayResult p = replay(px4, trace);
+    INFO("seed " << seed);
+    // Both converged from 600 s on; compare there.
+    CHECK(r.abs_error_quantile_ns(0.99, 600) * 3 < p.abs_error_quantile_ns(0.99, 600));
+  }
 }
