@@ -14,6 +14,10 @@ namespace {
 constexpr double kExcessToSigma = 0.28867513459481287;
 // Points a fit needs before its predictions are scored.
 constexpr std::size_t kMinScoredFit = 4;
+// Suspects in a row, in units of step_confirm, after which the fit is abandoned as lost.
+constexpr std::size_t kLostTrackFactor = 3;
+// Fewest points of a shorter window whose disagreement counts as evidence of lag.
+constexpr std::size_t kMinLagWitness = 16;
 
 double square(double v) { return v * v; }
 
@@ -37,9 +41,12 @@ void RobustEstimator::reset() {
   }
   chosen_ = windows_.size() - 1;
   lag_variance_ = 0;
+  latched_ = false;
+  warm_prior_ = false;
   slope_prior_mean_ = 0;
   slope_prior_var_ = square(config_.rate_prior_ppm * 1e3);  // ppm -> ns/s
   steps_ = 0;
+  cold_restarts_ = 0;
   delay_rejections_ = 0;
 }
 
@@ -69,11 +76,14 @@ bool RobustEstimator::is_step_suspect(const Sample& s) const {
   return std::abs(static_cast<double>(s.offset_ns) - p.offset_ns) > bound;
 }
 
-bool RobustEstimator::suspects_agree() const {
-  // Agreeing with the first suspect at the drift the fit had: a step moves the offset, not the rate.
-  const Sample& first = suspects_.front();
+bool RobustEstimator::latest_suspects_agree() const {
+  // The last `step_confirm` suspects agree with the first of them at the drift the fit had: a
+  // step moves the offset, not the rate. (An earlier suspect may have been a lone outlier.)
+  const auto begin = suspects_.end() - static_cast<std::ptrdiff_t>(config_.step_confirm);
+  const Sample& first = *begin;
   const double rate = windows_[chosen_].fit.b * 1e-9;
-  for (const Sample& s : suspects_) {
+  for (auto it = begin; it != suspects_.end(); ++it) {
+    const Sample& s = *it;
     const double expected = static_cast<double>(first.offset_ns) + rate * static_cast<double>(s.mid_ns - first.mid_ns);
     const double bound = config_.step_sigmas * std::sqrt(sample_variance(s.rtt) + sample_variance(first.rtt)) +
                          0.5 * (delay_.excess_ns(s.rtt) + delay_.excess_ns(first.rtt)) +
@@ -100,32 +110,67 @@ bool RobustEstimator::add(const SyncExchange& exchange) {
   }
   if (is_step_suspect(s)) {
     suspects_.push_back(s);
-    if (suspects_.size() >= config_.step_confirm) {
-      if (suspects_agree()) {
-        restart_from_suspects();
-        return true;
-      }
-      suspects_.erase(suspects_.begin());  // the oldest suspect was a lone outlier
+    if (suspects_.size() >= config_.step_confirm && latest_suspects_agree()) {
+      restart_after_step();
+      update_latch();
+      return true;
+    }
+    if (suspects_.size() >= kLostTrackFactor * config_.step_confirm) {
+      // Mispredicting for this long without the suspects agreeing on a step: the clock is not
+      // the one the fit describes (say, another board at another frequency). Start cold from them.
+      restart_cold();
+      update_latch();
+      return true;
     }
     return false;
   }
   suspects_.clear();
   use(s);
+  update_latch();
   return true;
 }
 
-void RobustEstimator::restart_from_suspects() {
+bool RobustEstimator::converged_at(Duration uncertainty) const {
+  if (!suspects_.empty() || samples_.size() < config_.converge_min_samples) {
+    return false;
+  }
+  // Hysteresis: once published as converged, the flag holds until sigma exceeds the gate by the
+  // release factor, so a sigma hovering at the gate does not make it flicker.
+  const double gate = static_cast<double>(config_.converge_sigma.count()) * (latched_ ? config_.release_factor : 1.0);
+  return static_cast<double>(uncertainty.count()) <= gate;
+}
+
+void RobustEstimator::update_latch() {
+  latched_ = !samples_.empty() && estimate(HostTime::from_ns(samples_.back().mid_ns)).converged;
+}
+
+void RobustEstimator::restart_after_step() {
+  // Same crystal, new epoch: keep the drift as the new fit's prior and replay the agreeing suspects.
   const double rate_before_step_ns_per_s = windows_[chosen_].fit.b;
-  const std::vector<Sample> replay = std::move(suspects_);
+  const std::vector<Sample> replay(suspects_.end() - static_cast<std::ptrdiff_t>(config_.step_confirm),
+                                   suspects_.end());
+  restart_from(replay, rate_before_step_ns_per_s, config_.rate_prior_after_step_ppm, true);
+  ++steps_;
+}
+
+void RobustEstimator::restart_cold() {
+  const std::vector<Sample> replay = suspects_;
+  restart_from(replay, 0.0, config_.rate_prior_ppm, false);
+  ++cold_restarts_;
+}
+
+void RobustEstimator::restart_from(const std::vector<Sample>& replay, double rate_prior_ns_per_s,
+                                   double rate_prior_sigma_ppm, bool warm) {
   suspects_.clear();
+  latched_ = false;
+  warm_prior_ = warm;
   samples_.clear();
   for (Window& w : windows_) {
     w = Window{.size = w.size};
   }
   chosen_ = windows_.size() - 1;
-  ++steps_;
-  slope_prior_mean_ = rate_before_step_ns_per_s;
-  slope_prior_var_ = square(config_.rate_prior_after_step_ppm * 1e3);
+  slope_prior_mean_ = rate_prior_ns_per_s;
+  slope_prior_var_ = square(rate_prior_sigma_ppm * 1e3);
   for (const Sample& s : replay) {
     use(s);
   }
@@ -193,6 +238,13 @@ void RobustEstimator::refit() {
     windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
     windows_[next_window].valid = acc.count() > 0;
   }
+  if (warm_prior_ && !warm_prior_holds(acc)) {
+    warm_prior_ = false;
+    slope_prior_mean_ = 0;
+    slope_prior_var_ = square(config_.rate_prior_ppm * 1e3);
+    refit();
+    return;
+  }
 
   // Residuals per window for the chi-square scale.
   for (Window& w : windows_) {
@@ -226,11 +278,27 @@ double RobustEstimator::lag_variance(std::size_t index) const {
     if (!shorter.valid || shorter.fit.n >= longer.fit.n) {
       continue;
     }
+    if (shorter.fit.n < kMinLagWitness) {
+      continue;
+    }
     const double diff = shorter.fit.at(0) - longer.fit.at(0);
     const double diff_var = std::max(shorter.fit.variance_at(0) - longer.fit.variance_at(0), 0.0);
-    lag = std::max(lag, diff * diff - diff_var);
+    // Beyond two sigmas of the difference: below that the short windows' own noise dominates.
+    lag = std::max(lag, diff * diff - 4.0 * diff_var);
   }
   return lag;
+}
+
+bool RobustEstimator::warm_prior_holds(const WeightedLineAccumulator& all) const {
+  // The drift carried over a step is a prior until the data can judge it: once the longest window
+  // is refilled it has nothing left to add, and if the data alone disagree with it, it was wrong
+  // (another board, another frequency) and must not keep pulling every fit.
+  if (samples_.size() >= config_.windows.back()) {
+    return false;
+  }
+  const LineFit data_only = all.solve(0.0, square(config_.rate_prior_ppm * 1e3));
+  const double gap = data_only.b - slope_prior_mean_;
+  return gap * gap <= square(config_.consistency_sigmas) * (data_only.var_b + slope_prior_var_);
 }
 
 bool RobustEstimator::consistent_with_shorter(std::size_t index) const {
@@ -265,8 +333,7 @@ SyncEstimate RobustEstimator::estimate(HostTime at) const {
   const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h) * 1e-9;
   e.model = model_at(at, p.offset_ns, w.fit.b * 1e-9, e.uncertainty, rate_sigma);
   e.samples_used = w.fit.n;
-  e.converged =
-      suspects_.empty() && samples_.size() >= config_.converge_min_samples && e.uncertainty <= config_.converge_sigma;
+  e.converged = converged_at(e.uncertainty);
   return e;
 }
 

@@ -9,7 +9,8 @@
 //     samples dominate every fit.
 //  3. Step test: a sample far outside the current prediction is held back; `step_confirm` of them
 //     in a row that agree with each other mean the rig's clock stepped (a reset restarts its
-//     counter), and the fit restarts from them.
+//     counter), and the fit restarts from them. Three times as many suspects in a row that never
+//     agree mean the fit has lost the clock altogether: it restarts cold from them.
 //  4. Offset and drift: weighted line fits over the last 8, 16, ... 128 used samples. A longer
 //     window averages more noise away but lags a wandering frequency; whether it lags is tested
 //     directly: its value at the newest sample must agree with every shorter window's within
@@ -18,11 +19,12 @@
 //     published, so a steady clock earns the longest window and a wandering one a shorter one.
 //  5. Uncertainty: the fit's covariance, scaled by its residuals' chi-square and by its honesty
 //     (how much worse than claimed its one-step predictions of the following samples were), plus
-//     the part of its disagreement with shorter windows that their noise does not explain (lag),
-//     plus the declared path asymmetry. `converged` means that sigma is at most `converge_sigma`
-//     and no step is pending.
+//     the part of its disagreement with shorter windows (of 16 points or more) beyond two sigmas
+//     of their difference (lag), plus the declared path asymmetry. `converged` means that sigma is at most
+//     `converge_sigma` (once converged: at most `release_factor` times that) and no step is pending.
 //  After a step the rig's frequency is assumed unchanged (same crystal): the old drift becomes the
-//  slope prior of the new fit, so re-convergence is quicker than a cold start.
+//  slope prior of the new fit, so re-convergence is quicker than a cold start; the prior is dropped
+//  as soon as the data alone disagree with it, and once the longest window has refilled.
 
 #include <array>
 #include <cstddef>
@@ -54,6 +56,8 @@ struct RobustConfig {
   Duration asymmetry_sigma{0};
   /// Published as converged once the one-sigma uncertainty is at most this.
   Duration converge_sigma = microseconds(30);
+  /// Once converged, the flag is released only when sigma exceeds converge_sigma * release_factor.
+  double release_factor = 1.3;
   std::size_t converge_min_samples = 8;
   /// A sample beyond this many predicted sigmas (plus half its excess delay and the floor) is
   /// suspect; `step_confirm` agreeing suspects in a row are a step.
@@ -73,6 +77,8 @@ class RobustEstimator final : public ClockSyncEstimator {
 
   /// Diagnostics.
   [[nodiscard]] std::size_t steps_detected() const { return steps_; }
+  /// Restarts from scratch after 3 * step_confirm suspects in a row that did not agree on a step.
+  [[nodiscard]] std::size_t cold_restarts() const { return cold_restarts_; }
   [[nodiscard]] std::size_t delay_rejections() const { return delay_rejections_; }
   [[nodiscard]] std::size_t window_in_use() const;
   /// How much worse than claimed the published window's one-step predictions were (>= 1).
@@ -112,11 +118,17 @@ class RobustEstimator final : public ClockSyncEstimator {
   [[nodiscard]] bool consistent_with_shorter(std::size_t index) const;
   [[nodiscard]] double lag_variance(std::size_t index) const;
   [[nodiscard]] bool is_step_suspect(const Sample& s) const;
-  [[nodiscard]] bool suspects_agree() const;
+  [[nodiscard]] bool latest_suspects_agree() const;
   void use(const Sample& s);
   void score_windows(const Sample& s);
   void refit();
-  void restart_from_suspects();
+  void restart_after_step();
+  void restart_cold();
+  void restart_from(const std::vector<Sample>& replay, double rate_prior_ns_per_s, double rate_prior_sigma_ppm,
+                    bool warm);
+  [[nodiscard]] bool warm_prior_holds(const WeightedLineAccumulator& all) const;
+  [[nodiscard]] bool converged_at(Duration uncertainty) const;
+  void update_latch();
 
   RobustConfig config_;
   DelayFilter delay_;
@@ -128,9 +140,12 @@ class RobustEstimator final : public ClockSyncEstimator {
   std::int64_t ref_t_ns_ = 0;  // fits are relative to the newest used sample
   std::int64_t ref_y_ns_ = 0;
   double lag_variance_ = 0;      // ns^2, of the published window
+  bool warm_prior_ = false;      // the slope prior is the drift from before a step
+  bool latched_ = false;         // converged as of the newest used sample (for the hysteresis)
   double slope_prior_mean_ = 0;  // ns/s
   double slope_prior_var_ = 0;   // (ns/s)^2
   std::size_t steps_ = 0;
+  std::size_t cold_restarts_ = 0;
   std::size_t delay_rejections_ = 0;
 };
 

@@ -1,6 +1,10 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <optional>
+#include <vector>
+
+#include "core/stats/latency_histogram.hpp"
 
 #include "exchange_builder.hpp"
 #include "rig/sync/px4_estimator.hpp"
@@ -217,4 +221,33 @@ TEST_CASE("robust: on the same traces its p99 error is at least 3x below the PX4
     // Both converged from 600 s on; compare there.
     CHECK(r.abs_error_quantile_ns(0.99, 600) * 3 < p.abs_error_quantile_ns(0.99, 600));
   }
+}
+
+TEST_CASE("robust: a rig replaced by one at another frequency is re-acquired, not held to the old drift") {
+  const ExchangeTrace before(testing::spec_trace(0, 1, seconds(200)));
+  TraceParams swapped = testing::spec_trace(80, 2, seconds(400));
+  swapped.start = seconds(201);
+  swapped.clock.offset_s = -150;
+  const ExchangeTrace after(swapped);
+  RobustEstimator est;
+  for (const TracePoint& tp : before.points()) {
+    est.add(tp.exchange);
+  }
+  std::optional<double> reconverged;
+  std::vector<double> errors;
+  for (const TracePoint& tp : after.points()) {
+    est.add(tp.exchange);
+    const SyncEstimate e = est.estimate(tp.exchange.t4);
+    const double error = static_cast<double>(e.model.offset_at(tp.exchange.t4).count()) - tp.truth_t4_ns;
+    if (e.converged) {
+      reconverged = reconverged.value_or(tp.exchange.t4.seconds());
+      errors.push_back(std::abs(error));
+      CHECK(std::abs(error) < 4 * static_cast<double>(e.uncertainty.count()));
+    }
+  }
+  CHECK(est.steps_detected() + est.cold_restarts() >= 1);
+  REQUIRE(reconverged);
+  CHECK(*reconverged < 260);
+  CHECK(stats::sample_quantile(errors, 0.99) < 50e3);
+  CHECK(est.estimate(after.points().back().exchange.t4).model.rate_ppm() == Approx(80).margin(0.5));
 }
