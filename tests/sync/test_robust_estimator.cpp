@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "core/stats/latency_histogram.hpp"
-
 #include "exchange_builder.hpp"
 #include "rig/sync/px4_estimator.hpp"
 #include "rig/sync/robust_estimator.hpp"
@@ -60,10 +59,12 @@ TEST_CASE("robust: a burst of 10x RTTs does not push the estimate out of its unc
   for (const std::uint64_t seed : {1, 2, 3}) {
     TraceParams p = testing::spec_trace(50, seed);
     p.bursts.push_back({.start = seconds(200), .length = seconds(60), .factor = 10});
+    // And ten spikes in a row: ten exchanges with ~30 ms RTTs.
+    p.bursts.push_back({.start = seconds(400), .length = seconds(10), .factor = 30});
     const Run run(p);
     INFO("seed " << seed);
     for (const ReplayPoint& rp : run.result.points) {
-      if (rp.t_s >= 200 && rp.t_s < 300) {
+      if ((rp.t_s >= 200 && rp.t_s < 300) || (rp.t_s >= 400 && rp.t_s < 430)) {
         CHECK(std::abs(rp.error_ns) <= 3 * rp.sigma_ns);
         CHECK(std::abs(rp.error_ns) < 100e3);
       }
