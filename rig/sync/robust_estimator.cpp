@@ -12,6 +12,12 @@ namespace {
 // A sample's error is uniform within +-excess/2 when both directions' queueing delays are alike:
 // sigma = excess / (2 sqrt 3).
 constexpr double kExcessToSigma = 0.28867513459481287;
+// Points a fit needs before its predictions are scored.
+constexpr std::size_t kMinScoredFit = 4;
+// Suspects in a row, in units of step_confirm, after which the fit is abandoned as lost.
+constexpr std::size_t kLostTrackFactor = 3;
+// Fewest points of a shorter window whose disagreement counts as evidence of lag.
+constexpr std::size_t kMinLagWitness = 16;
 
 double square(double v) { return v * v; }
 
@@ -34,12 +40,20 @@ void RobustEstimator::reset() {
     windows_[i].size = config_.windows[i];
   }
   chosen_ = windows_.size() - 1;
+  lag_variance_ = 0;
+  latched_ = false;
+  warm_prior_ = false;
+  slope_prior_mean_ = 0;
+  slope_prior_var_ = square(config_.rate_prior_ppm * 1e3);  // ppm -> ns/s
   steps_ = 0;
+  cold_restarts_ = 0;
   delay_rejections_ = 0;
 }
 
 double RobustEstimator::sample_variance(Duration rtt) const {
-  return square(static_cast<double>(config_.sigma_floor.count())) + square(kExcessToSigma * delay_.excess_ns(rtt));
+  // The true excess is the observed one plus the window minimum's random gap: E[S^2] = (mean)^2 + sd^2.
+  return square(static_cast<double>(config_.sigma_floor.count())) +
+         square(kExcessToSigma) * (square(delay_.excess_ns(rtt)) + square(delay_.min_gap_sd_ns()));
 }
 
 RobustEstimator::Prediction RobustEstimator::predict(const Window& w, std::int64_t t_ns) const {
@@ -48,8 +62,7 @@ RobustEstimator::Prediction RobustEstimator::predict(const Window& w, std::int64
 }
 
 double RobustEstimator::honesty(const Window& w) const {
-  // One pseudo-observation at ratio 1 keeps the factor sane before predictions have been scored.
-  return std::max(1.0, (w.ratio_num + 1.0) / (w.ratio_den + 1.0));
+  return w.excess_den > 0 ? std::max(1.0, w.excess_num / w.excess_den) : 1.0;
 }
 
 bool RobustEstimator::is_step_suspect(const Sample& s) const {
@@ -63,11 +76,14 @@ bool RobustEstimator::is_step_suspect(const Sample& s) const {
   return std::abs(static_cast<double>(s.offset_ns) - p.offset_ns) > bound;
 }
 
-bool RobustEstimator::suspects_agree() const {
-  // Agreeing with the first suspect at the drift the fit had: a step moves the offset, not the rate.
-  const Sample& first = suspects_.front();
+bool RobustEstimator::latest_suspects_agree() const {
+  // The last `step_confirm` suspects agree with the first of them at the drift the fit had: a
+  // step moves the offset, not the rate. (An earlier suspect may have been a lone outlier.)
+  const auto begin = suspects_.end() - static_cast<std::ptrdiff_t>(config_.step_confirm);
+  const Sample& first = *begin;
   const double rate = windows_[chosen_].fit.b * 1e-9;
-  for (const Sample& s : suspects_) {
+  for (auto it = begin; it != suspects_.end(); ++it) {
+    const Sample& s = *it;
     const double expected = static_cast<double>(first.offset_ns) + rate * static_cast<double>(s.mid_ns - first.mid_ns);
     const double bound = config_.step_sigmas * std::sqrt(sample_variance(s.rtt) + sample_variance(first.rtt)) +
                          0.5 * (delay_.excess_ns(s.rtt) + delay_.excess_ns(first.rtt)) +
@@ -81,6 +97,12 @@ bool RobustEstimator::suspects_agree() const {
 
 bool RobustEstimator::add(const SyncExchange& exchange) {
   const Sample s{exchange.midpoint().ns(), offset_sample_ns(exchange), exchange.rtt()};
+  if (s.rtt <= Duration{0}) {
+    // Impossible on a real link: stamps from two counter epochs (a reset between T2 and T3) or
+    // corrupt data. It must not become the minimum every later exchange is judged against.
+    ++delay_rejections_;
+    return false;
+  }
   delay_.observe(s.rtt);
   if (!delay_.accepts(s.rtt)) {
     ++delay_rejections_;
@@ -88,29 +110,67 @@ bool RobustEstimator::add(const SyncExchange& exchange) {
   }
   if (is_step_suspect(s)) {
     suspects_.push_back(s);
-    if (suspects_.size() >= config_.step_confirm) {
-      if (suspects_agree()) {
-        restart_from_suspects();
-        return true;
-      }
-      suspects_.erase(suspects_.begin());  // the oldest suspect was a lone outlier
+    if (suspects_.size() >= config_.step_confirm && latest_suspects_agree()) {
+      restart_after_step();
+      update_latch();
+      return true;
+    }
+    if (suspects_.size() >= kLostTrackFactor * config_.step_confirm) {
+      // Mispredicting for this long without the suspects agreeing on a step: the clock is not
+      // the one the fit describes (say, another board at another frequency). Start cold from them.
+      restart_cold();
+      update_latch();
+      return true;
     }
     return false;
   }
   suspects_.clear();
   use(s);
+  update_latch();
   return true;
 }
 
-void RobustEstimator::restart_from_suspects() {
-  const std::vector<Sample> replay = std::move(suspects_);
+bool RobustEstimator::converged_at(Duration uncertainty) const {
+  if (!suspects_.empty() || samples_.size() < config_.converge_min_samples) {
+    return false;
+  }
+  // Hysteresis: once published as converged, the flag holds until sigma exceeds the gate by the
+  // release factor, so a sigma hovering at the gate does not make it flicker.
+  const double gate = static_cast<double>(config_.converge_sigma.count()) * (latched_ ? config_.release_factor : 1.0);
+  return static_cast<double>(uncertainty.count()) <= gate;
+}
+
+void RobustEstimator::update_latch() {
+  latched_ = !samples_.empty() && estimate(HostTime::from_ns(samples_.back().mid_ns)).converged;
+}
+
+void RobustEstimator::restart_after_step() {
+  // Same crystal, new epoch: keep the drift as the new fit's prior and replay the agreeing suspects.
+  const double rate_before_step_ns_per_s = windows_[chosen_].fit.b;
+  const std::vector<Sample> replay(suspects_.end() - static_cast<std::ptrdiff_t>(config_.step_confirm),
+                                   suspects_.end());
+  restart_from(replay, rate_before_step_ns_per_s, config_.rate_prior_after_step_ppm, true);
+  ++steps_;
+}
+
+void RobustEstimator::restart_cold() {
+  const std::vector<Sample> replay = suspects_;
+  restart_from(replay, 0.0, config_.rate_prior_ppm, false);
+  ++cold_restarts_;
+}
+
+void RobustEstimator::restart_from(const std::vector<Sample>& replay, double rate_prior_ns_per_s,
+                                   double rate_prior_sigma_ppm, bool warm) {
   suspects_.clear();
+  latched_ = false;
+  warm_prior_ = warm;
   samples_.clear();
   for (Window& w : windows_) {
     w = Window{.size = w.size};
   }
   chosen_ = windows_.size() - 1;
-  ++steps_;
+  slope_prior_mean_ = rate_prior_ns_per_s;
+  slope_prior_var_ = square(rate_prior_sigma_ppm * 1e3);
   for (const Sample& s : replay) {
     use(s);
   }
@@ -128,46 +188,62 @@ void RobustEstimator::use(const Sample& s) {
 void RobustEstimator::score_windows(const Sample& s) {
   const double keep = 1.0 - 1.0 / config_.score_memory;
   const double var_s = sample_variance(s.rtt);
+  // Before the delay window has its warm-up, sample variances are guesses and a fit of a few
+  // points predicts from its prior: scoring those would teach the honesty factor about neither.
+  if (delay_.count() < config_.delay.warmup) {
+    return;
+  }
   for (Window& w : windows_) {
-    if (!w.valid) {
+    if (!w.valid || w.fit.n < kMinScoredFit) {
       continue;
     }
     const Prediction p = predict(w, s.mid_ns);
     const double e2 = square(static_cast<double>(s.offset_ns) - p.offset_ns);
-    w.err_num = keep * w.err_num + e2 / var_s;
-    w.err_den = keep * w.err_den + 1.0 / var_s;
-    w.ratio_num = keep * w.ratio_num + e2 / (p.variance + var_s);
-    w.ratio_den = keep * w.ratio_den + 1.0;
+    const double u = 1.0 / square(p.variance + var_s);
+    w.excess_num = keep * w.excess_num + u * (e2 - var_s);
+    w.excess_den = keep * w.excess_den + u * p.variance;
   }
 }
 
 void RobustEstimator::refit() {
   ref_t_ns_ = samples_.back().mid_ns;
   ref_y_ns_ = samples_.back().offset_ns;
-  const double slope_prior_var = square(config_.rate_prior_ppm * 1e3);  // ppm -> ns/s
 
-  // One sweep from the newest sample back, snapshotting the fit as each window fills.
+  // The samples that pass today's delay test (the window has learned since older ones were
+  // taken), newest first, with their weights under today's delay statistics.
+  points_.clear();
+  for (std::size_t i = samples_.size(); i-- > 0;) {
+    const Sample& s = samples_[i];
+    if (delay_.accepts(s.rtt)) {
+      points_.push_back({static_cast<double>(s.mid_ns - ref_t_ns_) * 1e-9, static_cast<double>(s.offset_ns - ref_y_ns_),
+                         1.0 / sample_variance(s.rtt)});
+    }
+  }
+
+  // One sweep from the newest point back, snapshotting the fit as each window fills.
   WeightedLineAccumulator acc;
   std::size_t next_window = 0;
-  auto x_of = [this](const Sample& s) { return static_cast<double>(s.mid_ns - ref_t_ns_) * 1e-9; };
-  auto y_of = [this](const Sample& s) { return static_cast<double>(s.offset_ns - ref_y_ns_); };
-  for (std::size_t i = samples_.size(); i-- > 0 && next_window < windows_.size();) {
-    const Sample& s = samples_[i];
-    if (!delay_.accepts(s.rtt)) {
-      continue;  // the delay window has learned since this sample was taken
-    }
-    acc.add(x_of(s), y_of(s), 1.0 / sample_variance(s.rtt));
+  for (const Point& pt : points_) {
+    acc.add(pt.x, pt.y, pt.w);
     while (next_window < windows_.size() && acc.count() == windows_[next_window].size) {
-      windows_[next_window].fit = acc.solve(slope_prior_var);
-      windows_[next_window].oldest = i;
+      windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
       windows_[next_window].valid = true;
       ++next_window;
     }
+    if (next_window == windows_.size()) {
+      break;
+    }
   }
   for (; next_window < windows_.size(); ++next_window) {
-    windows_[next_window].fit = acc.solve(slope_prior_var);
-    windows_[next_window].oldest = 0;
+    windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
     windows_[next_window].valid = acc.count() > 0;
+  }
+  if (warm_prior_ && !warm_prior_holds(acc)) {
+    warm_prior_ = false;
+    slope_prior_mean_ = 0;
+    slope_prior_var_ = square(config_.rate_prior_ppm * 1e3);
+    refit();
+    return;
   }
 
   // Residuals per window for the chi-square scale.
@@ -176,31 +252,69 @@ void RobustEstimator::refit() {
       continue;
     }
     double chi2 = 0;
-    for (std::size_t i = samples_.size(); i-- > w.oldest;) {
-      const Sample& s = samples_[i];
-      if (delay_.accepts(s.rtt)) {
-        chi2 += square(y_of(s) - w.fit.at(x_of(s))) / sample_variance(s.rtt);
-      }
+    for (std::size_t i = 0; i < w.fit.n; ++i) {
+      chi2 += square(points_[i].y - w.fit.at(points_[i].x)) * points_[i].w;
     }
     w.fit.scale = chi_square_scale(chi2, w.fit.n);
   }
 
-  // Publish the window with the best recent one-step predictions; before any are scored, the
-  // longest (which then holds every sample).
-  chosen_ = windows_.size() - 1;
-  double best = 0;
-  bool any = false;
-  for (std::size_t i = 0; i < windows_.size(); ++i) {
-    const Window& w = windows_[i];
-    if (w.valid && w.err_den > 0) {
-      const double score = w.err_num / w.err_den;
-      if (!any || score < best) {
-        best = score;
-        chosen_ = i;
-        any = true;
-      }
+  // Publish the longest window that agrees with every shorter one (the shortest always qualifies).
+  chosen_ = 0;
+  for (std::size_t i = 1; i < windows_.size(); ++i) {
+    if (windows_[i].valid && consistent_with_shorter(i)) {
+      chosen_ = i;
     }
   }
+  lag_variance_ = lag_variance(chosen_);
+}
+
+double RobustEstimator::lag_variance(std::size_t index) const {
+  // How far the published window's value sits from the shorter windows' beyond what their noise
+  // explains: evidence of lag that its own covariance does not know about.
+  const Window& longer = windows_[index];
+  double lag = 0;
+  for (std::size_t j = 0; j < index; ++j) {
+    const Window& shorter = windows_[j];
+    if (!shorter.valid || shorter.fit.n >= longer.fit.n) {
+      continue;
+    }
+    if (shorter.fit.n < kMinLagWitness) {
+      continue;
+    }
+    const double diff = shorter.fit.at(0) - longer.fit.at(0);
+    const double diff_var = std::max(shorter.fit.variance_at(0) - longer.fit.variance_at(0), 0.0);
+    // Beyond two sigmas of the difference: below that the short windows' own noise dominates.
+    lag = std::max(lag, diff * diff - 4.0 * diff_var);
+  }
+  return lag;
+}
+
+bool RobustEstimator::warm_prior_holds(const WeightedLineAccumulator& all) const {
+  // The drift carried over a step is a prior until the data can judge it: once the longest window
+  // is refilled it has nothing left to add, and if the data alone disagree with it, it was wrong
+  // (another board, another frequency) and must not keep pulling every fit.
+  if (samples_.size() >= config_.windows.back()) {
+    return false;
+  }
+  const LineFit data_only = all.solve(0.0, square(config_.rate_prior_ppm * 1e3));
+  const double gap = data_only.b - slope_prior_mean_;
+  return gap * gap <= square(config_.consistency_sigmas) * (data_only.var_b + slope_prior_var_);
+}
+
+bool RobustEstimator::consistent_with_shorter(std::size_t index) const {
+  const Window& longer = windows_[index];
+  for (std::size_t j = 0; j < index; ++j) {
+    const Window& shorter = windows_[j];
+    if (!shorter.valid || shorter.fit.n >= longer.fit.n) {
+      continue;  // the same samples: nothing to compare
+    }
+    const double diff = shorter.fit.at(0) - longer.fit.at(0);
+    const double diff_var = std::max(shorter.fit.variance_at(0) - longer.fit.variance_at(0), 0.0);
+    if (diff * diff > square(config_.consistency_sigmas) * diff_var) {
+      return false;
+    }
+  }
+  return true;
 }
 
 std::size_t RobustEstimator::window_in_use() const { return windows_[chosen_].size; }
@@ -214,12 +328,12 @@ SyncEstimate RobustEstimator::estimate(HostTime at) const {
   }
   const Prediction p = predict(w, at.ns());
   const double h = honesty(w);
-  const double variance = p.variance * h + square(static_cast<double>(config_.asymmetry_sigma.count()));
+  const double variance = p.variance * h + lag_variance_ + square(static_cast<double>(config_.asymmetry_sigma.count()));
   e.uncertainty = Duration{static_cast<std::int64_t>(std::llround(std::sqrt(variance)))};
   const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h) * 1e-9;
   e.model = model_at(at, p.offset_ns, w.fit.b * 1e-9, e.uncertainty, rate_sigma);
   e.samples_used = w.fit.n;
-  e.converged = samples_.size() >= config_.converge_min_samples && e.uncertainty <= config_.converge_sigma;
+  e.converged = converged_at(e.uncertainty);
   return e;
 }
 
