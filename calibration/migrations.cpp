@@ -1,0 +1,95 @@
+#include "calibration/migrations.hpp"
+
+namespace timerig::calibration {
+
+const std::vector<Migration>& migrations() {
+  // Version 1: benches, rigs, sensor models, units, airframes and where each actuator unit sat,
+  // records (full JSON and the provenance columns), and the calibration values they carried.
+  // Names, serials and record ids are unique; everything else is appended.
+  static const std::vector<Migration> list = {
+      {1,
+       "calibration store: benches, rigs, sensor models, units, airframes, records, values",
+       R"sql(
+CREATE TABLE benches (
+  id {id},
+  name TEXT NOT NULL UNIQUE
+);
+CREATE TABLE rigs (
+  id {id},
+  serial TEXT NOT NULL UNIQUE
+);
+CREATE TABLE sensor_models (
+  id {id},
+  name TEXT NOT NULL UNIQUE
+);
+CREATE TABLE units (
+  id {id},
+  kind TEXT NOT NULL CHECK (kind IN ('actuator_unit', 'rig_unit')),
+  serial TEXT NOT NULL UNIQUE,
+  model TEXT NOT NULL
+);
+CREATE TABLE airframes (
+  id {id},
+  name TEXT NOT NULL UNIQUE
+);
+CREATE TABLE records (
+  id {id},
+  record_id TEXT NOT NULL UNIQUE,
+  procedure TEXT NOT NULL,
+  procedure_version TEXT NOT NULL,
+  bench_id BIGINT NOT NULL REFERENCES benches(id),
+  bench_file TEXT NOT NULL,
+  rig_id BIGINT NOT NULL REFERENCES rigs(id),
+  rig_firmware TEXT NOT NULL,
+  software_version TEXT NOT NULL,
+  conditions TEXT NOT NULL,
+  subject_kind TEXT NOT NULL,
+  subject_model TEXT NOT NULL,
+  subject_unit TEXT NOT NULL,
+  outcome TEXT NOT NULL,
+  partial INTEGER NOT NULL,
+  simulated INTEGER NOT NULL,
+  started_utc TEXT NOT NULL,
+  ended_utc TEXT NOT NULL,
+  imported_utc TEXT NOT NULL,
+  record_json TEXT NOT NULL
+);
+CREATE TABLE actuator_installations (
+  id {id},
+  record_row BIGINT NOT NULL REFERENCES records(id),
+  airframe_id BIGINT NOT NULL REFERENCES airframes(id),
+  unit_id BIGINT NOT NULL REFERENCES units(id),
+  position TEXT NOT NULL,
+  esc_node_id BIGINT,
+  UNIQUE (record_row, unit_id)
+);
+CREATE TABLE calibration_values (
+  id {id},
+  record_row BIGINT NOT NULL REFERENCES records(id),
+  kind TEXT NOT NULL CHECK (kind IN ('sensor_model', 'actuator_unit', 'rig_unit')),
+  key TEXT NOT NULL,
+  sensor_model_id BIGINT REFERENCES sensor_models(id),
+  unit_id BIGINT REFERENCES units(id),
+  model TEXT NOT NULL,
+  airframe TEXT NOT NULL,
+  position TEXT NOT NULL,
+  esc_node_id BIGINT,
+  quantity TEXT NOT NULL,
+  value {real} NOT NULL,
+  unit TEXT NOT NULL,
+  uncertainty {real} CHECK (uncertainty IS NULL OR uncertainty >= 0),
+  ci95_low {real},
+  ci95_high {real},
+  CHECK ((sensor_model_id IS NULL) <> (unit_id IS NULL)),
+  UNIQUE (record_row, key, quantity)
+);
+CREATE INDEX calibration_values_by_key ON calibration_values (key, quantity);
+CREATE INDEX records_by_start ON records (started_utc);
+)sql",
+       {"records", "calibration_values", "actuator_installations", "benches", "rigs", "sensor_models", "units",
+        "airframes", "schema_migrations"}},
+  };
+  return list;
+}
+
+}  // namespace timerig::calibration

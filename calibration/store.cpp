@@ -1,0 +1,541 @@
+// The backend-independent part of the store: migrations, the import transaction and the queries,
+// written once against the small SQL layer each backend implements.
+
+#include "calibration/store.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "calibration/migrations.hpp"
+#include "calibration/record_check.hpp"
+
+namespace timerig::calibration {
+
+namespace {
+
+using SqlValue = Store::SqlValue;
+using SqlRow = Store::SqlRow;
+
+SqlValue text(const std::string& s) { return SqlValue{s}; }
+SqlValue maybe(const std::optional<double>& v) { return v ? SqlValue{*v} : SqlValue{}; }
+SqlValue maybe(const std::optional<std::int64_t>& v) { return v ? SqlValue{*v} : SqlValue{}; }
+
+std::int64_t as_int(const SqlValue& v) {
+  if (const auto* i = std::get_if<std::int64_t>(&v)) {
+    return *i;
+  }
+  if (const auto* d = std::get_if<double>(&v)) {
+    return static_cast<std::int64_t>(*d);
+  }
+  throw StoreError("calibration store: expected an integer column");
+}
+
+double as_double(const SqlValue& v) {
+  if (const auto* d = std::get_if<double>(&v)) {
+    return *d;
+  }
+  if (const auto* i = std::get_if<std::int64_t>(&v)) {
+    return static_cast<double>(*i);
+  }
+  throw StoreError("calibration store: expected a numeric column");
+}
+
+std::optional<double> as_optional_double(const SqlValue& v) {
+  if (std::holds_alternative<std::monostate>(v)) {
+    return std::nullopt;
+  }
+  return as_double(v);
+}
+
+std::optional<std::int64_t> as_optional_int(const SqlValue& v) {
+  if (std::holds_alternative<std::monostate>(v)) {
+    return std::nullopt;
+  }
+  return as_int(v);
+}
+
+std::string as_text(const SqlValue& v) {
+  if (const auto* s = std::get_if<std::string>(&v)) {
+    return *s;
+  }
+  if (std::holds_alternative<std::monostate>(v)) {
+    return {};
+  }
+  throw StoreError("calibration store: expected a text column");
+}
+
+double median(std::vector<double> xs) {
+  std::sort(xs.begin(), xs.end());
+  const std::size_t n = xs.size();
+  return n % 2 == 1 ? xs[n / 2] : 0.5 * (xs[n / 2 - 1] + xs[n / 2]);
+}
+
+nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+
+}  // namespace
+
+Store::~Store() = default;
+
+void Store::migrate() {
+  begin_write();
+  try {
+    lock_schema();
+    execute_script(
+        "CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, description TEXT NOT NULL, "
+        "applied_utc TEXT NOT NULL)");
+    const int current =
+        static_cast<int>(as_int(query("SELECT COALESCE(MAX(version), 0) FROM schema_migrations", {})[0][0]));
+    if (current > kSchemaVersion) {
+      throw StoreError(
+          fmt::format("calibration store has schema version {}, newer than the {} this timerig knows: upgrade timerig",
+                      current, kSchemaVersion));
+    }
+    for (const auto& m : migrations()) {
+      if (m.version <= current) {
+        continue;
+      }
+      execute_script(ddl(m.ddl));
+      for (const auto& table : m.append_only_tables) {
+        execute_script(append_only_ddl(table));
+      }
+      query(ddl("INSERT INTO schema_migrations (version, description, applied_utc) VALUES (?, ?, {now})"),
+            {SqlValue{std::int64_t{m.version}}, text(m.description)});
+    }
+    commit();
+  } catch (...) {
+    rollback();
+    throw;
+  }
+}
+
+int Store::schema_version() {
+  return static_cast<int>(as_int(query("SELECT COALESCE(MAX(version), 0) FROM schema_migrations", {})[0][0]));
+}
+
+std::size_t Store::record_count() {
+  return static_cast<std::size_t>(as_int(query("SELECT COUNT(*) FROM records", {})[0][0]));
+}
+
+std::size_t Store::value_count() {
+  return static_cast<std::size_t>(as_int(query("SELECT COUNT(*) FROM calibration_values", {})[0][0]));
+}
+
+ImportResult Store::import_record(const nlohmann::json& record, const BeforeCommit& before_commit) {
+  std::string source = "record";
+  if (record.is_object() && record.contains("record_id") && record["record_id"].is_string()) {
+    source = "record " + record["record_id"].get<std::string>();
+  }
+  const CheckedRecord checked = check_record(record, source);
+  const auto& p = checked.provenance;
+
+  // Inserts a name into a table of unique names (or finds it) and returns its id. ON CONFLICT DO
+  // NOTHING lets two writers name the same bench at once: the second waits, then finds the row.
+  auto name_id = [this](const std::string& table, const std::string& column, const std::string& name) {
+    query(fmt::format("INSERT INTO {0} ({1}) VALUES (?) ON CONFLICT ({1}) DO NOTHING", table, column), {text(name)});
+    return as_int(query(fmt::format("SELECT id FROM {} WHERE {} = ?", table, column), {text(name)}).at(0).at(0));
+  };
+
+  ImportResult result;
+  result.record_id = p.record_id;
+  result.procedure = p.procedure;
+  begin_write();
+  try {
+    if (!query("SELECT id FROM records WHERE record_id = ?", {text(p.record_id)}).empty()) {
+      throw BadInput(fmt::format("{}: already imported (record ids are unique; nothing changed)", source));
+    }
+    const std::int64_t bench_id = name_id("benches", "name", p.bench);
+    const std::int64_t rig_id = name_id("rigs", "serial", p.rig_serial);
+    std::int64_t record_row = 0;
+    try {
+      record_row = as_int(
+          query(ddl("INSERT INTO records (record_id, procedure, procedure_version, bench_id, bench_file, rig_id, "
+                    "rig_firmware, software_version, conditions, subject_kind, subject_model, subject_unit, outcome, "
+                    "partial, simulated, started_utc, ended_utc, imported_utc, record_json) "
+                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, {now}, ?) RETURNING id"),
+                {text(p.record_id), text(p.procedure), text(p.procedure_version), SqlValue{bench_id},
+                 text(checked.bench_file), SqlValue{rig_id}, text(p.rig_firmware), text(p.software_version),
+                 text(p.conditions), text(checked.subject_kind), text(checked.subject_model),
+                 text(checked.subject_unit), text(p.outcome), SqlValue{std::int64_t{checked.partial}},
+                 SqlValue{std::int64_t{p.simulated}}, text(p.started_utc), text(p.ended_utc), text(record.dump())})
+              .at(0)
+              .at(0));
+    } catch (const StoreError& e) {
+      if (is_unique_violation(e)) {
+        throw BadInput(fmt::format("{}: already imported (record ids are unique; nothing changed)", source));
+      }
+      throw;
+    }
+
+    for (const auto& v : checked.values) {
+      // The value this one supersedes: the latest of the same key and quantity so far.
+      const auto previous = query(
+          "SELECT v.value, r.record_id, r.started_utc FROM calibration_values v JOIN records r ON r.id = v.record_row "
+          "WHERE v.key = ? AND v.quantity = ? AND r.id <> ? ORDER BY r.started_utc DESC, r.id DESC LIMIT 1",
+          {text(v.key), text(v.quantity), SqlValue{record_row}});
+
+      SqlValue sensor_model_id;
+      SqlValue unit_id;
+      if (v.kind == "sensor_model") {
+        sensor_model_id = name_id("sensor_models", "name", v.key);
+      } else {
+        query("INSERT INTO units (kind, serial, model) VALUES (?, ?, ?) ON CONFLICT (serial) DO NOTHING",
+              {text(v.kind), text(v.key), text(v.model)});
+        const auto unit = query("SELECT id, kind, model FROM units WHERE serial = ?", {text(v.key)}).at(0);
+        if (as_text(unit[1]) != v.kind) {
+          throw BadInput(fmt::format("{}: unit '{}' is stored as a {}, the record calls it a {} (nothing changed)",
+                                     source, v.key, as_text(unit[1]), v.kind));
+        }
+        if (!v.model.empty() && !as_text(unit[2]).empty() && as_text(unit[2]) != v.model) {
+          throw BadInput(fmt::format("{}: unit '{}' is stored as model '{}', the record says '{}' (nothing changed)",
+                                     source, v.key, as_text(unit[2]), v.model));
+        }
+        unit_id = unit[0];
+        if (v.kind == "actuator_unit") {
+          const std::int64_t airframe_id = name_id("airframes", "name", v.airframe);
+          query(
+              "INSERT INTO actuator_installations (record_row, airframe_id, unit_id, position, esc_node_id) "
+              "VALUES (?, ?, ?, ?, ?) ON CONFLICT (record_row, unit_id) DO NOTHING",
+              {SqlValue{record_row}, SqlValue{airframe_id}, unit_id, text(v.position), maybe(v.esc_node_id)});
+        }
+      }
+      query(
+          "INSERT INTO calibration_values (record_row, kind, key, sensor_model_id, unit_id, model, airframe, "
+          "position, esc_node_id, quantity, value, unit, uncertainty, ci95_low, ci95_high) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          {SqlValue{record_row}, text(v.kind), text(v.key), sensor_model_id, unit_id, text(v.model), text(v.airframe),
+           text(v.position), maybe(v.esc_node_id), text(v.quantity), SqlValue{v.value}, text(v.unit),
+           maybe(v.uncertainty), maybe(v.ci95_low), maybe(v.ci95_high)});
+      ++result.values_stored;
+      if (std::find(result.keys.begin(), result.keys.end(), v.key) == result.keys.end()) {
+        result.keys.push_back(v.key);
+      }
+      // An older record imported late joins the history without becoming the latest.
+      if (previous.empty()) {
+        result.superseded.push_back({v.key, v.quantity, v.value, std::nullopt, {}});
+      } else if (as_text(previous[0][2]) <= p.started_utc) {
+        result.superseded.push_back({v.key, v.quantity, v.value, as_double(previous[0][0]), as_text(previous[0][1])});
+      }
+    }
+    if (before_commit) {
+      before_commit();
+    }
+    commit();
+  } catch (...) {
+    rollback();
+    throw;
+  }
+  return result;
+}
+
+std::vector<StoredValue> Store::values_where(const std::string& condition, const std::vector<SqlValue>& params) {
+  const auto rows = query(
+      "SELECT v.kind, v.key, v.model, v.airframe, v.position, v.esc_node_id, v.quantity, v.value, v.unit, "
+      "v.uncertainty, v.ci95_low, v.ci95_high, r.record_id, r.procedure, r.procedure_version, b.name, g.serial, "
+      "r.rig_firmware, r.software_version, r.conditions, r.outcome, r.simulated, r.started_utc, r.ended_utc, "
+      "r.imported_utc FROM calibration_values v JOIN records r ON r.id = v.record_row "
+      "JOIN benches b ON b.id = r.bench_id JOIN rigs g ON g.id = r.rig_id WHERE " +
+          condition + " ORDER BY r.started_utc, r.id, v.id",
+      params);
+  std::vector<StoredValue> out;
+  out.reserve(rows.size());
+  for (const auto& row : rows) {
+    StoredValue s;
+    auto& v = s.value;
+    v.kind = as_text(row[0]);
+    v.key = as_text(row[1]);
+    v.model = as_text(row[2]);
+    v.airframe = as_text(row[3]);
+    v.position = as_text(row[4]);
+    v.esc_node_id = as_optional_int(row[5]);
+    v.quantity = as_text(row[6]);
+    v.value = as_double(row[7]);
+    v.unit = as_text(row[8]);
+    v.uncertainty = as_optional_double(row[9]);
+    v.ci95_low = as_optional_double(row[10]);
+    v.ci95_high = as_optional_double(row[11]);
+    auto& p = s.provenance;
+    p.record_id = as_text(row[12]);
+    p.procedure = as_text(row[13]);
+    p.procedure_version = as_text(row[14]);
+    p.bench = as_text(row[15]);
+    p.rig_serial = as_text(row[16]);
+    p.rig_firmware = as_text(row[17]);
+    p.software_version = as_text(row[18]);
+    p.conditions = as_text(row[19]);
+    p.outcome = as_text(row[20]);
+    p.simulated = as_int(row[21]) != 0;
+    p.started_utc = as_text(row[22]);
+    p.ended_utc = as_text(row[23]);
+    p.imported_utc = as_text(row[24]);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<StoredValue> Store::all_values() { return values_where("1 = 1", {}); }
+
+std::vector<UnitSummary> Store::units() {
+  std::map<std::pair<std::string, std::string>, UnitSummary> by_key;
+  std::map<std::pair<std::string, std::string>, std::set<std::string>> records;
+  for (const auto& s : all_values()) {
+    auto& u = by_key[{s.value.kind, s.value.key}];
+    u.kind = s.value.kind;
+    u.key = s.value.key;
+    if (!s.value.model.empty()) {
+      u.model = s.value.model;
+    }
+    // Values come oldest first, so the last one seen describes the latest installation.
+    u.airframe = s.value.airframe;
+    u.position = s.value.position;
+    u.esc_node_id = s.value.esc_node_id;
+    u.latest_utc = s.provenance.started_utc;
+    records[{u.kind, u.key}].insert(s.provenance.record_id);
+  }
+  std::vector<UnitSummary> out;
+  for (auto& [k, u] : by_key) {
+    u.commissionings = records[k].size();
+    out.push_back(std::move(u));
+  }
+  return out;
+}
+
+namespace {
+[[noreturn]] void unknown_key(const std::string& key, const std::vector<UnitSummary>& known) {
+  std::vector<std::string> names;
+  for (const auto& u : known) {
+    names.push_back(u.key);
+  }
+  throw BadInput(
+      fmt::format("unknown unit or model '{}' (known: {})", key,
+                  names.empty() ? std::string("none, the store is empty") : fmt::format("{}", fmt::join(names, ", "))));
+}
+}  // namespace
+
+UnitCalibration Store::show(const std::string& key) {
+  const auto values = values_where("v.key = ?", {text(key)});
+  const auto all = units();
+  const auto it = std::find_if(all.begin(), all.end(), [&](const UnitSummary& u) { return u.key == key; });
+  if (values.empty() || it == all.end()) {
+    unknown_key(key, all);
+  }
+  UnitCalibration out;
+  out.unit = *it;
+  std::map<std::string, std::size_t> latest;  // quantity -> index in out.latest
+  for (const auto& s : values) {
+    const auto found = latest.find(s.value.quantity);
+    if (found == latest.end()) {
+      latest[s.value.quantity] = out.latest.size();
+      out.latest.push_back(s);
+    } else {
+      out.latest[found->second] = s;
+    }
+  }
+  return out;
+}
+
+std::vector<Commissioning> Store::commissionings(const std::vector<StoredValue>& values) {
+  std::vector<Commissioning> out;
+  std::map<std::pair<std::string, std::string>, double> previous;  // (key, quantity) -> value
+  for (const auto& s : values) {
+    if (out.empty() || out.back().provenance.record_id != s.provenance.record_id) {
+      out.push_back({s.provenance, {}});
+    }
+    Commissioning::Change change{s.value, std::nullopt, std::nullopt, std::nullopt};
+    const auto k = std::make_pair(s.value.key, s.value.quantity);
+    if (const auto it = previous.find(k); it != previous.end()) {
+      change.previous = it->second;
+      change.delta = s.value.value - it->second;
+      if (it->second != 0.0) {
+        change.relative = *change.delta / std::fabs(it->second);
+      }
+    }
+    previous[k] = s.value.value;
+    out.back().values.push_back(std::move(change));
+  }
+  return out;
+}
+
+std::vector<Commissioning> Store::history(const std::string& key) {
+  const auto values = values_where("v.key = ?", {text(key)});
+  if (values.empty()) {
+    unknown_key(key, units());
+  }
+  return commissionings(values);
+}
+
+std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
+  if (!(tolerance.relative > 0) || !std::isfinite(tolerance.relative)) {
+    throw BadInput(fmt::format("drift tolerance: got {}, expected a fraction > 0", tolerance.relative));
+  }
+  // Latest and previous value of every (key, quantity), in import order of their records.
+  struct Series {
+    const StoredValue* latest = nullptr;
+    const StoredValue* previous = nullptr;
+  };
+  const auto values = all_values();
+  std::map<std::pair<std::string, std::string>, Series> series;
+  for (const auto& s : values) {
+    auto& x = series[{s.value.key, s.value.quantity}];
+    x.previous = x.latest;
+    x.latest = &s;
+  }
+  std::vector<DriftFlag> flags;
+  auto flag = [&](const StoredValue& s, const std::string& against, double reference, std::optional<double> sigmas) {
+    if (reference == 0.0) {
+      return;  // no scale to judge a relative change against
+    }
+    const double relative = (s.value.value - reference) / std::fabs(reference);
+    if (std::fabs(relative) > tolerance.relative) {
+      flags.push_back({s.value.kind, s.value.key, s.value.model, s.value.quantity, s.value.unit, s.value.value, against,
+                       reference, relative, sigmas, s.provenance.record_id});
+    }
+  };
+  for (const auto& [k, x] : series) {
+    if (x.previous != nullptr) {
+      std::optional<double> sigmas;
+      if (x.latest->value.uncertainty && x.previous->value.uncertainty) {
+        const double u = std::hypot(*x.latest->value.uncertainty, *x.previous->value.uncertainty);
+        if (u > 0) {
+          sigmas = std::fabs(x.latest->value.value - x.previous->value.value) / u;
+        }
+      }
+      flag(*x.latest, "previous", x.previous->value.value, sigmas);
+    }
+  }
+  // A unit's model population: the latest values of the model's other units.
+  std::map<std::pair<std::string, std::string>, std::vector<const StoredValue*>> population;
+  for (const auto& [k, x] : series) {
+    if (x.latest->value.kind != "sensor_model" && !x.latest->value.model.empty()) {
+      population[{x.latest->value.model, x.latest->value.quantity}].push_back(x.latest);
+    }
+  }
+  for (const auto& [k, members] : population) {
+    if (members.size() < std::max<std::size_t>(tolerance.min_population, 2)) {
+      continue;
+    }
+    for (const auto* s : members) {
+      std::vector<double> others;
+      for (const auto* o : members) {
+        if (o != s) {
+          others.push_back(o->value.value);
+        }
+      }
+      flag(*s, "population", median(others), std::nullopt);
+    }
+  }
+  return flags;
+}
+
+std::vector<nlohmann::json> Store::all_records() {
+  std::vector<nlohmann::json> out;
+  for (const auto& row : query("SELECT record_json FROM records ORDER BY id", {})) {
+    out.push_back(nlohmann::json::parse(as_text(row[0])));
+  }
+  return out;
+}
+
+nlohmann::json Store::record_json(const std::string& record_id) {
+  const auto rows = query("SELECT record_json FROM records WHERE record_id = ?", {text(record_id)});
+  if (rows.empty()) {
+    throw BadInput(fmt::format("unknown record '{}'", record_id));
+  }
+  return nlohmann::json::parse(as_text(rows[0][0]));
+}
+
+nlohmann::json to_json(const StoredValue& s) {
+  const auto& v = s.value;
+  const auto& p = s.provenance;
+  nlohmann::json j = {{"kind", v.kind},
+                      {"key", v.key},
+                      {"model", v.model},
+                      {"airframe", v.airframe},
+                      {"position", v.position},
+                      {"esc_node_id", v.esc_node_id ? nlohmann::json(*v.esc_node_id) : nlohmann::json()},
+                      {"quantity", v.quantity},
+                      {"value", v.value},
+                      {"unit", v.unit},
+                      {"uncertainty", optional_json(v.uncertainty)},
+                      {"ci95_low", optional_json(v.ci95_low)},
+                      {"ci95_high", optional_json(v.ci95_high)}};
+  j["provenance"] = {{"record_id", p.record_id},
+                     {"procedure", p.procedure},
+                     {"procedure_version", p.procedure_version},
+                     {"bench", p.bench},
+                     {"rig_serial", p.rig_serial},
+                     {"rig_firmware", p.rig_firmware},
+                     {"software_version", p.software_version},
+                     {"conditions", p.conditions},
+                     {"outcome", p.outcome},
+                     {"simulated", p.simulated},
+                     {"started_utc", p.started_utc},
+                     {"ended_utc", p.ended_utc},
+                     {"imported_utc", p.imported_utc}};
+  return j;
+}
+
+nlohmann::json to_json(const UnitSummary& u) {
+  return {{"kind", u.kind},
+          {"key", u.key},
+          {"model", u.model},
+          {"airframe", u.airframe},
+          {"position", u.position},
+          {"esc_node_id", u.esc_node_id ? nlohmann::json(*u.esc_node_id) : nlohmann::json()},
+          {"commissionings", u.commissionings},
+          {"latest_utc", u.latest_utc}};
+}
+
+nlohmann::json to_json(const UnitCalibration& c) {
+  nlohmann::json latest = nlohmann::json::array();
+  for (const auto& s : c.latest) {
+    latest.push_back(to_json(s));
+  }
+  return {{"unit", to_json(c.unit)}, {"latest", latest}};
+}
+
+nlohmann::json to_json(const Commissioning& c) {
+  nlohmann::json values = nlohmann::json::array();
+  for (const auto& ch : c.values) {
+    values.push_back({{"quantity", ch.value.quantity},
+                      {"value", ch.value.value},
+                      {"unit", ch.value.unit},
+                      {"uncertainty", optional_json(ch.value.uncertainty)},
+                      {"previous", optional_json(ch.previous)},
+                      {"delta", optional_json(ch.delta)},
+                      {"relative", optional_json(ch.relative)}});
+  }
+  const auto& p = c.provenance;
+  return {{"record_id", p.record_id},     {"procedure", p.procedure},       {"bench", p.bench},
+          {"rig_serial", p.rig_serial},   {"conditions", p.conditions},     {"software_version", p.software_version},
+          {"started_utc", p.started_utc}, {"imported_utc", p.imported_utc}, {"values", values}};
+}
+
+nlohmann::json to_json(const DriftFlag& f) {
+  return {{"kind", f.kind},          {"key", f.key},
+          {"model", f.model},        {"quantity", f.quantity},
+          {"unit", f.unit},          {"value", f.value},
+          {"against", f.against},    {"reference", f.reference},
+          {"relative", f.relative},  {"sigmas", optional_json(f.sigmas)},
+          {"record_id", f.record_id}};
+}
+
+nlohmann::json to_json(const ImportResult& r) {
+  nlohmann::json superseded = nlohmann::json::array();
+  for (const auto& s : r.superseded) {
+    superseded.push_back({{"key", s.key},
+                          {"quantity", s.quantity},
+                          {"value", s.value},
+                          {"previous", optional_json(s.previous)},
+                          {"previous_record_id", s.previous_record_id}});
+  }
+  return {{"record_id", r.record_id},
+          {"procedure", r.procedure},
+          {"values_stored", r.values_stored},
+          {"keys", r.keys},
+          {"superseded", superseded}};
+}
+
+}  // namespace timerig::calibration
