@@ -368,8 +368,10 @@ std::vector<Commissioning> Store::history(const std::string& key) {
 }
 
 std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
-  if (!(tolerance.relative > 0) || !std::isfinite(tolerance.relative)) {
-    throw BadInput(fmt::format("drift tolerance: got {}, expected a fraction > 0", tolerance.relative));
+  for (const double t : {tolerance.relative, tolerance.population}) {
+    if (!(t > 0) || !std::isfinite(t)) {
+      throw BadInput(fmt::format("drift tolerance: got {}, expected a fraction > 0", t));
+    }
   }
   // Latest and previous value of every (key, quantity), in import order of their records.
   struct Series {
@@ -385,11 +387,12 @@ std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
   }
   std::vector<DriftFlag> flags;
   auto flag = [&](const StoredValue& s, const std::string& against, double reference, std::optional<double> sigmas) {
+    const double limit = against == "population" ? tolerance.population : tolerance.relative;
     if (reference == 0.0) {
       return;  // no scale to judge a relative change against
     }
     const double relative = (s.value.value - reference) / std::fabs(reference);
-    if (std::fabs(relative) > tolerance.relative) {
+    if (std::fabs(relative) > limit) {
       flags.push_back({s.value.kind, s.value.key, s.value.model, s.value.quantity, s.value.unit, s.value.value, against,
                        reference, relative, sigmas, s.provenance.record_id});
     }

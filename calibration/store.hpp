@@ -123,7 +123,10 @@ struct Commissioning {
 };
 
 struct DriftTolerance {
-  double relative = 0.15;          ///< flag a change larger than this fraction
+  double relative = 0.15;  ///< flag a change from the unit's previous value larger than this fraction
+  /// Flag a unit further than this fraction from the median of its model's other units. Wider than
+  /// `relative`: units of one model differ, which is why they are calibrated one by one.
+  double population = 0.30;
   std::size_t min_population = 3;  ///< units of a model needed before comparing against it
 };
 
