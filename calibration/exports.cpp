@@ -66,12 +66,13 @@ std::string number(const std::optional<double>& v) { return v ? fmt::format("{}"
 }  // namespace
 
 double to_seconds(double value, const std::string& unit, const std::string& what) {
-  static const std::map<std::string, double> scale = {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
-  const auto it = scale.find(unit);
-  if (it == scale.end()) {
+  // Divide by the exact per-second count: 8200 us / 1e6 is 0.0082, where 8200 * 1e-6 is not.
+  static const std::map<std::string, double> per_second = {{"s", 1.0}, {"ms", 1e3}, {"us", 1e6}, {"ns", 1e9}};
+  const auto it = per_second.find(unit);
+  if (it == per_second.end()) {
     throw BadInput(fmt::format("{}: unit \"{}\" is not a time unit (s, ms, us, ns)", what, unit));
   }
-  return value * it->second;
+  return value / it->second;
 }
 
 std::string export_sdf(const std::vector<StoredValue>& values, const std::string& airframe, SdfFlavor flavor) {

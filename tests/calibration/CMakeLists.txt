@@ -1,0 +1,27 @@
+# The store suite runs twice: on SQLite, and on a throw-away PostgreSQL server that a ctest fixture
+# starts on loopback (its cases exit 77, reported as skipped, when the server binaries are absent).
+set(_store_test_libs timerig_calibration timerig_core SQLite::SQLite3 PostgreSQL::PostgreSQL yaml-cpp::yaml-cpp)
+
+timerig_add_test_suite(calibration_tests
+  SOURCES
+    test_cli_db.cpp
+    test_exports.cpp
+    test_sqlite_files.cpp
+    test_store_contract.cpp
+  LIBS ${_store_test_libs}
+  LABELS calibration)
+# The CLI tests run the built binary.
+add_dependencies(calibration_tests timerig)
+
+set(_pg_state ${CMAKE_CURRENT_BINARY_DIR}/postgres)
+add_test(NAME "calibration postgres: start" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/postgres_fixture.sh start ${_pg_state})
+add_test(NAME "calibration postgres: stop" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/postgres_fixture.sh stop ${_pg_state})
+set_tests_properties("calibration postgres: start" PROPERTIES FIXTURES_SETUP calibration_postgres LABELS calibration)
+set_tests_properties("calibration postgres: stop" PROPERTIES FIXTURES_CLEANUP calibration_postgres LABELS calibration)
+
+timerig_add_test_suite(calibration_postgres_tests
+  SOURCES test_store_contract.cpp
+  LIBS ${_store_test_libs}
+  LABELS calibration
+  PROPERTIES FIXTURES_REQUIRED calibration_postgres SKIP_RETURN_CODE 77)
+target_compile_definitions(calibration_postgres_tests PRIVATE TIMERIG_TEST_POSTGRES TIMERIG_PG_STATE_DIR="${_pg_state}")
