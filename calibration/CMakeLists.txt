@@ -1,6 +1,7 @@
 # The calibration store (SQLite, PostgreSQL), its exports, and the queries behind `timerig db`.
 add_library(timerig_calibration STATIC
   exports.cpp
+  import_folder.cpp
   migrations.cpp
   open_store.cpp
   postgres_store.cpp

@@ -116,6 +116,10 @@ int Store::schema_version() {
   return static_cast<int>(as_int(query("SELECT COALESCE(MAX(version), 0) FROM schema_migrations", {})[0][0]));
 }
 
+bool Store::contains_record(const std::string& record_id) {
+  return !query("SELECT id FROM records WHERE record_id = ?", {text(record_id)}).empty();
+}
+
 std::size_t Store::record_count() {
   return static_cast<std::size_t>(as_int(query("SELECT COUNT(*) FROM records", {})[0][0]));
 }

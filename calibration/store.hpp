@@ -172,6 +172,7 @@ class Store {
   [[nodiscard]] std::vector<nlohmann::json> all_records();
   /// The full JSON of a stored record; BadInput when unknown.
   [[nodiscard]] nlohmann::json record_json(const std::string& record_id);
+  [[nodiscard]] bool contains_record(const std::string& record_id);
   [[nodiscard]] std::size_t record_count();
   [[nodiscard]] std::size_t value_count();
   [[nodiscard]] int schema_version();

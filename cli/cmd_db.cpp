@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "calibration/exports.hpp"
+#include "calibration/import_folder.hpp"
 #include "calibration/store.hpp"
 #include "cli/cli_common.hpp"
 #include "cli/commands.hpp"
@@ -148,7 +149,20 @@ nlohmann::json read_record(const std::string& path) {
 }
 
 int run_import(const DbOptions& o) {
-  // Check every file before the first write, so that a bad one in a batch stores nothing.
+  if (o.records.size() == 1 && std::filesystem::is_directory(o.records[0])) {
+    const auto done = import_folder(*open(o), o.records[0]);
+    if (o.json) {
+      fmt::print("{}\n", nlohmann::json{{"imported", done.imported},
+                                        {"already_stored", done.already_stored},
+                                        {"values_stored", done.values}}
+                             .dump(2));
+    } else {
+      fmt::print("{}: imported {} record(s), {} value(s); {} already stored\n", o.records[0], done.imported,
+                 done.values, done.already_stored);
+    }
+    return 0;
+  }
+  // Parse every file before the first write, so that a file that is not JSON stores nothing.
   std::vector<nlohmann::json> records;
   for (const auto& path : o.records) {
     records.push_back(read_record(path));
@@ -259,8 +273,9 @@ void register_db(CLI::App& app, Runner& run) {
       ->capture_default_str();
   bind(drift, print_drift);
 
-  auto* import_cmd = db->add_subcommand("import", "Store records (each one transaction; duplicates are refused)");
-  import_cmd->add_option("RECORD.json", o->records, "Record file(s)")->required();
+  auto* import_cmd = db->add_subcommand(
+      "import", "Store records (each one transaction; duplicates are refused), or every new record of a folder");
+  import_cmd->add_option("RECORD.json", o->records, "Record file(s), or one folder")->required();
   bind(import_cmd, run_import);
 
   auto* exp = db->add_subcommand("export", "Export: json, csv, gazebo-classic or gz-sim (per airframe), kalibr");

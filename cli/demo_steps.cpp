@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "calibration/import_folder.hpp"
 #include "core/config/airframe.hpp"
 #include "core/errors.hpp"
 
@@ -13,10 +14,24 @@ namespace timerig::cli {
 namespace {
 using Step = std::function<DemoStepResult(const DemoOptions&)>;
 
+/// The session's last step: every record in --out goes into the calibration store (--db, default an
+/// SQLite file in --out), skipping those their procedure already stored.
+DemoStepResult store_session_records(const DemoOptions& options) {
+  const std::string url =
+      options.db_url.empty() ? "sqlite://" + options.session.out_dir + "/calibration.sqlite" : options.db_url;
+  auto store = calibration::open_store(url);
+  const auto done = calibration::import_folder(*store, options.session.out_dir);
+  return {"calibration-db", url,
+          fmt::format("{} record(s), {} value(s) stored; {} already there", done.imported, done.values,
+                      done.already_stored),
+          0};
+}
+
 std::vector<std::pair<std::string, Step>> demo_steps() {
   // Procedures join this list as they land; each runs on its own fresh session of the same bench
   // and seed so that the steps stay independent and each record is reproducible on its own.
-  return {};
+  // The calibration store's step stays last: it stores the records the steps before it wrote.
+  return {{"calibration-db", store_session_records}};
 }
 }  // namespace
 

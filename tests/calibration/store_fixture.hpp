@@ -110,6 +110,8 @@ class TestStore {
  private:
   static std::string pg(const std::string& url, const std::string& sql, std::string* first) {
     PGconn* conn = PQconnectdb(url.c_str());
+    PQsetNoticeProcessor(
+        conn, [](void*, const char*) {}, nullptr);  // "does not exist, skipping" and such
     std::string error;
     if (PQstatus(conn) != CONNECTION_OK) {
       error = PQerrorMessage(conn);

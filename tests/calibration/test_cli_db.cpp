@@ -150,3 +150,26 @@ TEST_CASE("timerig db: exit 2 for bad input, 3 for a broken store") {
   CHECK(r.code == 3);
   CHECK_THAT(r.err, Catch::Contains("corrupt"));
 }
+
+TEST_CASE("timerig db import DIR stores the folder's new records and skips the others") {
+  Cli db;
+  const auto folder = db.dir() / "session";
+  std::filesystem::create_directories(folder);
+  const auto jan = test::motor_record("2026-01-10T09:00:00.000Z", test::quad_mock_motors());
+  std::ofstream(folder / "motor_step-a.json") << jan.dump();
+  std::ofstream(folder / "led_latency-b.json")
+      << test::camera_record("2026-01-11T09:00:00.000Z", "imx296-global", 8200, 41000).dump();
+  std::ofstream(folder / "report-data.json") << R"({"plots": []})";
+  auto r = db(fmt::format("import {} --json", folder.string()));
+  REQUIRE(r.code == 0);
+  auto j = nlohmann::json::parse(r.out);
+  CHECK(j["imported"] == 2);
+  CHECK(j["values_stored"] == 10);
+  std::ofstream(folder / "motor_step-c.json")
+      << test::motor_record("2026-02-10T09:00:00.000Z", test::quad_mock_motors()).dump();
+  r = db(fmt::format("import {} --json", folder.string()));
+  j = nlohmann::json::parse(r.out);
+  CHECK(j["imported"] == 1);
+  CHECK(j["already_stored"] == 2);
+  CHECK(nlohmann::json::parse(db("history MOT-A1001 --json").out).size() == 2);
+}
