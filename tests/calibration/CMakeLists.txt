@@ -25,3 +25,9 @@ timerig_add_test_suite(calibration_postgres_tests
   LABELS calibration
   PROPERTIES FIXTURES_REQUIRED calibration_postgres SKIP_RETURN_CODE 77)
 target_compile_definitions(calibration_postgres_tests PRIVATE TIMERIG_TEST_POSTGRES TIMERIG_PG_STATE_DIR="${_pg_state}")
+
+# The import benchmark: a ratio against one bare durable SQLite commit, never part of the test run.
+add_executable(bench_store_import ${CMAKE_SOURCE_DIR}/tests/benchmarks/bench_store_import.cpp)
+target_link_libraries(bench_store_import PRIVATE timerig_calibration SQLite::SQLite3)
+add_custom_target(run_bench_store_import COMMAND bench_store_import DEPENDS bench_store_import)
+add_dependencies(bench run_bench_store_import)
