@@ -40,14 +40,18 @@ nlohmann::json second_json(const SyncSecond& s) {
 }
 
 SyncSummary summarise(const std::vector<SyncSecond>& seconds, const std::vector<double>& reset_times,
-                      double band_sigmas, double start_s) {
+                      const std::vector<std::pair<double, bool>>& convergence_changes, double band_sigmas,
+                      double start_s) {
   SyncSummary s;
   s.seconds = seconds.size();
   std::vector<double> errors;
-  for (const auto& sec : seconds) {
-    if (sec.converged && !s.convergence_time_s) {
-      s.convergence_time_s = sec.t_host_s - start_s;
+  for (const auto& [t, converged] : convergence_changes) {
+    if (converged) {
+      s.convergence_time_s = t - start_s;
+      break;
     }
+  }
+  for (const auto& sec : seconds) {
     if (sec.converged && sec.truth_offset_us) {
       const double e = std::abs(sec.offset_us - *sec.truth_offset_us);
       errors.push_back(e);
@@ -59,14 +63,9 @@ SyncSummary summarise(const std::vector<SyncSecond>& seconds, const std::vector<
   }
   for (const double at : reset_times) {
     std::optional<double> back;
-    bool lost = false;
-    for (const auto& sec : seconds) {
-      if (sec.t_host_s < at) {
-        continue;
-      }
-      lost = lost || !sec.converged;
-      if (lost && sec.converged) {
-        back = sec.t_host_s - at;
+    for (const auto& [t, converged] : convergence_changes) {
+      if (converged && t >= at) {
+        back = t - at;
         break;
       }
     }
@@ -165,6 +164,9 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
   std::vector<double> reset_times;
   std::optional<double> last_rtt_us;
   std::size_t exchanges = 0;
+  // Convergence is tracked per exchange, not per published second, so its time is not rounded up.
+  std::vector<std::pair<double, bool>> convergence_changes;
+  bool was_converged = false;
 
   const bool connected = rec.phase("connect", clock_s, [&] {
     rig = rig::host::open_rig(session.bench(), runtime, std::move(estimator));
@@ -175,13 +177,24 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     rig->sync().observe([&](const rig::SyncExchange& x, bool accepted) {
       ++exchanges;
       last_rtt_us = to_microseconds(x.rtt());
+      const bool converged = rig->sync().estimate(x.t4).converged;
+      if (converged != was_converged) {
+        convergence_changes.emplace_back(x.t4.seconds(), converged);
+        was_converged = converged;
+      }
       if (options.on_exchange) {
         const auto& client = rig->client();
         options.on_exchange(
             ExchangeRow{x.t1.ns(), client.rig_to_ticks(x.t2), client.rig_to_ticks(x.t3), x.t4.ns(), accepted});
       }
     });
-    rig->client().on_reset([&](const rig::host::RigIdentity&) { reset_times.push_back(runtime.now().seconds()); });
+    rig->client().on_reset([&](const rig::host::RigIdentity&) {
+      reset_times.push_back(runtime.now().seconds());
+      if (was_converged) {
+        convergence_changes.emplace_back(runtime.now().seconds(), false);
+        was_converged = false;
+      }
+    });
   });
 
   const double start_s = runtime.now().seconds();
@@ -220,7 +233,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     });
   }
 
-  SyncSummary summary = summarise(seconds, reset_times, options.band_sigmas, start_s);
+  SyncSummary summary = summarise(seconds, reset_times, convergence_changes, options.band_sigmas, start_s);
   summary.exchanges = exchanges;
   if (rig) {
     summary.accepted = rig->sync().accepted();

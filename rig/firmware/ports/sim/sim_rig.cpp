@@ -248,7 +248,7 @@ std::optional<SimTime> SimRig::transit(Direction d, std::vector<std::uint8_t>& b
   if (p.jitter_us > 0.0) {
     delay_us += std::exponential_distribution<double>(1.0 / p.jitter_us)(link_rng_.engine());
   }
-  if (link_rng_.bernoulli(p.spike_prob)) {
+  if (link_rng_.bernoulli(p.spike_prob_at(world_.now().seconds()))) {
     delay_us += link_rng_.uniform(p.spike_min_ms, p.spike_max_ms) * 1000.0;
   }
   // Bytes of one direction never overtake each other.

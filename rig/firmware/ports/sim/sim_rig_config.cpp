@@ -8,7 +8,8 @@ namespace {
 
 SimLinkParams parse_link(const config::ConfigNode& link) {
   link.expect_map();
-  link.expect_keys({"latency_us", "jitter_us", "spike_prob", "spike_ms", "asymmetry_us", "loss_prob", "corrupt_prob"});
+  link.expect_keys({"latency_us", "jitter_us", "spike_prob", "spike_ms", "asymmetry_us", "loss_prob", "corrupt_prob",
+                    "spike_burst"});
   SimLinkParams p;
   p.latency_us = link.number_or("latency_us", p.latency_us, config::Range::non_negative());
   p.jitter_us = link.number_or("jitter_us", p.jitter_us, config::Range::non_negative());
@@ -27,6 +28,13 @@ SimLinkParams parse_link(const config::ConfigNode& link) {
   }
   p.loss_prob = link.number_or("loss_prob", p.loss_prob, config::Range::between(0.0, 0.99));
   p.corrupt_prob = link.number_or("corrupt_prob", p.corrupt_prob, config::Range::probability());
+  if (const auto burst = link.optional_child("spike_burst")) {
+    burst->expect_map();
+    burst->expect_keys({"at_s", "duration_s", "spike_prob"});
+    p.spike_burst = SimLinkParams::SpikeBurst{burst->number("at_s", config::Range::non_negative()),
+                                              burst->number("duration_s", config::Range::positive()),
+                                              burst->number("spike_prob", config::Range::probability())};
+  }
   return p;
 }
 

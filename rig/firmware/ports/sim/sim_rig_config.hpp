@@ -11,10 +11,12 @@
 //       boot_at_s: 0            # the rig powers up then (silent before)
 //       reset_at_s: [300]       # resets: the counter restarts at 0, the boot counter increments
 //       link: {latency_us: 400, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50],
-//              asymmetry_us: 0, loss_prob: 0.005, corrupt_prob: 0.002}
+//              asymmetry_us: 0, loss_prob: 0.005, corrupt_prob: 0.002,
+//              spike_burst: {at_s: 200, duration_s: 60, spike_prob: 0.3}}   # optional
 //
 // Every key is checked with file:line:key errors; unknown keys are errors too.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,20 @@ struct SimLinkParams {
   double asymmetry_us = 0.0;  ///< extra one-way delay host -> rig (negative: rig -> host is slower)
   double loss_prob = 0.0;     ///< chance that a message is lost, per direction
   double corrupt_prob = 0.0;  ///< chance that one byte of a message is flipped, per direction
+  /// Optional `spike_burst: {at_s, duration_s, spike_prob}`: a stretch of time with more spikes.
+  struct SpikeBurst {
+    double at_s = 0.0;
+    double duration_s = 0.0;
+    double spike_prob = 0.0;
+  };
+  std::optional<SpikeBurst> spike_burst;
+  /// The spike probability in force at host time `t_s`.
+  [[nodiscard]] double spike_prob_at(double t_s) const {
+    if (spike_burst && t_s >= spike_burst->at_s && t_s < spike_burst->at_s + spike_burst->duration_s) {
+      return spike_burst->spike_prob;
+    }
+    return spike_prob;
+  }
 };
 
 struct SimRigParams {

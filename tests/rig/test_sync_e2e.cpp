@@ -1,0 +1,189 @@
+// End to end on the simulated rig: the clock_sync procedure with the robust estimator against the
+// simulator's truth (which the estimator never sees), for the acceptance conditions of the rig:
+// drift +/-50 ppm, 200 us queueing jitter, 3 % RTT spikes of 20-50 ms; a tenfold spike burst; a
+// rig reset. Then `timerig sync` itself: its outputs, its record against the schema, its errors.
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "procedures/clock_sync/clock_sync.hpp"
+#include "tests/support/paths.hpp"
+#include "tests/support/schema.hpp"
+
+using namespace timerig;
+
+namespace {
+
+std::filesystem::path temp_dir(const std::string& tag) {
+  const auto dir = std::filesystem::temp_directory_path() / ("timerig-sync-" + tag + "-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string write_bench(const std::string& tag, const std::string& mock) {
+  const auto path = temp_dir(tag) / "bench.yaml";
+  std::ofstream(path) << "bench: " << tag << "\nrig:\n  driver: sim\n  serial: SIM-E2E\n  mock:\n" << mock;
+  return path.string();
+}
+
+std::string acceptance_mock(double drift_ppm, const std::string& extra_link = "", const std::string& extra = "") {
+  std::ostringstream m;
+  m << "    offset_s: 12.5\n    drift_ppm: " << drift_ppm << "\n    random_walk_ppm: 0.002\n"
+    << extra
+    << "    link: {latency_us: 400, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50], asymmetry_us: 0,"
+       " loss_prob: 0.005, corrupt_prob: 0.002"
+    << extra_link << "}\n";
+  return m.str();
+}
+
+procedures::SyncRun run(const std::string& bench, std::uint64_t seed, Duration duration = seconds(600)) {
+  SessionOptions so;
+  so.bench_path = bench;
+  so.seed = seed;
+  so.quiet = true;
+  so.out_dir = temp_dir("out").string();
+  Session session(so);
+  procedures::SyncOptions options;
+  options.duration = duration;
+  return procedures::run_clock_sync(session, options);
+}
+
+}  // namespace
+
+TEST_CASE("acceptance: drift +/-50 ppm, 200 us jitter, 3 % spikes: p99 error < 50 us, converged within 30 s") {
+  for (const double drift : {50.0, -50.0}) {
+    for (const std::uint64_t seed : {1, 2, 3}) {
+      CAPTURE(drift, seed);
+      const auto started = std::chrono::steady_clock::now();
+      const auto r = run(write_bench("accept", acceptance_mock(drift)), seed);
+      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      const auto& s = r.summary;
+      REQUIRE(s.seconds == 600);
+      REQUIRE(s.convergence_time_s.has_value());
+      CHECK(*s.convergence_time_s <= 30.0);
+      REQUIRE(s.p99_error_us.has_value());
+      CHECK(*s.p99_error_us < 50.0);
+      CHECK(s.band_violations == 0);
+      // The drift the estimator found is the oscillator's, to well under a ppm.
+      CHECK(s.final.drift_ppm == Approx(drift).margin(0.5));
+      CHECK(s.rejected > 0);  // the spikes were seen and refused
+      // Ten simulated minutes cost well under a second.
+      CHECK(wall_s < 1.0);
+    }
+  }
+}
+
+TEST_CASE("a tenfold RTT-spike burst does not push the estimate outside its uncertainty band") {
+  const auto r = run(
+      write_bench("burst", acceptance_mock(-35.0, ", spike_burst: {at_s: 200, duration_s: 120, spike_prob: 0.3}")), 5);
+  std::size_t in_burst = 0;
+  for (const auto& s : r.seconds) {
+    if (s.t_host_s >= 200 && s.t_host_s < 320 && s.converged) {
+      ++in_burst;
+      REQUIRE(s.truth_offset_us.has_value());
+      CHECK(std::abs(s.offset_us - *s.truth_offset_us) <= 3.0 * s.uncertainty_us);
+    }
+  }
+  CHECK(in_burst > 60);  // it kept publishing through most of the burst
+  CHECK(r.summary.band_violations == 0);
+  CHECK(*r.summary.p99_error_us < 50.0);
+}
+
+TEST_CASE("after a simulated rig reset the estimate re-converges onto the new counter") {
+  const auto r = run(write_bench("reset", acceptance_mock(20.0, "", "    reset_at_s: [250]\n")), 9);
+  REQUIRE(r.summary.resets == 1);
+  REQUIRE(r.summary.reconvergence_s.size() == 1);
+  REQUIRE(r.summary.reconvergence_s[0].has_value());
+  CHECK(*r.summary.reconvergence_s[0] <= 30.0);
+  // Right after the reset nothing converged is claimed; later seconds track the new truth.
+  for (const auto& s : r.seconds) {
+    if (s.t_host_s > 250.5 && s.t_host_s < 252) {
+      CHECK_FALSE(s.converged);
+    }
+  }
+  const auto& last = r.seconds.back();
+  REQUIRE(last.converged);
+  CHECK(std::abs(last.offset_us - *last.truth_offset_us) < 50.0);
+  CHECK(last.offset_us < 400e6);  // the counter restarted at 250 s: the offset is ~-250 s now
+  CHECK(r.summary.band_violations == 0);
+}
+
+TEST_CASE("timerig sync: status lines, JSON lines with truth, exchanges CSV, and a record valid against the schema") {
+  const auto dir = temp_dir("cli");
+  const std::string bench = write_bench("cli", acceptance_mock(23.0));
+  const std::string cmd = test::binary_path("timerig") + " sync --bench " + bench +
+                          " --duration 120s --rate 2 --json-lines " + (dir / "s.jsonl").string() + " --exchanges-csv " +
+                          (dir / "x.csv").string() + " --out " + (dir / "out").string() + " > " +
+                          (dir / "stdout.txt").string();
+  const int status = std::system(cmd.c_str());
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+
+  std::ifstream lines(dir / "s.jsonl");
+  std::string line;
+  std::vector<nlohmann::json> seconds;
+  while (std::getline(lines, line)) {
+    seconds.push_back(nlohmann::json::parse(line));
+  }
+  REQUIRE(seconds.size() == 120);
+  for (const auto* key :
+       {"t_host_s", "offset_us", "drift_ppm", "uncertainty_us", "converged", "rtt_us", "truth_offset_us"}) {
+    REQUIRE(seconds.back().contains(key));
+  }
+  REQUIRE(seconds.back()["converged"].get<bool>());
+  REQUIRE(std::abs(seconds.back()["offset_us"].get<double>() - seconds.back()["truth_offset_us"].get<double>()) < 50);
+
+  std::ifstream csv(dir / "x.csv");
+  std::getline(csv, line);
+  REQUIRE(line == "t1_ns,t2_ticks,t3_ticks,t4_ns");
+  std::size_t rows = 0;
+  std::int64_t t1 = 0, t4 = 0;
+  std::uint64_t t2 = 0, t3 = 0;
+  char comma = 0;
+  while (std::getline(csv, line)) {
+    std::istringstream row(line);
+    row >> t1 >> comma >> t2 >> comma >> t3 >> comma >> t4;
+    REQUIRE(t4 > t1);
+    REQUIRE(t3 >= t2);
+    ++rows;
+  }
+  REQUIRE(rows > 200);  // 2 Hz for 120 s, minus losses
+  REQUIRE(static_cast<double>(t4) * 1e-9 <= seconds.back()["t_host_s"].get<double>() + 1.0);
+  // t2 is in rig ticks (1 MHz): 12.5 s of offset plus the run.
+  REQUIRE(t2 > 12500000);
+
+  std::ifstream out(dir / "stdout.txt");
+  const std::string printed((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
+  REQUIRE_THAT(printed, Catch::Contains("converged") && Catch::Contains("drift=") && Catch::Contains("record:"));
+
+  std::filesystem::path record_path;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "out")) {
+    record_path = entry.path();
+  }
+  REQUIRE(record_path.extension() == ".json");
+  std::ifstream in(record_path);
+  const auto record = nlohmann::json::parse(in);
+  REQUIRE(record["procedure"]["name"] == "clock_sync");
+  REQUIRE(record["results"]["calibration"][0]["quantity"] == "oscillator_ppm");
+  REQUIRE(record["results"]["calibration"][0]["value"].get<double>() == Approx(23.0).margin(0.5));
+  REQUIRE(record["raw"]["plots"].size() == 2);
+  REQUIRE(test::validate_record_json(record, "clock-sync") == 0);
+}
+
+TEST_CASE("timerig sync: a mistyped rig key exits 2 naming file, line and key") {
+  const auto dir = temp_dir("cli-bad");
+  const std::string bench = write_bench("cli-bad", "    drift_ppm: 3\n    link: {latency_us: 400, jiter_us: 5}\n");
+  const std::string cmd = test::binary_path("timerig") + " sync --bench " + bench + " --duration 10s --out " +
+                          (dir / "out").string() + " 2> " + (dir / "stderr.txt").string();
+  const int status = std::system(cmd.c_str());
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 2);
+  std::ifstream err(dir / "stderr.txt");
+  const std::string printed((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  REQUIRE_THAT(printed, Catch::Contains("bench.yaml:7") && Catch::Contains("rig.mock.link.jiter_us"));
+}
