@@ -5,8 +5,10 @@
 
 #include <fmt/format.h>
 
+#include "cli/cli_common.hpp"
 #include "core/config/airframe.hpp"
 #include "core/errors.hpp"
+#include "procedures/clock_sync/clock_sync.hpp"
 
 namespace timerig::cli {
 
@@ -16,7 +18,19 @@ using Step = std::function<DemoStepResult(const DemoOptions&)>;
 std::vector<std::pair<std::string, Step>> demo_steps() {
   // Procedures join this list as they land; each runs on its own fresh session of the same bench
   // and seed so that the steps stay independent and each record is reproducible on its own.
-  return {};
+  std::vector<std::pair<std::string, Step>> steps;
+  steps.emplace_back("clock sync", [](const DemoOptions& o) {
+    Session session(o.session);
+    procedures::SyncOptions sync;
+    sync.duration = seconds(120);
+    const auto run = procedures::run_clock_sync(session, sync);
+    const auto& s = run.summary;
+    return DemoStepResult{"clock_sync", write_outputs(run.record, session),
+                          fmt::format("offset {:.1f} us, drift {:+.3f} ppm, +/-{:.1f} us", s.final.offset_us,
+                                      s.final.drift_ppm, s.final.uncertainty_us),
+                          exit_code_for(run.record)};
+  });
+  return steps;
 }
 }  // namespace
 
