@@ -1,0 +1,15 @@
+# Tests of the USB links against umockdev-emulated devices. They run under umockdev-wrapper (its
+# preload library redirects /dev and /sys into the test bed), as one ctest entry each.
+find_program(UMOCKDEV_WRAPPER umockdev-wrapper)
+if(TARGET PkgConfig::UMOCKDEV AND UMOCKDEV_WRAPPER)
+  add_executable(rig_hid_umockdev_tests test_hid_link_umockdev.cpp)
+  target_link_libraries(rig_hid_umockdev_tests PRIVATE timerig_test_main timerig_rig_host timerig_rig_firmware_core
+                                                       PkgConfig::UMOCKDEV)
+  add_test(NAME "rig_umockdev: HID link over an emulated hidraw node"
+           COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:rig_hid_umockdev_tests>)
+  set_tests_properties("rig_umockdev: HID link over an emulated hidraw node" PROPERTIES LABELS rig)
+else()
+  add_test(NAME "rig_umockdev: HID link over an emulated hidraw node"
+           COMMAND sh -c "echo 'skipped: umockdev (umockdev-wrapper, libumockdev-dev) not installed'; exit 77")
+  set_tests_properties("rig_umockdev: HID link over an emulated hidraw node" PROPERTIES SKIP_RETURN_CODE 77 LABELS rig)
+endif()
