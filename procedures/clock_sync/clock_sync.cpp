@@ -203,7 +203,8 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
       rig->sync().start(options.rate_hz, options.burst);
       const HostTime start = runtime.now();
       auto* sim_rig = rig->mock_sim_rig();
-      const auto total = static_cast<std::int64_t>(std::ceil(to_seconds(options.duration)));
+      // Whole seconds, tolerant of a duration parsed a hair above its nominal value.
+      const auto total = static_cast<std::int64_t>(std::ceil(to_seconds(options.duration) - 1e-6));
       for (std::int64_t k = 1; k <= total && !runtime.stop_requested(); ++k) {
         runtime.wait_until(start + timerig::seconds(k));
         if (!rig->link().is_open()) {

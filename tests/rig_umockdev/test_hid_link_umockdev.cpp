@@ -52,9 +52,11 @@ std::string script_escape(const std::vector<std::uint8_t>& bytes) {
 }
 
 std::vector<std::uint8_t> report(const std::vector<std::uint8_t>& frame, bool with_report_id) {
-  std::vector<std::uint8_t> r(with_report_id ? 1 : 0, 0);
-  r.insert(r.end(), frame.begin(), frame.end());
-  r.resize(host::HidLink::kReportSize + (with_report_id ? 1 : 0), 0);
+  const std::size_t offset = with_report_id ? 1 : 0;
+  std::vector<std::uint8_t> r(host::HidLink::kReportSize + offset, 0);
+  for (std::size_t i = 0; i < frame.size() && i + offset < r.size(); ++i) {
+    r[i + offset] = frame[i];
+  }
   return r;
 }
 
