@@ -305,13 +305,16 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     r["band_violations"] = summary.band_violations;
   }
   r["calibration"] = nlohmann::json::array();
-  if (rig && last.converged) {
-    // The rig unit's oscillator against the host clock: what the DB keeps per rig unit.
+  // The rig unit's oscillator against the host clock, from the last converged estimate: what the DB
+  // keeps per rig unit. A run that never converged calibrates nothing.
+  const auto last_converged =
+      std::find_if(seconds.rbegin(), seconds.rend(), [](const SyncSecond& sec) { return sec.converged; });
+  if (rig && last_converged != seconds.rend()) {
     r["calibration"].push_back({{"kind", "rig_unit"},
                                 {"key", rig->client().identity().serial},
                                 {"model", "timerig-rig"},
                                 {"quantity", "oscillator_ppm"},
-                                {"value", last.drift_ppm},
+                                {"value", last_converged->drift_ppm},
                                 {"unit", "ppm"}});
   }
   nlohmann::json per_second = nlohmann::json::array();
