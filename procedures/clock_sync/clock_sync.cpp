@@ -222,7 +222,8 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
         s.samples_used = e.samples_used;
         s.rtt_us = last_rtt_us;
         last_rtt_us.reset();
-        if (sim_rig != nullptr) {
+        // While the simulated rig is off (before boot, during a reset) it has no clock to be true to.
+        if (sim_rig != nullptr && sim_rig->mock_running()) {
           s.truth_offset_us = sim_rig->mock_truth_offset_ns(now) / 1000.0;
         }
         seconds.push_back(s);
@@ -242,7 +243,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     summary.resets = rig->sync().resets();
   }
   const SyncSecond& last = summary.final;
-  const bool simulated = !seconds.empty() && seconds.back().truth_offset_us.has_value();
+  const bool simulated = rig && rig->mock_sim_rig() != nullptr;
 
   if (!seconds.empty()) {
     rec.measure({.name = "offset_us",

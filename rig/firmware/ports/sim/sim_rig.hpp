@@ -50,7 +50,8 @@ class SimRig final : public firmware::Hal {
 
   // --- ground truth: mocks and tests only ----------------------------------------------------
   /// Rig time - canonical host time at host time t, as the rig's extended counter would show it
-  /// (unquantised); includes offset, drift, random walk, resets and counter loads.
+  /// (unquantised); includes offset, drift, random walk, resets and counter loads. Only meaningful
+  /// while mock_running(): a rig that is off has no clock.
   [[nodiscard]] double mock_truth_offset_ns(HostTime t);
   /// Fractional frequency error of the rig's oscillator at t, in ppm.
   [[nodiscard]] double mock_truth_rate_ppm(HostTime t);
