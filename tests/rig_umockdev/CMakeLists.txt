@@ -14,6 +14,13 @@ if(TARGET PkgConfig::UMOCKDEV AND UMOCKDEV_WRAPPER)
   add_test(NAME "rig_umockdev: USB bulk link over emulated usbdevfs"
            COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:rig_usb_umockdev_tests>)
   set_tests_properties("rig_umockdev: USB bulk link over emulated usbdevfs" PROPERTIES LABELS rig)
+  if(TIMERIG_SANITIZE)
+    # The preload library comes before the ASan runtime in LD_PRELOAD, and GLib keeps its
+    # one-time allocations for the process's life: neither is a finding about our code.
+    set_tests_properties("rig_umockdev: HID link over an emulated hidraw node"
+                         "rig_umockdev: USB bulk link over emulated usbdevfs"
+                         PROPERTIES ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0:abort_on_error=1")
+  endif()
 else()
   add_test(NAME "rig_umockdev: HID link over an emulated hidraw node"
            COMMAND sh -c "echo 'skipped: umockdev (umockdev-wrapper, libumockdev-dev) not installed'; exit 77")
