@@ -262,7 +262,7 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
     case MsgType::ack: {
       protocol::Ack a{};
       frame.get(a);
-      acks_.erase(a.request_seq);
+      acks_.erase(static_cast<std::uint16_t>(a.request_seq));  // a copy: packed members do not bind to references
       break;
     }
     case MsgType::error: {
@@ -270,9 +270,10 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
       frame.get(e);
       ++stats_.errors_from_rig;
       errors_.push_back(e);
-      acks_.erase(e.request_seq);
+      acks_.erase(static_cast<std::uint16_t>(e.request_seq));
       spdlog::debug("{}: rig error {} for request seq {}", link_.name(),
-                    protocol::error_code_name(static_cast<protocol::ErrorCode>(e.code)), e.request_seq);
+                    protocol::error_code_name(static_cast<protocol::ErrorCode>(e.code)),
+                    static_cast<unsigned>(e.request_seq));
       break;
     }
     default:

@@ -64,17 +64,17 @@ TEST_CASE("hello is answered with identify; boot announces itself with the boot 
   core.boot();
   auto ids = messages<Identify>(hal.take_frames());
   REQUIRE(ids.size() == 1);
-  REQUIRE(ids[0].nonce == 0);
-  REQUIRE(ids[0].boot_counter == 7);
+  REQUIRE(+ids[0].nonce == 0);
+  REQUIRE(+ids[0].boot_counter == 7);
   REQUIRE(std::string(ids[0].serial) == "FAKE-1");
-  REQUIRE(ids[0].timer_hz == 1000000);
-  REQUIRE(ids[0].counter_bits == 32);
-  REQUIRE(ids[0].now_ticks == 1234);
+  REQUIRE(+ids[0].timer_hz == 1000000);
+  REQUIRE(+ids[0].counter_bits == 32);
+  REQUIRE(+ids[0].now_ticks == 1234);
   send(core, hal, request(Hello{0xBEEF}, 1));
   ids = messages<Identify>(hal.take_frames());
   REQUIRE(ids.size() == 1);
-  REQUIRE(ids[0].nonce == 0xBEEF);
-  REQUIRE(ids[0].fw_minor == 2);
+  REQUIRE(+ids[0].nonce == 0xBEEF);
+  REQUIRE(+ids[0].fw_minor == 2);
 }
 
 TEST_CASE("timesync stamps receive at arrival and transmit at reply, across a counter wrap") {
@@ -99,10 +99,10 @@ TEST_CASE("timesync stamps receive at arrival and transmit at reply, across a co
     REQUIRE(replies.size() == 1);
     const std::uint64_t expect_t2 = truth;
     truth += 37;
-    REQUIRE(replies[0].t1_ns == 1000 + i);
-    REQUIRE(replies[0].t2_ticks == expect_t2);
-    REQUIRE(replies[0].t3_ticks == expect_t2 + 37);
-    REQUIRE(replies[0].t3_ticks > last_t3);
+    REQUIRE(+replies[0].t1_ns == 1000 + i);
+    REQUIRE(+replies[0].t2_ticks == expect_t2);
+    REQUIRE(+replies[0].t3_ticks == expect_t2 + 37);
+    REQUIRE(+replies[0].t3_ticks > last_t3);
     last_t3 = replies[0].t3_ticks;
   }
   REQUIRE(last_t3 > 5 * kWrap32);
@@ -124,9 +124,9 @@ TEST_CASE("pulses arm in time order, report their achieved stamps, and late ones
   core.poll();
   auto fired = messages<PulseFired>(hal.take_frames());
   REQUIRE(fired.size() == 1);
-  REQUIRE(fired[0].pulse_id == 2);
-  REQUIRE(fired[0].fired_ticks == 30001);
-  REQUIRE(fired[0].flags == 0);
+  REQUIRE(+fired[0].pulse_id == 2);
+  REQUIRE(+fired[0].fired_ticks == 30001);
+  REQUIRE(+fired[0].flags == 0);
   // Pulse 1's time has passed: armed at the earliest possible moment, reported late.
   REQUIRE(hal.armed.at(0).at == 30002 + hal.min_lead_ticks());
   REQUIRE(hal.armed.at(0).active_low);
@@ -134,8 +134,8 @@ TEST_CASE("pulses arm in time order, report their achieved stamps, and late ones
   core.poll();
   fired = messages<PulseFired>(hal.take_frames());
   REQUIRE(fired.size() == 1);
-  REQUIRE(fired[0].pulse_id == 1);
-  REQUIRE(fired[0].flags == kPulseLate);
+  REQUIRE(+fired[0].pulse_id == 1);
+  REQUIRE(+fired[0].flags == kPulseLate);
 
   SECTION("a pulse more than half a counter period ahead waits until it can be armed unambiguously") {
     hal.armed.clear();
@@ -156,7 +156,7 @@ TEST_CASE("pulses arm in time order, report their achieved stamps, and late ones
     core.poll();
     fired = messages<PulseFired>(hal.take_frames());
     REQUIRE(fired.size() == 1);
-    REQUIRE(fired[0].fired_ticks == far);
+    REQUIRE(+fired[0].fired_ticks == far);
     REQUIRE(far > kWrap32);
   }
   SECTION("bad channel, zero width and a full queue are refused with errors") {
@@ -166,10 +166,10 @@ TEST_CASE("pulses arm in time order, report their achieved stamps, and late ones
     send(core, hal, request(SchedulePulse{1, 90000, 10, 0, 9}, 12));
     auto errors = messages<Error>(hal.take_frames());
     REQUIRE(errors.size() == 3);
-    REQUIRE(errors[0].code == static_cast<std::uint8_t>(ErrorCode::bad_channel));
-    REQUIRE(errors[0].request_seq == 10);
-    REQUIRE(errors[1].code == static_cast<std::uint8_t>(ErrorCode::bad_argument));
-    REQUIRE(errors[2].code == static_cast<std::uint8_t>(ErrorCode::bad_argument));
+    REQUIRE(+errors[0].code == static_cast<std::uint8_t>(ErrorCode::bad_channel));
+    REQUIRE(+errors[0].request_seq == 10);
+    REQUIRE(+errors[1].code == static_cast<std::uint8_t>(ErrorCode::bad_argument));
+    REQUIRE(+errors[2].code == static_cast<std::uint8_t>(ErrorCode::bad_argument));
     int accepted = 0;
     for (std::uint16_t i = 0; i < 40; ++i) {
       send(core, hal, request(SchedulePulse{100U + i, 100000ULL + i * 1000ULL, 10, 1, 0}, i));
@@ -179,13 +179,13 @@ TEST_CASE("pulses arm in time order, report their achieved stamps, and late ones
     errors = messages<Error>(frames);
     REQUIRE(accepted == 17);  // one armed + 16 queued
     REQUIRE(errors.size() == 23);
-    REQUIRE(errors[0].code == static_cast<std::uint8_t>(ErrorCode::queue_full));
+    REQUIRE(+errors[0].code == static_cast<std::uint8_t>(ErrorCode::queue_full));
     // Setting the counter cancels them all, each reported.
     send(core, hal, request(SetCounter{0}, 99));
     fired = messages<PulseFired>(hal.take_frames());
     REQUIRE(fired.size() == 17);
     for (const auto& f : fired) {
-      REQUIRE(f.flags == kPulseCancelled);
+      REQUIRE(+f.flags == kPulseCancelled);
     }
     REQUIRE(core.pulses_pending() == 0);
   }
@@ -212,11 +212,11 @@ TEST_CASE("captured edges are logged, extended across a wrap, and an overflow is
   core.poll();
   auto edges = messages<EdgeEvent>(hal.take_frames());
   REQUIRE(edges.size() == 2);
-  REQUIRE(edges[0].stamp_ticks == start + 100);
-  REQUIRE(edges[1].stamp_ticks == start + 800);
-  REQUIRE(edges[1].stamp_ticks > kWrap32);
-  REQUIRE(edges[1].edge_seq == edges[0].edge_seq + 1);
-  REQUIRE(edges[1].dropped == 0);
+  REQUIRE(+edges[0].stamp_ticks == start + 100);
+  REQUIRE(+edges[1].stamp_ticks == start + 800);
+  REQUIRE(+edges[1].stamp_ticks > kWrap32);
+  REQUIRE(+edges[1].edge_seq == +edges[0].edge_seq + 1);
+  REQUIRE(+edges[1].dropped == 0);
 
   // A burst larger than the log before the main loop runs: the excess is dropped and counted.
   for (std::uint32_t i = 0; i < firmware::kEdgeLogCapacity + 44; ++i) {
@@ -232,8 +232,8 @@ TEST_CASE("captured edges are logged, extended across a wrap, and an overflow is
   send(core, hal, request(StatusRequest{}, 9));
   const auto status = messages<Status>(hal.take_frames());
   REQUIRE(status.size() == 1);
-  REQUIRE(status[0].edges_dropped == 44);
-  REQUIRE(status[0].now_ticks == start + 5000);
+  REQUIRE(+status[0].edges_dropped == 44);
+  REQUIRE(+status[0].now_ticks == start + 5000);
 }
 
 TEST_CASE("garbage, truncated and misdirected frames get error replies and are counted") {
@@ -253,10 +253,10 @@ TEST_CASE("garbage, truncated and misdirected frames get error replies and are c
   const auto frames = hal.take_frames();
   const auto errors = messages<Error>(frames);
   REQUIRE(errors.size() == 4);
-  REQUIRE(errors[0].request_seq == kUnknownSeq);
-  REQUIRE(errors[2].code == static_cast<std::uint8_t>(ErrorCode::unknown_type));
-  REQUIRE(errors[2].request_seq == 5);
-  REQUIRE(errors[3].code == static_cast<std::uint8_t>(ErrorCode::oversized));
+  REQUIRE(+errors[0].request_seq == kUnknownSeq);
+  REQUIRE(+errors[2].code == static_cast<std::uint8_t>(ErrorCode::unknown_type));
+  REQUIRE(+errors[2].request_seq == 5);
+  REQUIRE(+errors[3].code == static_cast<std::uint8_t>(ErrorCode::oversized));
   REQUIRE(messages<TimesyncResponse>(frames).size() == 1);
   REQUIRE(core.frames_rejected() == 4);
   // The rig numbers its own frames consecutively, so the host sees any loss.

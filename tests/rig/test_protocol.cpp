@@ -137,15 +137,15 @@ TEST_CASE("every message round-trips through a frame with its fields and sequenc
   }
   TimesyncResponse ts2{};
   REQUIRE(all.frames[0].get(ts2));
-  REQUIRE(ts2.t1_ns == ts.t1_ns);
-  REQUIRE(ts2.t3_ticks == ts.t3_ticks);
+  REQUIRE(+ts2.t1_ns == +ts.t1_ns);
+  REQUIRE(+ts2.t3_ticks == +ts.t3_ticks);
   SchedulePulse sp2{};
   REQUIRE(all.frames[1].get(sp2));
-  REQUIRE(sp2.at_ticks == sp.at_ticks);
-  REQUIRE(sp2.polarity == sp.polarity);
+  REQUIRE(+sp2.at_ticks == +sp.at_ticks);
+  REQUIRE(+sp2.polarity == +sp.polarity);
   EdgeEvent ee2{};
   REQUIRE(all.frames[3].get(ee2));
-  REQUIRE(ee2.edge_seq == 65535);
+  REQUIRE(+ee2.edge_seq == 65535);
   StatusRequest sr{};
   REQUIRE(all.frames[6].get(sr));
   REQUIRE(all.frames[6].payload_length == 0);
@@ -165,7 +165,7 @@ TEST_CASE("a corrupted byte anywhere in a frame is rejected, and the next frame 
       REQUIRE(!d.errors.empty());
       TimesyncResponse r{};
       REQUIRE(d.frames.back().get(r));
-      REQUIRE(r.t3_ticks == 3);
+      REQUIRE(+r.t3_ticks == 3);
     }
   }
 }

@@ -195,7 +195,7 @@ TEST_CASE("timesync across the 32-bit counter wrap stays consistent with the tru
   }
   const auto status = f.client->status();
   REQUIRE(status.has_value());
-  REQUIRE(status->now_ticks > 3 * (1ULL << 32U));
+  REQUIRE(+status->now_ticks > 3 * (1ULL << 32U));
 }
 
 TEST_CASE("a rig reset is detected by its boot counter; the client restores input configuration") {

@@ -207,12 +207,12 @@ TEST_CASE("HID link: frames of our protocol go out as reports and the rig's repl
   }
   Identify id{};
   REQUIRE(received[0].second.get(id));
-  REQUIRE(id.nonce == 0x1234);
+  REQUIRE(+id.nonce == 0x1234);
   REQUIRE(std::string(id.serial) == "FAKE-1");
   TimesyncResponse ts{};
   REQUIRE(received[1].second.get(ts));
-  REQUIRE(ts.t1_ns == 5000000000);
-  REQUIRE(ts.t2_ticks == 779000);
+  REQUIRE(+ts.t1_ns == 5000000000);
+  REQUIRE(+ts.t2_ticks == 779000);
   link.close();
   REQUIRE_FALSE(link.is_open());
   REQUIRE_THROWS_AS(link.write(requests[0]), DeviceError);

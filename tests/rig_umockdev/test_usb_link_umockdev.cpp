@@ -277,8 +277,8 @@ TEST_CASE("USB bulk link: frames of our protocol travel as URBs to the rig's cor
   REQUIRE(received.size() == 1);
   Identify id{};
   REQUIRE(received[0].second.get(id));
-  REQUIRE(id.nonce == 0xCAFE);
-  REQUIRE(id.fw_major == 2);
+  REQUIRE(+id.nonce == 0xCAFE);
+  REQUIRE(+id.fw_major == 2);
   REQUIRE(received[0].first.ns() == clock.ns.load());
 
   link.write(testing::request(TimesyncRequest{123456789}, 1));
@@ -288,8 +288,8 @@ TEST_CASE("USB bulk link: frames of our protocol travel as URBs to the rig's cor
   REQUIRE(received.size() == 2);
   TimesyncResponse ts{};
   REQUIRE(received[1].second.get(ts));
-  REQUIRE(ts.t1_ns == 123456789);
-  REQUIRE(ts.t2_ticks == 4244000);
+  REQUIRE(+ts.t1_ns == 123456789);
+  REQUIRE(+ts.t2_ticks == 4244000);
 
   // Nothing more to read: the IN transfer times out, is discarded, and nothing is delivered.
   link.poll(milliseconds(20));
