@@ -40,14 +40,18 @@ nlohmann::json second_json(const SyncSecond& s) {
 }
 
 SyncSummary summarise(const std::vector<SyncSecond>& seconds, const std::vector<double>& reset_times,
-                      double band_sigmas, double start_s) {
+                      const std::vector<std::pair<double, bool>>& convergence_changes, double band_sigmas,
+                      double start_s) {
   SyncSummary s;
   s.seconds = seconds.size();
   std::vector<double> errors;
-  for (const auto& sec : seconds) {
-    if (sec.converged && !s.convergence_time_s) {
-      s.convergence_time_s = sec.t_host_s - start_s;
+  for (const auto& [t, converged] : convergence_changes) {
+    if (converged) {
+      s.convergence_time_s = t - start_s;
+      break;
     }
+  }
+  for (const auto& sec : seconds) {
     if (sec.converged && sec.truth_offset_us) {
       const double e = std::abs(sec.offset_us - *sec.truth_offset_us);
       errors.push_back(e);
@@ -59,14 +63,9 @@ SyncSummary summarise(const std::vector<SyncSecond>& seconds, const std::vector<
   }
   for (const double at : reset_times) {
     std::optional<double> back;
-    bool lost = false;
-    for (const auto& sec : seconds) {
-      if (sec.t_host_s < at) {
-        continue;
-      }
-      lost = lost || !sec.converged;
-      if (lost && sec.converged) {
-        back = sec.t_host_s - at;
+    for (const auto& [t, converged] : convergence_changes) {
+      if (converged && t >= at) {
+        back = t - at;
         break;
       }
     }
@@ -165,6 +164,9 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
   std::vector<double> reset_times;
   std::optional<double> last_rtt_us;
   std::size_t exchanges = 0;
+  // Convergence is tracked per exchange, not per published second, so its time is not rounded up.
+  std::vector<std::pair<double, bool>> convergence_changes;
+  bool was_converged = false;
 
   const bool connected = rec.phase("connect", clock_s, [&] {
     rig = rig::host::open_rig(session.bench(), runtime, std::move(estimator));
@@ -175,13 +177,24 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     rig->sync().observe([&](const rig::SyncExchange& x, bool accepted) {
       ++exchanges;
       last_rtt_us = to_microseconds(x.rtt());
+      const bool converged = rig->sync().estimate(x.t4).converged;
+      if (converged != was_converged) {
+        convergence_changes.emplace_back(x.t4.seconds(), converged);
+        was_converged = converged;
+      }
       if (options.on_exchange) {
         const auto& client = rig->client();
         options.on_exchange(
             ExchangeRow{x.t1.ns(), client.rig_to_ticks(x.t2), client.rig_to_ticks(x.t3), x.t4.ns(), accepted});
       }
     });
-    rig->client().on_reset([&](const rig::host::RigIdentity&) { reset_times.push_back(runtime.now().seconds()); });
+    rig->client().on_reset([&](const rig::host::RigIdentity&) {
+      reset_times.push_back(runtime.now().seconds());
+      if (was_converged) {
+        convergence_changes.emplace_back(runtime.now().seconds(), false);
+        was_converged = false;
+      }
+    });
   });
 
   const double start_s = runtime.now().seconds();
@@ -190,7 +203,8 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
       rig->sync().start(options.rate_hz, options.burst);
       const HostTime start = runtime.now();
       auto* sim_rig = rig->mock_sim_rig();
-      const auto total = static_cast<std::int64_t>(std::ceil(to_seconds(options.duration)));
+      // Whole seconds, tolerant of a duration parsed a hair above its nominal value.
+      const auto total = static_cast<std::int64_t>(std::ceil(to_seconds(options.duration) - 1e-6));
       for (std::int64_t k = 1; k <= total && !runtime.stop_requested(); ++k) {
         runtime.wait_until(start + timerig::seconds(k));
         if (!rig->link().is_open()) {
@@ -208,7 +222,8 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
         s.samples_used = e.samples_used;
         s.rtt_us = last_rtt_us;
         last_rtt_us.reset();
-        if (sim_rig != nullptr) {
+        // While the simulated rig is off (before boot, during a reset) it has no clock to be true to.
+        if (sim_rig != nullptr && sim_rig->mock_running()) {
           s.truth_offset_us = sim_rig->mock_truth_offset_ns(now) / 1000.0;
         }
         seconds.push_back(s);
@@ -220,7 +235,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     });
   }
 
-  SyncSummary summary = summarise(seconds, reset_times, options.band_sigmas, start_s);
+  SyncSummary summary = summarise(seconds, reset_times, convergence_changes, options.band_sigmas, start_s);
   summary.exchanges = exchanges;
   if (rig) {
     summary.accepted = rig->sync().accepted();
@@ -228,7 +243,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     summary.resets = rig->sync().resets();
   }
   const SyncSecond& last = summary.final;
-  const bool simulated = !seconds.empty() && seconds.back().truth_offset_us.has_value();
+  const bool simulated = rig && rig->mock_sim_rig() != nullptr;
 
   if (!seconds.empty()) {
     rec.measure({.name = "offset_us",
@@ -291,13 +306,16 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     r["band_violations"] = summary.band_violations;
   }
   r["calibration"] = nlohmann::json::array();
-  if (rig && last.converged) {
-    // The rig unit's oscillator against the host clock: what the DB keeps per rig unit.
+  // The rig unit's oscillator against the host clock, from the last converged estimate: what the DB
+  // keeps per rig unit. A run that never converged calibrates nothing.
+  const auto last_converged =
+      std::find_if(seconds.rbegin(), seconds.rend(), [](const SyncSecond& sec) { return sec.converged; });
+  if (rig && last_converged != seconds.rend()) {
     r["calibration"].push_back({{"kind", "rig_unit"},
                                 {"key", rig->client().identity().serial},
                                 {"model", "timerig-rig"},
                                 {"quantity", "oscillator_ppm"},
-                                {"value", last.drift_ppm},
+                                {"value", last_converged->drift_ppm},
                                 {"unit", "ppm"}});
   }
   nlohmann::json per_second = nlohmann::json::array();
