@@ -1,0 +1,39 @@
+#pragma once
+// Where the rig's signals are on the STM32F4 package. All four timing signals sit on TIM2 so that
+// captures and compares share one counter, the rig clock. README "Rig firmware: wiring" shows the same
+// table for the bench.
+//
+//   signal          pin    function                 QEMU netduinoplus2
+//   PPS in          PA0    TIM2_CH1 capture (AF1)   EXTI0, qtest syscfg gpio-in 0
+//   photodiode in   PA1    TIM2_CH2 capture (AF1)   EXTI1, qtest syscfg gpio-in 1
+//   LED out         PA2    TIM2_CH3 compare (AF1)   compare polled in software, no pin
+//   trigger out     PA3    TIM2_CH4 compare (AF1)   compare polled in software, no pin
+//   link TX         PA9    USART1_TX (AF7)          -serial chardev 0
+//   link RX         PA10   USART1_RX (AF7)          -serial chardev 0
+
+#include <cstdint>
+
+namespace timerig::stm32f4::pins {
+
+struct Pin {
+  std::uint8_t number;  ///< pin within GPIOA
+  std::uint8_t alternate_function;
+};
+
+constexpr Pin kPpsIn{0, 1};
+constexpr Pin kPhotodiodeIn{1, 1};
+constexpr Pin kLedOut{2, 1};
+constexpr Pin kTriggerOut{3, 1};
+constexpr Pin kLinkTx{9, 7};
+constexpr Pin kLinkRx{10, 7};
+
+/// Input channels in protocol order, and the TIM2 channel (0-based) each one captures on.
+constexpr Pin kInputs[] = {kPpsIn, kPhotodiodeIn};
+constexpr unsigned kInputTimChannel[] = {0, 1};
+/// Output channels in protocol order (0 = LED, 1 = trigger), and their TIM2 compare channel.
+constexpr Pin kOutputs[] = {kLedOut, kTriggerOut};
+constexpr unsigned kOutputTimChannel[] = {2, 3};
+
+constexpr std::uint32_t kLinkBaud = 460'800;
+
+}  // namespace timerig::stm32f4::pins

@@ -1,0 +1,37 @@
+#pragma once
+// Captures and compares on the rig clock, behind one interface with two implementations:
+//   timing_io_board.cpp  TIM2 CH1/CH2 input capture (the counter is latched by hardware) and
+//                        CH3/CH4 output compare (the pin is switched by hardware on the match)
+//   timing_io_qemu.cpp   QEMU's netduinoplus2 has neither: edges arrive as EXTI interrupts and are
+//                        stamped there; compares are checked by the main loop against the counter
+// Both report through the same sinks, which the firmware routes into the core.
+
+#include <cstdint>
+
+namespace timerig::stm32f4::timing_io {
+
+struct Sinks {
+  void* context = nullptr;
+  /// A pulse's active edge happened at `at` and its inactive edge `width` ticks later.
+  void (*pulse_fired)(void* context, std::uint8_t channel, std::uint32_t at, std::uint32_t width) = nullptr;
+  /// An input edge (protocol::Edge value) at counter value `counter`.
+  void (*captured)(void* context, std::uint8_t channel, std::uint8_t edge, std::uint32_t counter) = nullptr;
+};
+
+void init(const Sinks& sinks);
+
+constexpr std::uint8_t kOutputs = 2;
+constexpr std::uint8_t kInputs = 2;
+
+bool arm_pulse(std::uint8_t channel, std::uint32_t at, std::uint32_t width, bool active_low);
+void disarm_pulse(std::uint8_t channel);
+std::uint32_t min_lead_ticks();
+
+/// `edges`: protocol::Edge bitmask, 0 disables the input.
+void configure_capture(std::uint8_t channel, std::uint8_t edges);
+
+/// Main-loop work (the QEMU build's software compare); returns true while the loop must keep
+/// spinning rather than sleep until the next interrupt.
+bool service();
+
+}  // namespace timerig::stm32f4::timing_io

@@ -1,0 +1,115 @@
+#include "usart_link.hpp"
+
+#include "pin_map.hpp"
+#include "registers.hpp"
+#include "rig_timer.hpp"
+
+namespace timerig::stm32f4::usart_link {
+namespace {
+
+using namespace usart_bits;
+
+struct RxByte {
+  std::uint32_t stamp;
+  std::uint8_t value;
+};
+
+// Single-producer/single-consumer rings: the interrupt owns one index, the main loop the other.
+constexpr std::size_t kRxSize = 512;
+constexpr std::size_t kTxSize = 1024;
+RxByte g_rx[kRxSize];
+volatile std::size_t g_rx_head = 0;  // written by the RX interrupt
+volatile std::size_t g_rx_tail = 0;  // written by the main loop
+std::uint8_t g_tx[kTxSize];
+volatile std::size_t g_tx_head = 0;  // written by the main loop
+volatile std::size_t g_tx_tail = 0;  // written by the TX interrupt
+volatile std::uint32_t g_overruns = 0;
+
+volatile std::uint32_t& usart(Usart r) { return reg(base::USART1, r); }
+
+void configure_pin(pins::Pin pin) {
+  const unsigned n = pin.number;
+  reg(base::GPIOA, Gpio::MODER) = (reg(base::GPIOA, Gpio::MODER) & ~(0b11u << (2 * n))) | (gpio_mode::ALTERNATE << (2 * n));
+  const auto afr = n < 8 ? Gpio::AFRL : Gpio::AFRH;
+  const unsigned shift = (n % 8) * 4;
+  reg(base::GPIOA, afr) = (reg(base::GPIOA, afr) & ~(0xFu << shift)) | (std::uint32_t{pin.alternate_function} << shift);
+}
+
+}  // namespace
+
+void init(std::uint32_t baud, std::uint32_t peripheral_hz) {
+  reg(base::RCC, Rcc::AHB1ENR) |= rcc_bits::AHB1ENR_GPIOAEN;
+  reg(base::RCC, Rcc::APB2ENR) |= rcc_bits::APB2ENR_USART1EN;
+  configure_pin(pins::kLinkTx);
+  configure_pin(pins::kLinkRx);
+  // Oversampling by 16: BRR holds fck/baud as 12.4 fixed point, which is fck/baud rounded.
+  usart(Usart::BRR) = (peripheral_hz + baud / 2) / baud;
+  usart(Usart::CR1) = CR1_UE | CR1_TE | CR1_RE | CR1_RXNEIE;
+  nvic_enable(Irq::USART1, 0x10);  // above the timer's capture/compare so no byte is overrun
+}
+
+void write(const std::uint8_t* data, std::size_t length) {
+  for (std::size_t i = 0; i < length; ++i) {
+    const std::size_t next = (g_tx_head + 1) % kTxSize;
+    while (next == g_tx_tail) {
+      // Full: the TX interrupt is draining it.
+    }
+    g_tx[g_tx_head] = data[i];
+    compiler_barrier();
+    g_tx_head = next;
+  }
+  usart(Usart::CR1) |= CR1_TXEIE;
+}
+
+std::size_t read_chunk(std::uint8_t* out, std::size_t capacity, std::uint32_t& last_stamp) {
+  std::size_t n = 0;
+  while (n < capacity && g_rx_tail != g_rx_head) {
+    const RxByte b = g_rx[g_rx_tail];
+    compiler_barrier();
+    g_rx_tail = (g_rx_tail + 1) % kRxSize;
+    out[n++] = b.value;
+    last_stamp = b.stamp;
+    if (b.value == 0) {
+      break;
+    }
+  }
+  return n;
+}
+
+bool rx_pending() { return g_rx_tail != g_rx_head; }
+
+std::uint32_t rx_overruns() { return g_overruns; }
+
+}  // namespace timerig::stm32f4::usart_link
+
+using namespace timerig::stm32f4;
+
+extern "C" void USART1_IRQHandler() {
+  using namespace usart_bits;
+  const std::uint32_t sr = reg(base::USART1, Usart::SR);
+  if ((sr & SR_RXNE) != 0) {
+    // Stamp first: the byte has just completed its stop bit.
+    const std::uint32_t stamp = rig_timer_now();
+    const auto value = static_cast<std::uint8_t>(reg(base::USART1, Usart::DR));
+    const std::size_t next = (usart_link::g_rx_head + 1) % usart_link::kRxSize;
+    if (next != usart_link::g_rx_tail) {
+      usart_link::g_rx[usart_link::g_rx_head] = {stamp, value};
+      compiler_barrier();
+      usart_link::g_rx_head = next;
+    } else {
+      usart_link::g_overruns = usart_link::g_overruns + 1;
+    }
+  }
+  if ((sr & SR_ORE) != 0) {
+    (void)reg(base::USART1, Usart::DR);  // SR then DR clears the overrun flag
+    usart_link::g_overruns = usart_link::g_overruns + 1;
+  }
+  if ((reg(base::USART1, Usart::CR1) & CR1_TXEIE) != 0 && (sr & SR_TXE) != 0) {
+    if (usart_link::g_tx_tail != usart_link::g_tx_head) {
+      reg(base::USART1, Usart::DR) = usart_link::g_tx[usart_link::g_tx_tail];
+      usart_link::g_tx_tail = (usart_link::g_tx_tail + 1) % usart_link::kTxSize;
+    } else {
+      reg(base::USART1, Usart::CR1) &= ~CR1_TXEIE;
+    }
+  }
+}
