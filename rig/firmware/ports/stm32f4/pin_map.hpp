@@ -11,13 +11,13 @@
 //   link TX         PA9    USART1_TX (AF7)          -serial chardev 0
 //   link RX         PA10   USART1_RX (AF7)          -serial chardev 0
 
-#include <cstdint>
+#include <stdint.h>
 
 namespace timerig::stm32f4::pins {
 
 struct Pin {
-  std::uint8_t number;  ///< pin within GPIOA
-  std::uint8_t alternate_function;
+  uint8_t number;  ///< pin within GPIOA
+  uint8_t alternate_function;
 };
 
 constexpr Pin kPpsIn{0, 1};
@@ -34,6 +34,6 @@ constexpr unsigned kInputTimChannel[] = {0, 1};
 constexpr Pin kOutputs[] = {kLedOut, kTriggerOut};
 constexpr unsigned kOutputTimChannel[] = {2, 3};
 
-constexpr std::uint32_t kLinkBaud = 460'800;
+constexpr uint32_t kLinkBaud = 460'800;
 
 }  // namespace timerig::stm32f4::pins

@@ -3,7 +3,7 @@
 // so it wraps every 71.6 minutes and the core extends it to 64 bits. Captures and compares on its
 // four channels share this one counter.
 
-#include <cstdint>
+#include <stdint.h>
 
 #include "registers.hpp"
 
@@ -11,9 +11,9 @@ namespace timerig::stm32f4 {
 
 void rig_timer_init();
 
-inline std::uint32_t rig_timer_now() { return reg(base::TIM2, Tim::CNT); }
+inline uint32_t rig_timer_now() { return reg(base::TIM2, Tim::CNT); }
 
 /// Loads the counter (test hook: start close to the wrap).
-inline void rig_timer_set(std::uint32_t value) { reg(base::TIM2, Tim::CNT) = value; }
+inline void rig_timer_set(uint32_t value) { reg(base::TIM2, Tim::CNT) = value; }
 
 }  // namespace timerig::stm32f4

@@ -2,20 +2,20 @@
 // world by hand (there is no C runtime start-up here): it copies .data from flash, zeroes .bss,
 // enables the FPU, runs static constructors and calls main().
 
-#include <cstdint>
+#include <stdint.h>
 
 #include "registers.hpp"
 
 extern "C" {
 // Linker-script symbols (stm32f4.ld).
-extern std::uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
 
 int main();
 void Reset_Handler();
 
-[[noreturn]] void Default_Handler() {
+void Default_Handler() {
   // An unexpected interrupt or a fault: stop here where a debugger shows it; the watchdog-free rig
   // is then reset by the host (the boot counter tells it so).
   while (true) {
@@ -46,7 +46,7 @@ constexpr unsigned kExternalInterrupts = 82;  // STM32F405/407; the F411's 86 fi
                                               // for every vector this firmware uses.
 
 struct VectorTable {
-  std::uint32_t* initial_stack;
+  uint32_t* initial_stack;
   Handler system[15];
   Handler external[kExternalInterrupts];
 };
@@ -78,8 +78,8 @@ constexpr VectorTable make_vector_table() {
 __attribute__((section(".isr_vector"), used)) const VectorTable g_vector_table = make_vector_table();
 
 extern "C" void Reset_Handler() {
-  for (std::uint32_t *src = &_sidata, *dst = &_sdata; dst < &_edata;) *dst++ = *src++;
-  for (std::uint32_t* dst = &_sbss; dst < &_ebss;) *dst++ = 0;
+  for (uint32_t *src = &_sidata, *dst = &_sdata; dst < &_edata;) *dst++ = *src++;
+  for (uint32_t* dst = &_sbss; dst < &_ebss;) *dst++ = 0;
   // CP10/CP11 full access: the hard-float ABI may use FPU registers anywhere.
   using namespace timerig::stm32f4;
   reg(base::SCB, Scb::CPACR) |= (0xFu << 20);

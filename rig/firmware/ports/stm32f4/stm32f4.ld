@@ -44,6 +44,8 @@ SECTIONS
   } > RAM AT > FLASH
   _sidata = LOADADDR(.data);
 
+  .noinit (NOLOAD) : { *(.noinit .noinit.*) } > RAM
+
   .bss (NOLOAD) :
   {
     . = ALIGN(4);

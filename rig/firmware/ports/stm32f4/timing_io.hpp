@@ -6,29 +6,29 @@
 //                        stamped there; compares are checked by the main loop against the counter
 // Both report through the same sinks, which the firmware routes into the core.
 
-#include <cstdint>
+#include <stdint.h>
 
 namespace timerig::stm32f4::timing_io {
 
 struct Sinks {
   void* context = nullptr;
   /// A pulse's active edge happened at `at` and its inactive edge `width` ticks later.
-  void (*pulse_fired)(void* context, std::uint8_t channel, std::uint32_t at, std::uint32_t width) = nullptr;
+  void (*pulse_fired)(void* context, uint8_t channel, uint32_t at, uint32_t width) = nullptr;
   /// An input edge (protocol::Edge value) at counter value `counter`.
-  void (*captured)(void* context, std::uint8_t channel, std::uint8_t edge, std::uint32_t counter) = nullptr;
+  void (*captured)(void* context, uint8_t channel, uint8_t edge, uint32_t counter) = nullptr;
 };
 
 void init(const Sinks& sinks);
 
-constexpr std::uint8_t kOutputs = 2;
-constexpr std::uint8_t kInputs = 2;
+constexpr uint8_t kOutputs = 2;
+constexpr uint8_t kInputs = 2;
 
-bool arm_pulse(std::uint8_t channel, std::uint32_t at, std::uint32_t width, bool active_low);
-void disarm_pulse(std::uint8_t channel);
-std::uint32_t min_lead_ticks();
+bool arm_pulse(uint8_t channel, uint32_t at, uint32_t width, bool active_low);
+void disarm_pulse(uint8_t channel);
+uint32_t min_lead_ticks();
 
 /// `edges`: protocol::Edge bitmask, 0 disables the input.
-void configure_capture(std::uint8_t channel, std::uint8_t edges);
+void configure_capture(uint8_t channel, uint8_t edges);
 
 /// Main-loop work (the QEMU build's software compare); returns true while the loop must keep
 /// spinning rather than sleep until the next interrupt.

@@ -12,52 +12,54 @@ namespace {
 
 using namespace tim_bits;
 
-constexpr std::uint8_t kRising = 1;   // protocol::Edge::rising
-constexpr std::uint8_t kFalling = 2;  // protocol::Edge::falling
+constexpr uint8_t kRising = 1;   // protocol::Edge::rising
+constexpr uint8_t kFalling = 2;  // protocol::Edge::falling
 
-enum class Phase : std::uint8_t { idle, before_active_edge, before_inactive_edge };
+enum class Phase : uint8_t { idle, before_active_edge, before_inactive_edge };
 
 struct Output {
   volatile Phase phase = Phase::idle;
-  std::uint32_t at = 0;
-  std::uint32_t width = 0;
+  uint32_t at = 0;
+  uint32_t width = 0;
 };
 
 Sinks g_sinks;
 Output g_outputs[kOutputs];
-std::uint8_t g_input_edges[kInputs] = {};
+uint8_t g_input_edges[kInputs] = {};
 
-volatile std::uint32_t& tim(Tim r) { return reg(base::TIM2, r); }
+volatile uint32_t& tim(Tim r) { return reg(base::TIM2, r); }
 
-Tim ccr_of(unsigned tim_channel) { return static_cast<Tim>(static_cast<std::uint32_t>(Tim::CCR1) + 4 * tim_channel); }
+Tim ccr_of(unsigned tim_channel) { return static_cast<Tim>(static_cast<uint32_t>(Tim::CCR1) + 4 * tim_channel); }
 
 /// Writes the 8-bit CCMR field of a TIM2 channel (0..3).
-void set_ccmr(unsigned tim_channel, std::uint32_t field) {
+void set_ccmr(unsigned tim_channel, uint32_t field) {
   const Tim ccmr = tim_channel < 2 ? Tim::CCMR1 : Tim::CCMR2;
   const unsigned shift = 8 * (tim_channel % 2);
   tim(ccmr) = (tim(ccmr) & ~(0xFFu << shift)) | (field << shift);
 }
 
-void set_output_mode(unsigned tim_channel, std::uint32_t ocm) { set_ccmr(tim_channel, ocm); }
+void set_output_mode(unsigned tim_channel, uint32_t ocm) { set_ccmr(tim_channel, ocm); }
 
 void route_pin_to_tim2(pins::Pin pin) {
   const unsigned n = pin.number;
-  reg(base::GPIOA, Gpio::MODER) = (reg(base::GPIOA, Gpio::MODER) & ~(0b11u << (2 * n))) | (gpio_mode::ALTERNATE << (2 * n));
+  reg(base::GPIOA, Gpio::MODER) =
+      (reg(base::GPIOA, Gpio::MODER) & ~(0b11u << (2 * n))) | (gpio_mode::ALTERNATE << (2 * n));
   const unsigned shift = (n % 8) * 4;
-  reg(base::GPIOA, Gpio::AFRL) = (reg(base::GPIOA, Gpio::AFRL) & ~(0xFu << shift)) | (std::uint32_t{pin.alternate_function} << shift);
+  reg(base::GPIOA, Gpio::AFRL) =
+      (reg(base::GPIOA, Gpio::AFRL) & ~(0xFu << shift)) | (uint32_t{pin.alternate_function} << shift);
   reg(base::GPIOA, Gpio::OSPEEDR) |= 0b11u << (2 * n);
 }
 
-void on_compare(std::uint8_t channel) {
+void on_compare(uint8_t channel) {
   const unsigned tc = pins::kOutputTimChannel[channel];
   Output& o = g_outputs[channel];
   if (o.phase == Phase::before_active_edge) {
-    const std::uint32_t end = o.at + o.width;
+    const uint32_t end = o.at + o.width;
     tim(ccr_of(tc)) = end;
     set_output_mode(tc, CCMR_OCM_INACTIVE);
     o.phase = Phase::before_inactive_edge;
     // A width shorter than this interrupt's latency has already passed: end the pulse now and say so.
-    if (static_cast<std::int32_t>(rig_timer_now() - end) >= 0) {
+    if (static_cast<int32_t>(rig_timer_now() - end) >= 0) {
       set_output_mode(tc, CCMR_OCM_FORCE_INACTIVE);
       o.width = rig_timer_now() - o.at;
     } else {
@@ -69,11 +71,11 @@ void on_compare(std::uint8_t channel) {
   if (g_sinks.pulse_fired != nullptr) g_sinks.pulse_fired(g_sinks.context, channel, o.at, o.width);
 }
 
-void on_capture(std::uint8_t channel) {
+void on_capture(uint8_t channel) {
   const unsigned tc = pins::kInputTimChannel[channel];
-  const std::uint32_t counter = tim(ccr_of(tc));  // reading CCRx clears CCxIF
-  tim(Tim::SR) = ~ccx_overcapture(tc);            // an overwritten capture was lost in hardware
-  std::uint8_t edge = g_input_edges[channel];
+  const uint32_t counter = tim(ccr_of(tc));  // reading CCRx clears CCxIF
+  tim(Tim::SR) = ~ccx_overcapture(tc);       // an overwritten capture was lost in hardware
+  uint8_t edge = g_input_edges[channel];
   if (edge == (kRising | kFalling)) {
     // Both edges captured: the pin's level now says which one it was (pulses are far longer
     // than this interrupt's latency).
@@ -88,7 +90,7 @@ void on_capture(std::uint8_t channel) {
 void init(const Sinks& sinks) {
   g_sinks = sinks;
   reg(base::RCC, Rcc::AHB1ENR) |= rcc_bits::AHB1ENR_GPIOAEN;
-  for (std::uint8_t ch = 0; ch < kOutputs; ++ch) {
+  for (uint8_t ch = 0; ch < kOutputs; ++ch) {
     set_output_mode(pins::kOutputTimChannel[ch], CCMR_OCM_FORCE_INACTIVE);
     tim(Tim::CCER) |= ccer_enable(pins::kOutputTimChannel[ch]);
     route_pin_to_tim2(pins::kOutputs[ch]);
@@ -97,7 +99,7 @@ void init(const Sinks& sinks) {
   nvic_enable(Irq::TIM2, 0x20);
 }
 
-bool arm_pulse(std::uint8_t channel, std::uint32_t at, std::uint32_t width, bool active_low) {
+bool arm_pulse(uint8_t channel, uint32_t at, uint32_t width, bool active_low) {
   if (channel >= kOutputs || width == 0) return false;
   const unsigned tc = pins::kOutputTimChannel[channel];
   tim(Tim::DIER) &= ~ccx(tc);
@@ -118,7 +120,7 @@ bool arm_pulse(std::uint8_t channel, std::uint32_t at, std::uint32_t width, bool
   return true;
 }
 
-void disarm_pulse(std::uint8_t channel) {
+void disarm_pulse(uint8_t channel) {
   if (channel >= kOutputs) return;
   const unsigned tc = pins::kOutputTimChannel[channel];
   tim(Tim::DIER) &= ~ccx(tc);
@@ -126,9 +128,9 @@ void disarm_pulse(std::uint8_t channel) {
   g_outputs[channel].phase = Phase::idle;
 }
 
-std::uint32_t min_lead_ticks() { return 10; }
+uint32_t min_lead_ticks() { return 10; }
 
-void configure_capture(std::uint8_t channel, std::uint8_t edges) {
+void configure_capture(uint8_t channel, uint8_t edges) {
   if (channel >= kInputs) return;
   const unsigned tc = pins::kInputTimChannel[channel];
   tim(Tim::DIER) &= ~ccx(tc);
@@ -136,7 +138,7 @@ void configure_capture(std::uint8_t channel, std::uint8_t edges) {
   g_input_edges[channel] = edges & (kRising | kFalling);
   if (g_input_edges[channel] == 0) return;
   set_ccmr(tc, CCMR_CCS_INPUT_TI | CCMR_IC_FILTER_8);
-  std::uint32_t polarity = 0;  // CCxP/CCxNP = 00 rising, 10 falling, 11 both (RM0090 §18.4.9)
+  uint32_t polarity = 0;  // CCxP/CCxNP = 00 rising, 10 falling, 11 both (RM0090 §18.4.9)
   if (g_input_edges[channel] == kFalling) polarity = ccer_polarity(tc);
   if (g_input_edges[channel] == (kRising | kFalling)) polarity = ccer_polarity(tc) | ccer_npolarity(tc);
   tim(Tim::CCER) |= polarity | ccer_enable(tc);
@@ -150,11 +152,11 @@ bool service() { return false; }
 
 extern "C" void TIM2_IRQHandler() {
   using namespace timerig::stm32f4;
-  const std::uint32_t pending = reg(base::TIM2, Tim::SR) & reg(base::TIM2, Tim::DIER);
-  for (std::uint8_t ch = 0; ch < timing_io::kInputs; ++ch) {
+  const uint32_t pending = reg(base::TIM2, Tim::SR) & reg(base::TIM2, Tim::DIER);
+  for (uint8_t ch = 0; ch < timing_io::kInputs; ++ch) {
     if ((pending & tim_bits::ccx(pins::kInputTimChannel[ch])) != 0) timing_io::on_capture(ch);
   }
-  for (std::uint8_t ch = 0; ch < timing_io::kOutputs; ++ch) {
+  for (uint8_t ch = 0; ch < timing_io::kOutputs; ++ch) {
     const unsigned tc = pins::kOutputTimChannel[ch];
     if ((pending & tim_bits::ccx(tc)) != 0) {
       reg(base::TIM2, Tim::SR) = ~tim_bits::ccx(tc);

@@ -12,36 +12,36 @@
 namespace timerig::stm32f4::timing_io {
 namespace {
 
-constexpr std::uint8_t kRising = 1;   // protocol::Edge::rising
-constexpr std::uint8_t kFalling = 2;  // protocol::Edge::falling
+constexpr uint8_t kRising = 1;   // protocol::Edge::rising
+constexpr uint8_t kFalling = 2;  // protocol::Edge::falling
 constexpr Irq kExtiIrq[kInputs] = {Irq::EXTI0, Irq::EXTI1};
 
-enum class Phase : std::uint8_t { idle, before_active_edge, before_inactive_edge };
+enum class Phase : uint8_t { idle, before_active_edge, before_inactive_edge };
 
 struct Output {
   volatile Phase phase = Phase::idle;
-  std::uint32_t at = 0;         ///< requested active edge
-  std::uint32_t width = 0;      ///< requested width
-  std::uint32_t fired_at = 0;   ///< achieved active edge
+  uint32_t at = 0;        ///< requested active edge
+  uint32_t width = 0;     ///< requested width
+  uint32_t fired_at = 0;  ///< achieved active edge
 };
 
 Sinks g_sinks;
 Output g_outputs[kOutputs];
-std::uint8_t g_input_edges[kInputs] = {};
+uint8_t g_input_edges[kInputs] = {};
 /// With both edges enabled the EXTI does not say which one fired, and QEMU has no GPIO to read:
 /// the line's level is tracked, starting low.
 bool g_input_high[kInputs] = {};
 
-bool reached(std::uint32_t now, std::uint32_t target) { return static_cast<std::int32_t>(now - target) >= 0; }
+bool reached(uint32_t now, uint32_t target) { return static_cast<int32_t>(now - target) >= 0; }
 
-void on_exti(std::uint8_t channel) {
-  const std::uint32_t stamp = rig_timer_now();
-  const std::uint32_t line = 1u << pins::kInputs[channel].number;
+void on_exti(uint8_t channel) {
+  const uint32_t stamp = rig_timer_now();
+  const uint32_t line = 1u << pins::kInputs[channel].number;
   // QEMU pulses the interrupt on every level change of an unmasked line, also when the change is
   // not a selected edge; the pending bit tells a selected edge.
   if ((reg(base::EXTI, Exti::PR) & line) == 0) return;
   reg(base::EXTI, Exti::PR) = line;
-  std::uint8_t edge = g_input_edges[channel];
+  uint8_t edge = g_input_edges[channel];
   if (edge == (kRising | kFalling)) {
     g_input_high[channel] = !g_input_high[channel];
     edge = g_input_high[channel] ? kRising : kFalling;
@@ -59,7 +59,7 @@ void init(const Sinks& sinks) {
   for (const Irq irq : kExtiIrq) nvic_enable(irq, 0x00);
 }
 
-bool arm_pulse(std::uint8_t channel, std::uint32_t at, std::uint32_t width, bool /*active_low: no pin*/) {
+bool arm_pulse(uint8_t channel, uint32_t at, uint32_t width, bool /*active_low: no pin*/) {
   if (channel >= kOutputs || width == 0) return false;
   Output& o = g_outputs[channel];
   o.phase = Phase::idle;
@@ -70,15 +70,15 @@ bool arm_pulse(std::uint8_t channel, std::uint32_t at, std::uint32_t width, bool
   return true;
 }
 
-void disarm_pulse(std::uint8_t channel) {
+void disarm_pulse(uint8_t channel) {
   if (channel < kOutputs) g_outputs[channel].phase = Phase::idle;
 }
 
-std::uint32_t min_lead_ticks() { return 100; }
+uint32_t min_lead_ticks() { return 100; }
 
-void configure_capture(std::uint8_t channel, std::uint8_t edges) {
+void configure_capture(uint8_t channel, uint8_t edges) {
   if (channel >= kInputs) return;
-  const std::uint32_t line = 1u << pins::kInputs[channel].number;
+  const uint32_t line = 1u << pins::kInputs[channel].number;
   g_input_edges[channel] = edges & (kRising | kFalling);
   g_input_high[channel] = false;
   auto set = [line](Exti r, bool on) {
@@ -97,9 +97,9 @@ void configure_capture(std::uint8_t channel, std::uint8_t edges) {
 
 bool service() {
   bool armed = false;
-  for (std::uint8_t ch = 0; ch < kOutputs; ++ch) {
+  for (uint8_t ch = 0; ch < kOutputs; ++ch) {
     Output& o = g_outputs[ch];
-    const std::uint32_t now = rig_timer_now();
+    const uint32_t now = rig_timer_now();
     if (o.phase == Phase::before_active_edge && reached(now, o.at)) {
       o.fired_at = now;
       o.phase = Phase::before_inactive_edge;

@@ -10,34 +10,35 @@ namespace {
 using namespace usart_bits;
 
 struct RxByte {
-  std::uint32_t stamp;
-  std::uint8_t value;
+  uint32_t stamp;
+  uint8_t value;
 };
 
 // Single-producer/single-consumer rings: the interrupt owns one index, the main loop the other.
-constexpr std::size_t kRxSize = 512;
-constexpr std::size_t kTxSize = 1024;
+constexpr size_t kRxSize = 512;
+constexpr size_t kTxSize = 1024;
 RxByte g_rx[kRxSize];
-volatile std::size_t g_rx_head = 0;  // written by the RX interrupt
-volatile std::size_t g_rx_tail = 0;  // written by the main loop
-std::uint8_t g_tx[kTxSize];
-volatile std::size_t g_tx_head = 0;  // written by the main loop
-volatile std::size_t g_tx_tail = 0;  // written by the TX interrupt
-volatile std::uint32_t g_overruns = 0;
+volatile size_t g_rx_head = 0;  // written by the RX interrupt
+volatile size_t g_rx_tail = 0;  // written by the main loop
+uint8_t g_tx[kTxSize];
+volatile size_t g_tx_head = 0;  // written by the main loop
+volatile size_t g_tx_tail = 0;  // written by the TX interrupt
+volatile uint32_t g_overruns = 0;
 
-volatile std::uint32_t& usart(Usart r) { return reg(base::USART1, r); }
+volatile uint32_t& usart(Usart r) { return reg(base::USART1, r); }
 
 void configure_pin(pins::Pin pin) {
   const unsigned n = pin.number;
-  reg(base::GPIOA, Gpio::MODER) = (reg(base::GPIOA, Gpio::MODER) & ~(0b11u << (2 * n))) | (gpio_mode::ALTERNATE << (2 * n));
+  reg(base::GPIOA, Gpio::MODER) =
+      (reg(base::GPIOA, Gpio::MODER) & ~(0b11u << (2 * n))) | (gpio_mode::ALTERNATE << (2 * n));
   const auto afr = n < 8 ? Gpio::AFRL : Gpio::AFRH;
   const unsigned shift = (n % 8) * 4;
-  reg(base::GPIOA, afr) = (reg(base::GPIOA, afr) & ~(0xFu << shift)) | (std::uint32_t{pin.alternate_function} << shift);
+  reg(base::GPIOA, afr) = (reg(base::GPIOA, afr) & ~(0xFu << shift)) | (uint32_t{pin.alternate_function} << shift);
 }
 
 }  // namespace
 
-void init(std::uint32_t baud, std::uint32_t peripheral_hz) {
+void init(uint32_t baud, uint32_t peripheral_hz) {
   reg(base::RCC, Rcc::AHB1ENR) |= rcc_bits::AHB1ENR_GPIOAEN;
   reg(base::RCC, Rcc::APB2ENR) |= rcc_bits::APB2ENR_USART1EN;
   configure_pin(pins::kLinkTx);
@@ -48,9 +49,9 @@ void init(std::uint32_t baud, std::uint32_t peripheral_hz) {
   nvic_enable(Irq::USART1, 0x10);  // above the timer's capture/compare so no byte is overrun
 }
 
-void write(const std::uint8_t* data, std::size_t length) {
-  for (std::size_t i = 0; i < length; ++i) {
-    const std::size_t next = (g_tx_head + 1) % kTxSize;
+void write(const uint8_t* data, size_t length) {
+  for (size_t i = 0; i < length; ++i) {
+    const size_t next = (g_tx_head + 1) % kTxSize;
     while (next == g_tx_tail) {
       // Full: the TX interrupt is draining it.
     }
@@ -61,8 +62,8 @@ void write(const std::uint8_t* data, std::size_t length) {
   usart(Usart::CR1) |= CR1_TXEIE;
 }
 
-std::size_t read_chunk(std::uint8_t* out, std::size_t capacity, std::uint32_t& last_stamp) {
-  std::size_t n = 0;
+size_t read_chunk(uint8_t* out, size_t capacity, uint32_t& last_stamp) {
+  size_t n = 0;
   while (n < capacity && g_rx_tail != g_rx_head) {
     const RxByte b = g_rx[g_rx_tail];
     compiler_barrier();
@@ -78,7 +79,7 @@ std::size_t read_chunk(std::uint8_t* out, std::size_t capacity, std::uint32_t& l
 
 bool rx_pending() { return g_rx_tail != g_rx_head; }
 
-std::uint32_t rx_overruns() { return g_overruns; }
+uint32_t rx_overruns() { return g_overruns; }
 
 }  // namespace timerig::stm32f4::usart_link
 
@@ -86,12 +87,12 @@ using namespace timerig::stm32f4;
 
 extern "C" void USART1_IRQHandler() {
   using namespace usart_bits;
-  const std::uint32_t sr = reg(base::USART1, Usart::SR);
+  const uint32_t sr = reg(base::USART1, Usart::SR);
   if ((sr & SR_RXNE) != 0) {
     // Stamp first: the byte has just completed its stop bit.
-    const std::uint32_t stamp = rig_timer_now();
-    const auto value = static_cast<std::uint8_t>(reg(base::USART1, Usart::DR));
-    const std::size_t next = (usart_link::g_rx_head + 1) % usart_link::kRxSize;
+    const uint32_t stamp = rig_timer_now();
+    const auto value = static_cast<uint8_t>(reg(base::USART1, Usart::DR));
+    const size_t next = (usart_link::g_rx_head + 1) % usart_link::kRxSize;
     if (next != usart_link::g_rx_tail) {
       usart_link::g_rx[usart_link::g_rx_head] = {stamp, value};
       compiler_barrier();
@@ -101,7 +102,8 @@ extern "C" void USART1_IRQHandler() {
     }
   }
   if ((sr & SR_ORE) != 0) {
-    (void)reg(base::USART1, Usart::DR);  // SR then DR clears the overrun flag
+    const uint32_t discarded = reg(base::USART1, Usart::DR);  // SR then DR clears the overrun flag
+    (void)discarded;
     usart_link::g_overruns = usart_link::g_overruns + 1;
   }
   if ((reg(base::USART1, Usart::CR1) & CR1_TXEIE) != 0 && (sr & SR_TXE) != 0) {

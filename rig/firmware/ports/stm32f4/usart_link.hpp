@@ -3,24 +3,24 @@
 // with the rig counter in the RX interrupt, so the firmware knows when each frame's last byte (the
 // COBS delimiter) arrived, independent of how late the main loop gets to it.
 
-#include <cstddef>
-#include <cstdint>
+#include <stddef.h>
+#include <stdint.h>
 
 namespace timerig::stm32f4::usart_link {
 
-void init(std::uint32_t baud, std::uint32_t peripheral_hz);
+void init(uint32_t baud, uint32_t peripheral_hz);
 
 /// Queues bytes for transmission; waits for room when the queue is full (main context only).
-void write(const std::uint8_t* data, std::size_t length);
+void write(const uint8_t* data, size_t length);
 
 /// Moves received bytes into `out`, up to and including the first frame delimiter (0x00), at most
 /// `capacity` bytes. Returns the count, with `last_stamp` the counter when the last one arrived.
-std::size_t read_chunk(std::uint8_t* out, std::size_t capacity, std::uint32_t& last_stamp);
+size_t read_chunk(uint8_t* out, size_t capacity, uint32_t& last_stamp);
 
 /// True when received bytes are waiting.
 bool rx_pending();
 
 /// Bytes lost because the RX queue or the USART's own register overflowed.
-std::uint32_t rx_overruns();
+uint32_t rx_overruns();
 
 }  // namespace timerig::stm32f4::usart_link
