@@ -4,6 +4,3 @@ foreach(part protocol firmware host sync qemu)
     add_subdirectory(${part})
   endif()
 endforeach()
-
-# The STM32F4 firmware images (board and QEMU), cross-built with arm-none-eabi-gcc.
-include(${CMAKE_CURRENT_SOURCE_DIR}/firmware/ports/stm32f4/cross_build.cmake)

@@ -167,8 +167,8 @@ std::string QemuMachine::qtest_command(const std::string& line) {
 }
 
 void QemuMachine::set_gpio_input(unsigned gpio, bool level) {
-  const std::string command = "set_irq_in /machine/unattached/device[0]/syscfg unnamed-gpio-in " +
-                              std::to_string(gpio) + (level ? " 1" : " 0");
+  const std::string command =
+      "set_irq_in /machine/unattached/device[0]/syscfg unnamed-gpio-in " + std::to_string(gpio) + (level ? " 1" : " 0");
   const std::string reply = qtest_command(command);
   if (reply.rfind("OK", 0) != 0) {
     throw DeviceError("qemu: qtest refused '" + command + "': " + reply);

@@ -14,9 +14,9 @@
 // The machine is stopped (SIGTERM, then SIGKILL after a grace period) when the object goes away,
 // on every path out, including exceptions; the child also gets SIGTERM if this process dies.
 
+#include <sys/types.h>
 #include <memory>
 #include <string>
-#include <sys/types.h>
 #include <vector>
 
 #include "core/time/clock.hpp"

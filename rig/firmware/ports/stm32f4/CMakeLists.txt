@@ -3,11 +3,25 @@
 #   timerig_fw_board.elf      STM32F405/407 (or F411 with -DTIMERIG_MCU=F411) on a real board
 #   timerig_fw_qemu.elf       the same firmware for qemu-system-arm -M netduinoplus2
 #   timerig_fw_selftest.elf   on-target checks for QEMU, exit code through semihosting
+#
+# Inside the host build (a subdirectory of the timerig project) this file only sets up that
+# ExternalProject; standing alone with the toolchain file, it is the firmware project.
 cmake_minimum_required(VERSION 3.25)
+if(DEFINED PROJECT_NAME)
+  include(${CMAKE_CURRENT_LIST_DIR}/cross_build.cmake)
+  return()
+endif()
 project(timerig_firmware LANGUAGES C CXX ASM)
 
 set(TIMERIG_SOURCE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../../.." CACHE PATH "the timerig repository root")
 set(TIMERIG_MCU "F405" CACHE STRING "board part: F405 (also F407) or F411")
+set(TIMERIG_FW_VERSION "0.0.0" CACHE STRING "firmware version reported in Identify")
+string(REPLACE "." ";" _version_parts ${TIMERIG_FW_VERSION})
+list(GET _version_parts 0 _fw_major)
+list(GET _version_parts 1 _fw_minor)
+list(GET _version_parts 2 _fw_patch)
+add_compile_definitions(TIMERIG_FW_VERSION_MAJOR=${_fw_major} TIMERIG_FW_VERSION_MINOR=${_fw_minor}
+                        TIMERIG_FW_VERSION_PATCH=${_fw_patch})
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

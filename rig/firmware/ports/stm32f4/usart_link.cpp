@@ -24,6 +24,13 @@ uint8_t g_tx[kTxSize];
 volatile size_t g_tx_head = 0;  // written by the main loop
 volatile size_t g_tx_tail = 0;  // written by the TX interrupt
 volatile uint32_t g_overruns = 0;
+uint32_t g_baud = 115'200;
+#if defined(TIMERIG_QEMU)
+// Wire-time model: bytes sent since `g_tx_anchor` (a counter value) are due at 10 bit times each.
+uint32_t g_tx_anchor = 0;
+uint32_t g_tx_sent_since_anchor = 0;
+bool g_tx_idle = true;
+#endif
 
 volatile uint32_t& usart(Usart r) { return reg(base::USART1, r); }
 
@@ -44,6 +51,7 @@ void init(uint32_t baud, uint32_t peripheral_hz) {
   configure_pin(pins::kLinkTx);
   configure_pin(pins::kLinkRx);
   // Oversampling by 16: BRR holds fck/baud as 12.4 fixed point, which is fck/baud rounded.
+  g_baud = baud;
   usart(Usart::BRR) = (peripheral_hz + baud / 2) / baud;
   usart(Usart::CR1) = CR1_UE | CR1_TE | CR1_RE | CR1_RXNEIE;
   nvic_enable(Irq::USART1, 0x10);  // above the timer's capture/compare so no byte is overrun
@@ -53,13 +61,45 @@ void write(const uint8_t* data, size_t length) {
   for (size_t i = 0; i < length; ++i) {
     const size_t next = (g_tx_head + 1) % kTxSize;
     while (next == g_tx_tail) {
-      // Full: the TX interrupt is draining it.
+      // Full: the TX interrupt (board) or the paced sender (QEMU) is draining it.
+#if defined(TIMERIG_QEMU)
+      service();
+#endif
     }
     g_tx[g_tx_head] = data[i];
     compiler_barrier();
     g_tx_head = next;
   }
+#if defined(TIMERIG_QEMU)
+  service();
+#else
   usart(Usart::CR1) |= CR1_TXEIE;
+#endif
+}
+
+bool service() {
+#if defined(TIMERIG_QEMU)
+  const uint32_t now = rig_timer_now();
+  if (g_tx_idle) {
+    if (g_tx_tail == g_tx_head) return false;
+    g_tx_idle = false;
+    g_tx_anchor = now;
+    g_tx_sent_since_anchor = 0;
+  }
+  while (g_tx_tail != g_tx_head) {
+    // 1 MHz ticks: byte k of a burst leaves its UART at anchor + k * 10 / baud seconds.
+    const uint32_t due = g_tx_anchor + static_cast<uint32_t>(uint64_t{g_tx_sent_since_anchor} * 10'000'000u / g_baud);
+    if (static_cast<int32_t>(now - due) < 0) return true;
+    usart(Usart::DR) = g_tx[g_tx_tail];
+    g_tx_tail = (g_tx_tail + 1) % kTxSize;
+    ++g_tx_sent_since_anchor;
+  }
+  // The last byte is on the wire; the line is idle after its 10 bit times.
+  g_tx_idle = true;
+  return false;
+#else
+  return g_tx_tail != g_tx_head;
+#endif
 }
 
 size_t read_chunk(uint8_t* out, size_t capacity, uint32_t& last_stamp) {

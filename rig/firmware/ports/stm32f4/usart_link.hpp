@@ -17,6 +17,12 @@ void write(const uint8_t* data, size_t length);
 /// `capacity` bytes. Returns the count, with `last_stamp` the counter when the last one arrived.
 size_t read_chunk(uint8_t* out, size_t capacity, uint32_t& last_stamp);
 
+/// Main-loop work. The board's USART sends from its TXE interrupt. QEMU's USART would send every
+/// byte the instant it is written, which no real link does; the QEMU build instead releases bytes
+/// here at the configured baud rate (10 bits a byte), so the firmware's transmit timing, and what
+/// backs up in its queues, is the board's. Returns true while bytes wait to be sent.
+bool service();
+
 /// True when received bytes are waiting.
 bool rx_pending();
 

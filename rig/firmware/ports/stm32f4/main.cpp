@@ -1,0 +1,78 @@
+// The rig firmware on the STM32F4 (board build and QEMU build alike): the portable core over this
+// port's HAL, fed from a main loop that sleeps until the next interrupt whenever nothing waits.
+
+#include "board_clock.hpp"
+#include "pin_map.hpp"
+#include "registers.hpp"
+#include "rig/firmware/core/firmware_core.hpp"
+#include "rig_timer.hpp"
+#include "stm32f4_hal.hpp"
+#include "timing_io.hpp"
+#include "usart_link.hpp"
+
+#ifndef TIMERIG_FW_VERSION_MAJOR
+#define TIMERIG_FW_VERSION_MAJOR 0
+#define TIMERIG_FW_VERSION_MINOR 0
+#define TIMERIG_FW_VERSION_PATCH 0
+#endif
+
+using namespace timerig::stm32f4;
+using timerig::rig::firmware::FirmwareCore;
+
+namespace {
+
+volatile uint32_t g_housekeeping_ticks = 0;
+
+/// SysTick at 100 Hz, for housekeeping only: it wakes the main loop so the core's poll() reads the
+/// counter far more often than the half wrap period (35.8 min) its extension needs. No stamp and
+/// no timing decision comes from it.
+void systick_init() {
+  reg(base::SYSTICK, SysTick::RVR) = kSysclkHz / 100 - 1;
+  reg(base::SYSTICK, SysTick::CVR) = 0;
+  reg(base::SYSTICK, SysTick::CSR) =
+      systick_bits::CSR_ENABLE | systick_bits::CSR_TICKINT | systick_bits::CSR_CLKSOURCE_CPU;
+}
+
+void fired(void* core, uint8_t channel, uint32_t at, uint32_t width) {
+  static_cast<FirmwareCore*>(core)->on_pulse_fired(channel, at, width);
+}
+
+void captured(void* core, uint8_t channel, uint8_t edge, uint32_t counter) {
+  static_cast<FirmwareCore*>(core)->on_capture(channel, edge, counter);
+}
+
+}  // namespace
+
+extern "C" void SysTick_Handler() { g_housekeeping_ticks = g_housekeeping_ticks + 1; }
+
+int main() {
+  clock_init();
+  rig_timer_init();
+  static Stm32f4Hal hal;
+  static FirmwareCore core(hal, {TIMERIG_FW_VERSION_MAJOR, TIMERIG_FW_VERSION_MINOR, TIMERIG_FW_VERSION_PATCH});
+  timing_io::Sinks sinks;
+  sinks.context = &core;
+  sinks.pulse_fired = fired;
+  sinks.captured = captured;
+  timing_io::init(sinks);
+  usart_link::init(pins::kLinkBaud, kClockPlan.apb2_hz);
+  systick_init();
+  core.boot();
+
+  while (true) {
+    uint8_t chunk[64];
+    uint32_t stamp = 0;
+    size_t n = 0;
+    while ((n = usart_link::read_chunk(chunk, sizeof chunk, stamp)) != 0) core.on_rx(chunk, n, stamp);
+    bool busy = timing_io::service();
+    core.poll();
+    busy = usart_link::service() || busy;
+    if (!busy) {
+      // Sleep until an interrupt; with interrupts masked around the check, one that arrives
+      // between the check and the WFI still wakes it (WFI wakes on pending, masked or not).
+      asm volatile("cpsid i" ::: "memory");
+      if (!usart_link::rx_pending()) asm volatile("wfi");
+      asm volatile("cpsie i" ::: "memory");
+    }
+  }
+}
