@@ -134,29 +134,38 @@ std::unique_ptr<StreamSocketLink> QemuMachine::take_serial_link() {
   return std::move(serial_);
 }
 
-std::string QemuMachine::qtest_command(const std::string& line) {
+void QemuMachine::qtest_send(const std::string& text) {
   if (qtest_fd_ < 0) {
     throw DeviceError("qemu: no qtest socket (started without qtest, or stopped)");
   }
-  const std::string out = line + "\n";
-  if (::send(qtest_fd_, out.data(), out.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(out.size())) {
-    throw DeviceError(std::string("qemu: qtest write failed: ") + std::strerror(errno), true);
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::send(qtest_fd_, text.data() + done, text.size() - done, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      throw DeviceError(std::string("qemu: qtest write failed: ") + std::strerror(errno), true);
+    }
+    done += static_cast<std::size_t>(n);
   }
+}
+
+std::string QemuMachine::qtest_reply(const std::string& what) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (true) {
     const auto nl = qtest_buffer_.find('\n');
     if (nl != std::string::npos) {
       std::string reply = qtest_buffer_.substr(0, nl);
       qtest_buffer_.erase(0, nl + 1);
-      // Asynchronous "IRQ raise/lower" notices only come with irq_intercept, which we never ask for.
+      // Asynchronous "IRQ raise/lower" notices only come with irq_intercept, which is never asked for.
       return reply;
     }
     if (std::chrono::steady_clock::now() >= deadline) {
-      throw DeviceError("qemu: no qtest reply to '" + line + "'", true);
+      throw DeviceError("qemu: no qtest reply to '" + what + "'", true);
     }
+    if (pump_) pump_();
     pollfd p{qtest_fd_, POLLIN, 0};
-    if (::poll(&p, 1, 100) > 0) {
-      char buffer[256];
+    if (::poll(&p, 1, pump_ ? 1 : 100) > 0) {
+      char buffer[4096];
       const ssize_t n = ::recv(qtest_fd_, buffer, sizeof buffer, 0);
       if (n <= 0) {
         throw DeviceError("qemu: the qtest socket closed", true);
@@ -166,12 +175,33 @@ std::string QemuMachine::qtest_command(const std::string& line) {
   }
 }
 
+std::string QemuMachine::qtest_command(const std::string& line) {
+  qtest_send(line + "\n");
+  return qtest_reply(line);
+}
+
+std::string QemuMachine::gpio_command(unsigned gpio, bool level) {
+  return "set_irq_in /machine/unattached/device[0]/syscfg unnamed-gpio-in " + std::to_string(gpio) +
+         (level ? " 1" : " 0");
+}
+
 void QemuMachine::set_gpio_input(unsigned gpio, bool level) {
-  const std::string command =
-      "set_irq_in /machine/unattached/device[0]/syscfg unnamed-gpio-in " + std::to_string(gpio) + (level ? " 1" : " 0");
+  const std::string command = gpio_command(gpio, level);
   const std::string reply = qtest_command(command);
   if (reply.rfind("OK", 0) != 0) {
     throw DeviceError("qemu: qtest refused '" + command + "': " + reply);
+  }
+}
+
+void QemuMachine::set_gpio_input_sequence(unsigned gpio, const std::vector<bool>& levels) {
+  std::string batch;
+  for (const bool level : levels) batch += gpio_command(gpio, level) + "\n";
+  qtest_send(batch);
+  for (std::size_t i = 0; i < levels.size(); ++i) {
+    const std::string reply = qtest_reply("set_irq_in sequence");
+    if (reply.rfind("OK", 0) != 0) {
+      throw DeviceError("qemu: qtest refused an edge of the sequence: " + reply);
+    }
   }
 }
 

@@ -15,6 +15,7 @@
 // on every path out, including exceptions; the child also gets SIGTERM if this process dies.
 
 #include <sys/types.h>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -48,6 +49,17 @@ class QemuMachine {
   /// Drives the SYSCFG GPIO input `gpio` (port * 16 + pin: 0 = PA0 -> EXTI0) to `level`.
   void set_gpio_input(unsigned gpio, bool level);
 
+  /// Drives `gpio` through `levels` as fast as QEMU takes them: every command is written before any
+  /// reply is read (an edge flood).
+  void set_gpio_input_sequence(unsigned gpio, const std::vector<bool>& levels);
+
+  /// Called while a qtest command waits for its reply. QEMU blocks, global lock held, once its serial
+  /// socket's buffer is full (a few hundred single-byte writes), and then answers no qtest command
+  /// either: whoever owns the serial link must keep reading it meanwhile (pump its Link).
+  void while_waiting(std::function<void()> pump) { pump_ = std::move(pump); }
+
+  /// The QEMU process id (-1 once stopped).
+  [[nodiscard]] pid_t pid() const { return pid_; }
   /// True while the QEMU process runs.
   bool running();
   /// Stops QEMU: SIGTERM, up to `grace` to exit, then SIGKILL. Idempotent.
@@ -63,6 +75,9 @@ class QemuMachine {
 
  private:
   std::string qtest_command(const std::string& line);
+  void qtest_send(const std::string& line);
+  std::string qtest_reply(const std::string& what);
+  static std::string gpio_command(unsigned gpio, bool level);
   void reap(bool block);
 
   QemuOptions options_;
@@ -73,6 +88,7 @@ class QemuMachine {
   int qtest_fd_ = -1;
   std::string qtest_buffer_;
   std::unique_ptr<StreamSocketLink> serial_;
+  std::function<void()> pump_;
 };
 
 }  // namespace timerig::rig::host

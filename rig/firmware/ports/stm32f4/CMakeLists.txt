@@ -50,7 +50,7 @@ if(EXISTS ${TIMERIG_SOURCE_ROOT}/rig/firmware/core/sources.cmake)
   set(_core_sources ${TIMERIG_FIRMWARE_CORE_SOURCES})
 endif()
 
-set(_port_sources startup.cpp board_clock.cpp rig_timer.cpp usart_link.cpp stm32f4_hal.cpp runtime_support.cpp)
+set(_port_sources startup.cpp board_clock.cpp housekeeping_tick.cpp rig_timer.cpp usart_link.cpp stm32f4_hal.cpp runtime_support.cpp)
 
 function(timerig_firmware_image name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEFINES" ${ARGN})

@@ -5,8 +5,8 @@
 #   TIMERIG_FIRMWARE_DIR        where they land
 include_guard(GLOBAL)
 
-set(TIMERIG_FIRMWARE_BUILT FALSE)
-set(TIMERIG_FIRMWARE_DIR ${CMAKE_BINARY_DIR}/firmware-stm32f4)
+set(TIMERIG_FIRMWARE_BUILT FALSE CACHE INTERNAL "")
+set(TIMERIG_FIRMWARE_DIR ${CMAKE_BINARY_DIR}/firmware-stm32f4 CACHE INTERNAL "")
 if(TIMERIG_FIRMWARE)
   find_program(TIMERIG_ARM_GCC arm-none-eabi-gcc)
   if(TIMERIG_ARM_GCC)
@@ -22,7 +22,7 @@ if(TIMERIG_FIRMWARE)
       INSTALL_COMMAND ""
       BUILD_BYPRODUCTS ${TIMERIG_FIRMWARE_DIR}/timerig_fw_qemu.elf ${TIMERIG_FIRMWARE_DIR}/timerig_fw_selftest.elf
                        ${TIMERIG_FIRMWARE_DIR}/timerig_fw_board.elf)
-    set(TIMERIG_FIRMWARE_BUILT TRUE)
+    set(TIMERIG_FIRMWARE_BUILT TRUE CACHE INTERNAL "")
     message(STATUS "firmware: cross-building the STM32F4 images with ${TIMERIG_ARM_GCC}")
   else()
     message(STATUS "firmware: arm-none-eabi-gcc not found, the STM32F4 images and their QEMU tests are skipped")

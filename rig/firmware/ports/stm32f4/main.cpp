@@ -2,6 +2,7 @@
 // port's HAL, fed from a main loop that sleeps until the next interrupt whenever nothing waits.
 
 #include "board_clock.hpp"
+#include "housekeeping_tick.hpp"
 #include "pin_map.hpp"
 #include "registers.hpp"
 #include "rig/firmware/core/firmware_core.hpp"
@@ -23,22 +24,23 @@ namespace {
 
 volatile uint32_t g_housekeeping_ticks = 0;
 
-/// SysTick at 100 Hz, for housekeeping only: it wakes the main loop so the core's poll() reads the
-/// counter far more often than the half wrap period (35.8 min) its extension needs. No stamp and
-/// no timing decision comes from it.
-void systick_init() {
-  reg(base::SYSTICK, SysTick::RVR) = kSysclkHz / 100 - 1;
-  reg(base::SYSTICK, SysTick::CVR) = 0;
-  reg(base::SYSTICK, SysTick::CSR) =
-      systick_bits::CSR_ENABLE | systick_bits::CSR_TICKINT | systick_bits::CSR_CLKSOURCE_CPU;
-}
-
 void fired(void* core, uint8_t channel, uint32_t at, uint32_t width) {
   static_cast<FirmwareCore*>(core)->on_pulse_fired(channel, at, width);
 }
 
 void captured(void* core, uint8_t channel, uint8_t edge, uint32_t counter) {
   static_cast<FirmwareCore*>(core)->on_capture(channel, edge, counter);
+}
+
+/// Between two checks of a spinning main loop under QEMU (a compare due within two housekeeping
+/// ticks): every read of an emulated peripheral takes QEMU's global lock, and a loop that does
+/// nothing but read the counter starves QEMU's I/O thread of it, which then delivers serial bytes
+/// and qtest edges late or, on a loaded host, not at all. Some microseconds of plain instructions
+/// let it in; the compare resolution stays well under the link's jitter. The board never spins.
+void let_the_emulator_breathe() {
+#if defined(TIMERIG_QEMU)
+  for (int i = 0; i < 5000; ++i) asm volatile("");
+#endif
 }
 
 }  // namespace
@@ -56,7 +58,10 @@ int main() {
   sinks.captured = captured;
   timing_io::init(sinks);
   usart_link::init(pins::kLinkBaud, kClockPlan.apb2_hz);
-  systick_init();
+  // Housekeeping only: it wakes the main loop so the core's poll() reads the counter far more often
+  // than the half wrap period (35.8 min) its extension needs, and (QEMU build) so an armed software
+  // compare is looked at again.
+  housekeeping_tick_start(timing_io::kHousekeepingHz);
   core.boot();
 
   while (true) {
@@ -64,10 +69,16 @@ int main() {
     uint32_t stamp = 0;
     size_t n = 0;
     while ((n = usart_link::read_chunk(chunk, sizeof chunk, stamp)) != 0) core.on_rx(chunk, n, stamp);
-    bool busy = timing_io::service();
+    timing_io::service();
     core.poll();
-    busy = usart_link::service() || busy;
-    if (!busy) {
+    // Asked again after poll(): it may just have armed the next pulse or queued a report.
+    // Paced transmission (QEMU) does not keep the loop spinning: bytes whose time has come go out on
+    // the next wake-up, at the latest one housekeeping tick late, never early.
+    const bool busy = timing_io::service();
+    usart_link::service();
+    if (busy) {
+      let_the_emulator_breathe();
+    } else {
       // Sleep until an interrupt; with interrupts masked around the check, one that arrives
       // between the check and the WFI still wakes it (WFI wakes on pending, masked or not).
       asm volatile("cpsid i" ::: "memory");

@@ -2,6 +2,7 @@
 // against independent references, printing each result and returning the number of failures as
 // the exit code through semihosting.
 //   - TIM2 counts at 1 MHz, measured against the host's clock (semihosting SYS_CLOCK)
+//   - the SysTick housekeeping tick runs at its rate
 //   - the 32-bit counter wraps through zero, and the core's extension carries across the wrap
 //   - a compare fires at the requested counter value with the requested width
 //   - protocol frames round-trip on the target and corruption is caught
@@ -9,6 +10,8 @@
 #include <stdint.h>
 
 #include "board_clock.hpp"
+#include "housekeeping_tick.hpp"
+#include "registers.hpp"
 #include "rig/protocol/protocol.hpp"
 #include "rig_timer.hpp"
 #include "semihosting.hpp"
@@ -71,6 +74,23 @@ void test_rig_clock_rate() {
   check(t[1] > 980'000 && t[1] < 1'020'000, "TIM2 ticks per host second (median of 3) within 1000000 +- 2 %", t[1]);
 }
 
+volatile uint32_t g_systicks = 0;
+
+void test_housekeeping_tick() {
+  // 1 kHz: the rate the QEMU build's main loop relies on to wake.
+  housekeeping_tick_start(1000);
+  const uint32_t start = rig_timer_now();
+  const uint32_t ticks0 = g_systicks;
+  // QEMU runs SysTick from its main loop, which needs its global lock: a loop that only read the
+  // counter would hold it off. Plain instructions between reads let it in.
+  while (rig_timer_now() - start < 200'000) {
+    for (int i = 0; i < 5000; ++i) asm volatile("");
+  }
+  const uint32_t n = g_systicks - ticks0;
+  reg(base::SYSTICK, SysTick::CSR) = 0;
+  check(n >= 180 && n <= 220, "SysTick interrupts in 200 ms of rig time within 200 +- 10 %", n);
+}
+
 void test_counter_wrap() {
   rig_timer_set(0xFFFF'FFFFu - 2000);
   const uint32_t before = rig_timer_now();
@@ -97,6 +117,7 @@ bool fire_one_pulse(uint32_t lead, uint32_t width, uint32_t& error, uint32_t& ac
   uint32_t spins = 0;
   while (!g_fired.fired && spins < 50'000'000) {
     timing_io::service();
+    for (int i = 0; i < 200; ++i) asm volatile("");
     ++spins;
   }
   if (static_cast<int32_t>(g_fired.at - at) < 0) return false;  // early: never acceptable
@@ -155,11 +176,14 @@ void test_protocol_on_target() {
 
 }  // namespace
 
+extern "C" void SysTick_Handler() { g_systicks = g_systicks + 1; }
+
 int main() {
   clock_init();
   rig_timer_init();
   sh::write("timerig firmware self-test\n");
   test_rig_clock_rate();
+  test_housekeeping_tick();
   test_counter_wrap();
   test_compare();
   test_protocol_on_target();

@@ -20,6 +20,14 @@ struct Sinks {
 
 void init(const Sinks& sinks);
 
+/// The main loop's housekeeping tick (SysTick). Under QEMU it also bounds how long the loop sleeps
+/// before it looks at an armed software compare again.
+#if defined(TIMERIG_QEMU)
+constexpr uint32_t kHousekeepingHz = 1000;
+#else
+constexpr uint32_t kHousekeepingHz = 100;
+#endif
+
 constexpr uint8_t kOutputs = 2;
 constexpr uint8_t kInputs = 2;
 
@@ -31,7 +39,8 @@ uint32_t min_lead_ticks();
 void configure_capture(uint8_t channel, uint8_t edges);
 
 /// Main-loop work (the QEMU build's software compare); returns true while the loop must keep
-/// spinning rather than sleep until the next interrupt.
+/// spinning rather than sleep until the next interrupt (an edge due before the next housekeeping
+/// tick could wake it).
 bool service();
 
 }  // namespace timerig::stm32f4::timing_io

@@ -32,6 +32,9 @@ uint8_t g_input_edges[kInputs] = {};
 /// the line's level is tracked, starting low.
 bool g_input_high[kInputs] = {};
 
+/// Two housekeeping ticks (1 kHz under QEMU) and some.
+constexpr uint32_t kSpinWindowTicks = 2'500;
+
 bool reached(uint32_t now, uint32_t target) { return static_cast<int32_t>(now - target) >= 0; }
 
 void on_exti(uint8_t channel) {
@@ -96,20 +99,25 @@ void configure_capture(uint8_t channel, uint8_t edges) {
 }
 
 bool service() {
-  bool armed = false;
+  bool spin = false;
   for (uint8_t ch = 0; ch < kOutputs; ++ch) {
     Output& o = g_outputs[ch];
     const uint32_t now = rig_timer_now();
     if (o.phase == Phase::before_active_edge && reached(now, o.at)) {
       o.fired_at = now;
       o.phase = Phase::before_inactive_edge;
-    } else if (o.phase == Phase::before_inactive_edge && reached(now, o.at + o.width)) {
+    } else if (o.phase == Phase::before_inactive_edge && reached(now, o.fired_at + o.width)) {
       o.phase = Phase::idle;
       if (g_sinks.pulse_fired != nullptr) g_sinks.pulse_fired(g_sinks.context, ch, o.fired_at, now - o.fired_at);
     }
-    armed = armed || o.phase != Phase::idle;
+    // Spin only when the next edge is near; farther ones are reached from sleep by the next
+    // housekeeping tick. A vCPU that spins all the time is what a loaded host deschedules first.
+    const uint32_t next = o.phase == Phase::before_active_edge ? o.at : o.fired_at + o.width;
+    if (o.phase != Phase::idle && static_cast<int32_t>(next - now) < static_cast<int32_t>(kSpinWindowTicks)) {
+      spin = true;
+    }
   }
-  return armed;
+  return spin;
 }
 
 }  // namespace timerig::stm32f4::timing_io
