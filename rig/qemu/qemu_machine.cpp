@@ -193,11 +193,11 @@ void QemuMachine::set_gpio_input(unsigned gpio, bool level) {
   }
 }
 
-void QemuMachine::set_gpio_input_sequence(unsigned gpio, const std::vector<bool>& levels) {
+void QemuMachine::set_gpio_inputs(const std::vector<GpioLevel>& steps) {
   std::string batch;
-  for (const bool level : levels) batch += gpio_command(gpio, level) + "\n";
+  for (const auto& step : steps) batch += gpio_command(step.gpio, step.level) + "\n";
   qtest_send(batch);
-  for (std::size_t i = 0; i < levels.size(); ++i) {
+  for (std::size_t i = 0; i < steps.size(); ++i) {
     const std::string reply = qtest_reply("set_irq_in sequence");
     if (reply.rfind("OK", 0) != 0) {
       throw DeviceError("qemu: qtest refused an edge of the sequence: " + reply);

@@ -49,9 +49,14 @@ class QemuMachine {
   /// Drives the SYSCFG GPIO input `gpio` (port * 16 + pin: 0 = PA0 -> EXTI0) to `level`.
   void set_gpio_input(unsigned gpio, bool level);
 
-  /// Drives `gpio` through `levels` as fast as QEMU takes them: every command is written before any
-  /// reply is read (an edge flood).
-  void set_gpio_input_sequence(unsigned gpio, const std::vector<bool>& levels);
+  /// One step of an input sequence: GPIO input `gpio` goes to `level`.
+  struct GpioLevel {
+    unsigned gpio;
+    bool level;
+  };
+  /// Applies `steps` as fast as QEMU takes them: every command is written before any reply is read
+  /// (an edge flood).
+  void set_gpio_inputs(const std::vector<GpioLevel>& steps);
 
   /// Called while a qtest command waits for its reply. QEMU blocks, global lock held, once its serial
   /// socket's buffer is full (a few hundred single-byte writes), and then answers no qtest command

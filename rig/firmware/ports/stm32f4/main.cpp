@@ -72,10 +72,11 @@ int main() {
     timing_io::service();
     core.poll();
     // Asked again after poll(): it may just have armed the next pulse or queued a report.
-    // Paced transmission (QEMU) does not keep the loop spinning: bytes whose time has come go out on
-    // the next wake-up, at the latest one housekeeping tick late, never early.
-    const bool busy = timing_io::service();
-    usart_link::service();
+    // Paced transmission keeps the QEMU build's loop awake too: a halted vCPU is woken by the host
+    // only when the host gets round to it, and input edges that arrive meanwhile merge.
+    const bool compare_due = timing_io::service();
+    const bool sending = usart_link::service();
+    const bool busy = compare_due || sending;
     if (busy) {
       let_the_emulator_breathe();
     } else {

@@ -34,6 +34,15 @@ constexpr unsigned kInputTimChannel[] = {0, 1};
 constexpr Pin kOutputs[] = {kLedOut, kTriggerOut};
 constexpr unsigned kOutputTimChannel[] = {2, 3};
 
+#if defined(TIMERIG_QEMU)
+/// QEMU's USART ignores BRR; the QEMU build paces its output at this rate (usart_link.hpp). It is
+/// slower than the board's so that the emulated link, like a real one, is the bottleneck an edge
+/// flood runs into: on a loaded host QEMU delivers distinct input interrupts only a few hundred
+/// times a second (faster ones merge in the interrupt controller), which a faster link would drain
+/// without loss. One edge report is 27 bytes on the wire: ~210 a second at 57600 baud.
+constexpr uint32_t kLinkBaud = 57'600;
+#else
 constexpr uint32_t kLinkBaud = 460'800;
+#endif
 
 }  // namespace timerig::stm32f4::pins

@@ -32,8 +32,9 @@ uint8_t g_input_edges[kInputs] = {};
 /// the line's level is tracked, starting low.
 bool g_input_high[kInputs] = {};
 
-/// Two housekeeping ticks (1 kHz under QEMU) and some.
-constexpr uint32_t kSpinWindowTicks = 2'500;
+/// How early the main loop starts spinning for a compare. QEMU delivers the 1 kHz housekeeping
+/// tick irregularly on a loaded host (bunched, some late), so this is ten ticks, not one.
+constexpr uint32_t kSpinWindowTicks = 10'000;
 
 bool reached(uint32_t now, uint32_t target) { return static_cast<int32_t>(now - target) >= 0; }
 

@@ -61,9 +61,12 @@ void write(const uint8_t* data, size_t length) {
   for (size_t i = 0; i < length; ++i) {
     const size_t next = (g_tx_head + 1) % kTxSize;
     while (next == g_tx_tail) {
-      // Full: the TX interrupt (board) or the paced sender (QEMU) is draining it.
+      // Full: the TX interrupt (board) or the paced sender (QEMU) is draining it. Under QEMU, plain
+      // instructions between counter reads keep the emulator's I/O thread from being starved of its
+      // lock (see main.cpp).
 #if defined(TIMERIG_QEMU)
       service();
+      for (int k = 0; k < 2000; ++k) asm volatile("");
 #endif
     }
     g_tx[g_tx_head] = data[i];
