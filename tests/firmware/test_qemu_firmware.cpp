@@ -66,10 +66,11 @@ TEST_CASE("qemu firmware: boots, announces itself, and answers hello with its id
 TEST_CASE("qemu firmware: 200 timesync exchanges converge, the uncertainty covering the observed scatter") {
   QemuFirmware fw;
   REQUIRE(fw.wait_message<Identify>().has_value());
-  // The robust estimator, published as converged at 100 us: QEMU's link jitters by milliseconds
-  // (a loaded host deschedules it), so the sim rig's 15 us gate is not the question here.
+  // The robust estimator, published as converged at 1 ms: QEMU's link (115200 baud, a vCPU that a
+  // loaded host deschedules) has round trips of 4-100 ms, so the sim rig's 15 us gate is not the
+  // question here; convergence and an honest uncertainty are.
   rig::RobustConfig config;
-  config.converge_sigma = microseconds(100);
+  config.converge_sigma = milliseconds(1);
   auto estimator = std::make_unique<rig::RobustEstimator>(config);
   std::vector<rig::SyncExchange> exchanges;
   for (int i = 0; i < 200; ++i) {
@@ -215,7 +216,7 @@ TEST_CASE("qemu firmware: an edge flood overflows the edge log and the loss is r
     for (int i = 0; i < 100; ++i, ++flood_pulses) {
       fw.machine().set_gpio_input(kPpsGpio, true);
       fw.machine().set_gpio_input(kPpsGpio, false);
-      pause(fw, microseconds(700));
+      pause(fw, microseconds(200));
     }
     // What has arrived so far; the last report carries the cumulative drop count.
     while (auto e = fw.wait_message<EdgeEvent>(Duration::zero())) edges.push_back(*e);

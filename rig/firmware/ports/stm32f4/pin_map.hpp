@@ -35,12 +35,12 @@ constexpr Pin kOutputs[] = {kLedOut, kTriggerOut};
 constexpr unsigned kOutputTimChannel[] = {2, 3};
 
 #if defined(TIMERIG_QEMU)
-/// QEMU's USART ignores BRR; the QEMU build paces its output at this rate (usart_link.hpp). It is
-/// slower than the board's so that the emulated link, like a real one, is the bottleneck an edge
-/// flood runs into: on a loaded host QEMU delivers distinct input interrupts only a few hundred
-/// times a second (faster ones merge in the interrupt controller), which a faster link would drain
-/// without loss. One edge report is 27 bytes on the wire: ~210 a second at 57600 baud.
-constexpr uint32_t kLinkBaud = 57'600;
+/// QEMU's USART ignores BRR; the QEMU build paces its output at this rate (usart_link.hpp), the
+/// common USB-UART default. It is slower than the board's so that the emulated link, like a real
+/// one, is the bottleneck an edge flood runs into: QEMU delivers distinct input interrupts only
+/// about a thousand times a second (faster ones merge in its interrupt controller), which the
+/// board's rate would drain without loss. One edge report is 27 bytes: ~430 a second here.
+constexpr uint32_t kLinkBaud = 115'200;
 #else
 constexpr uint32_t kLinkBaud = 460'800;
 #endif
