@@ -246,8 +246,9 @@ TEST_CASE("qemu firmware: the counter wrap is carried in timesync stamps, pulses
   QemuFirmware fw;
   REQUIRE(fw.wait_message<Identify>().has_value());
   configure_input(fw, 0, static_cast<std::uint8_t>(Edge::rising));
-  // Start 1.5 s before the 32-bit hardware counter wraps.
-  const std::uint64_t start = kWrap32 - 1'500'000;
+  // Start 3 s before the 32-bit hardware counter wraps (a slow host needs some of that to get the
+  // next requests through).
+  const std::uint64_t start = kWrap32 - 3'000'000;
   fw.send(SetCounter{start});
   REQUIRE(fw.wait_message<Ack>().has_value());
   // A pulse armed before the wrap, due after it.
@@ -278,7 +279,7 @@ TEST_CASE("qemu firmware: the counter wrap is carried in timesync stamps, pulses
     last_t1 = t1;
     last_t4 = t4;
     crossed = r->t2_ticks > kWrap32 + 600'000;
-    if (crossed || to_seconds(t1 - first_t1) > 5.0) break;
+    if (crossed || to_seconds(t1 - first_t1) > 8.0) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   REQUIRE(crossed);
