@@ -76,14 +76,7 @@ int main() {
     // only when the host gets round to it, and input edges that arrive meanwhile merge.
     const bool compare_due = timing_io::service();
     const bool sending = usart_link::service();
-    // And so does a frame half received: QEMU hands over the next byte only once this one was read,
-    // and waking a halted vCPU per byte would add a host wake-up latency to every byte.
-#if defined(TIMERIG_QEMU)
-    const bool receiving = usart_link::rx_in_frame();
-#else
-    const bool receiving = false;
-#endif
-    const bool busy = compare_due || sending || receiving;
+    const bool busy = compare_due || sending;
     if (busy) {
       let_the_emulator_breathe();
     } else {

@@ -24,7 +24,6 @@ uint8_t g_tx[kTxSize];
 volatile size_t g_tx_head = 0;  // written by the main loop
 volatile size_t g_tx_tail = 0;  // written by the TX interrupt
 volatile uint32_t g_overruns = 0;
-volatile bool g_rx_in_frame = false;
 uint32_t g_baud = 115'200;
 #if defined(TIMERIG_QEMU)
 // Wire-time model: bytes sent since `g_tx_anchor` (a counter value) are due at 10 bit times each.
@@ -121,8 +120,6 @@ size_t read_chunk(uint8_t* out, size_t capacity, uint32_t& last_stamp) {
   return n;
 }
 
-bool rx_in_frame() { return g_rx_in_frame; }
-
 bool rx_pending() { return g_rx_tail != g_rx_head; }
 
 uint32_t rx_overruns() { return g_overruns; }
@@ -143,7 +140,6 @@ extern "C" void USART1_IRQHandler() {
       usart_link::g_rx[usart_link::g_rx_head] = {stamp, value};
       compiler_barrier();
       usart_link::g_rx_head = next;
-      usart_link::g_rx_in_frame = value != 0;
     } else {
       usart_link::g_overruns = usart_link::g_overruns + 1;
     }

@@ -23,9 +23,6 @@ size_t read_chunk(uint8_t* out, size_t capacity, uint32_t& last_stamp);
 /// backs up in its queues, is the board's. Returns true while bytes wait to be sent.
 bool service();
 
-/// True between a frame's first received byte and its delimiter.
-bool rx_in_frame();
-
 /// True when received bytes are waiting.
 bool rx_pending();
 
