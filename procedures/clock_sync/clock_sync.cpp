@@ -203,7 +203,8 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
       rig->sync().start(options.rate_hz, options.burst);
       const HostTime start = runtime.now();
       auto* sim_rig = rig->mock_sim_rig();
-      const auto total = static_cast<std::int64_t>(std::ceil(to_seconds(options.duration)));
+      // Whole seconds, tolerant of a duration parsed a hair above its nominal value.
+      const auto total = static_cast<std::int64_t>(std::ceil(to_seconds(options.duration) - 1e-6));
       for (std::int64_t k = 1; k <= total && !runtime.stop_requested(); ++k) {
         runtime.wait_until(start + timerig::seconds(k));
         if (!rig->link().is_open()) {
@@ -221,7 +222,8 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
         s.samples_used = e.samples_used;
         s.rtt_us = last_rtt_us;
         last_rtt_us.reset();
-        if (sim_rig != nullptr) {
+        // While the simulated rig is off (before boot, during a reset) it has no clock to be true to.
+        if (sim_rig != nullptr && sim_rig->mock_running()) {
           s.truth_offset_us = sim_rig->mock_truth_offset_ns(now) / 1000.0;
         }
         seconds.push_back(s);
@@ -241,7 +243,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     summary.resets = rig->sync().resets();
   }
   const SyncSecond& last = summary.final;
-  const bool simulated = !seconds.empty() && seconds.back().truth_offset_us.has_value();
+  const bool simulated = rig && rig->mock_sim_rig() != nullptr;
 
   if (!seconds.empty()) {
     rec.measure({.name = "offset_us",
@@ -304,13 +306,16 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     r["band_violations"] = summary.band_violations;
   }
   r["calibration"] = nlohmann::json::array();
-  if (rig && last.converged) {
-    // The rig unit's oscillator against the host clock: what the DB keeps per rig unit.
+  // The rig unit's oscillator against the host clock, from the last converged estimate: what the DB
+  // keeps per rig unit. A run that never converged calibrates nothing.
+  const auto last_converged =
+      std::find_if(seconds.rbegin(), seconds.rend(), [](const SyncSecond& sec) { return sec.converged; });
+  if (rig && last_converged != seconds.rend()) {
     r["calibration"].push_back({{"kind", "rig_unit"},
                                 {"key", rig->client().identity().serial},
                                 {"model", "timerig-rig"},
                                 {"quantity", "oscillator_ppm"},
-                                {"value", last.drift_ppm},
+                                {"value", last_converged->drift_ppm},
                                 {"unit", "ppm"}});
   }
   nlohmann::json per_second = nlohmann::json::array();

@@ -36,6 +36,7 @@ void RobustEstimator::reset() {
     windows_[i].size = config_.windows[i];
   }
   chosen_ = windows_.size() - 1;
+  lag_variance_ = 0;
   slope_prior_mean_ = 0;
   slope_prior_var_ = square(config_.rate_prior_ppm * 1e3);  // ppm -> ns/s
   steps_ = 0;
@@ -163,27 +164,33 @@ void RobustEstimator::refit() {
   ref_t_ns_ = samples_.back().mid_ns;
   ref_y_ns_ = samples_.back().offset_ns;
 
-  // One sweep from the newest sample back, snapshotting the fit as each window fills.
+  // The samples that pass today's delay test (the window has learned since older ones were
+  // taken), newest first, with their weights under today's delay statistics.
+  points_.clear();
+  for (std::size_t i = samples_.size(); i-- > 0;) {
+    const Sample& s = samples_[i];
+    if (delay_.accepts(s.rtt)) {
+      points_.push_back({static_cast<double>(s.mid_ns - ref_t_ns_) * 1e-9, static_cast<double>(s.offset_ns - ref_y_ns_),
+                         1.0 / sample_variance(s.rtt)});
+    }
+  }
+
+  // One sweep from the newest point back, snapshotting the fit as each window fills.
   WeightedLineAccumulator acc;
   std::size_t next_window = 0;
-  auto x_of = [this](const Sample& s) { return static_cast<double>(s.mid_ns - ref_t_ns_) * 1e-9; };
-  auto y_of = [this](const Sample& s) { return static_cast<double>(s.offset_ns - ref_y_ns_); };
-  for (std::size_t i = samples_.size(); i-- > 0 && next_window < windows_.size();) {
-    const Sample& s = samples_[i];
-    if (!delay_.accepts(s.rtt)) {
-      continue;  // the delay window has learned since this sample was taken
-    }
-    acc.add(x_of(s), y_of(s), 1.0 / sample_variance(s.rtt));
+  for (const Point& pt : points_) {
+    acc.add(pt.x, pt.y, pt.w);
     while (next_window < windows_.size() && acc.count() == windows_[next_window].size) {
       windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
-      windows_[next_window].oldest = i;
       windows_[next_window].valid = true;
       ++next_window;
+    }
+    if (next_window == windows_.size()) {
+      break;
     }
   }
   for (; next_window < windows_.size(); ++next_window) {
     windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
-    windows_[next_window].oldest = 0;
     windows_[next_window].valid = acc.count() > 0;
   }
 
@@ -193,31 +200,37 @@ void RobustEstimator::refit() {
       continue;
     }
     double chi2 = 0;
-    for (std::size_t i = samples_.size(); i-- > w.oldest;) {
-      const Sample& s = samples_[i];
-      if (delay_.accepts(s.rtt)) {
-        chi2 += square(y_of(s) - w.fit.at(x_of(s))) / sample_variance(s.rtt);
-      }
+    for (std::size_t i = 0; i < w.fit.n; ++i) {
+      chi2 += square(points_[i].y - w.fit.at(points_[i].x)) * points_[i].w;
     }
     w.fit.scale = chi_square_scale(chi2, w.fit.n);
   }
 
-  // Publish, among the windows that agree with every shorter one, the one whose honest variance at
-  // the newest sample is least; on a tie (windows longer than the history hold the same fit) the
-  // longer one. The shortest window is always a candidate.
+  // Publish the longest window that agrees with every shorter one (the shortest always qualifies).
   chosen_ = 0;
-  double best = windows_[0].fit.variance_at(0) * honesty(windows_[0]);
   for (std::size_t i = 1; i < windows_.size(); ++i) {
-    const Window& w = windows_[i];
-    if (!w.valid || !consistent_with_shorter(i)) {
-      continue;
-    }
-    const double honest = w.fit.variance_at(0) * honesty(w);
-    if (honest <= best) {
-      best = honest;
+    if (windows_[i].valid && consistent_with_shorter(i)) {
       chosen_ = i;
     }
   }
+  lag_variance_ = lag_variance(chosen_);
+}
+
+double RobustEstimator::lag_variance(std::size_t index) const {
+  // How far the published window's value sits from the shorter windows' beyond what their noise
+  // explains: evidence of lag that its own covariance does not know about.
+  const Window& longer = windows_[index];
+  double lag = 0;
+  for (std::size_t j = 0; j < index; ++j) {
+    const Window& shorter = windows_[j];
+    if (!shorter.valid || shorter.fit.n >= longer.fit.n) {
+      continue;
+    }
+    const double diff = shorter.fit.at(0) - longer.fit.at(0);
+    const double diff_var = std::max(shorter.fit.variance_at(0) - longer.fit.variance_at(0), 0.0);
+    lag = std::max(lag, diff * diff - diff_var);
+  }
+  return lag;
 }
 
 bool RobustEstimator::consistent_with_shorter(std::size_t index) const {
@@ -247,7 +260,7 @@ SyncEstimate RobustEstimator::estimate(HostTime at) const {
   }
   const Prediction p = predict(w, at.ns());
   const double h = honesty(w);
-  const double variance = p.variance * h + square(static_cast<double>(config_.asymmetry_sigma.count()));
+  const double variance = p.variance * h + lag_variance_ + square(static_cast<double>(config_.asymmetry_sigma.count()));
   e.uncertainty = Duration{static_cast<std::int64_t>(std::llround(std::sqrt(variance)))};
   const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h) * 1e-9;
   e.model = model_at(at, p.offset_ns, w.fit.b * 1e-9, e.uncertainty, rate_sigma);
