@@ -145,7 +145,10 @@ TEST_CASE("qemu firmware: scheduled pulses fire in order at their requested rig 
                   << " ticks after its request, width " << f.width_ticks);
     CHECK(f.pulse_id == static_cast<std::uint32_t>(100 + i));  // reported in the order of their times
     CHECK(f.channel == i % 2);
-    CHECK(f.flags == 0);                            // neither cancelled nor armed late
+    CHECK((f.flags & kPulseCancelled) == 0);
+    // A host that stalls QEMU for longer than the pulse spacing makes the next one armed late: the
+    // rig says so, and the stamp it reports is then really past the request.
+    if ((f.flags & kPulseLate) != 0) CHECK(f.fired_ticks > start + 20'000ULL * i);
     CHECK(f.fired_ticks >= start + 20'000ULL * i);  // never early
     CHECK(f.fired_ticks < start + 20'000ULL * i + 50'000);
     CHECK(f.width_ticks >= 2'000);  // a late pulse keeps its width
