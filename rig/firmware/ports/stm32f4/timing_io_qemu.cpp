@@ -33,8 +33,9 @@ uint8_t g_input_edges[kInputs] = {};
 bool g_input_high[kInputs] = {};
 
 /// How early the main loop starts spinning for a compare. QEMU delivers the 1 kHz housekeeping
-/// tick irregularly on a loaded host (bunched, some late), so this is ten ticks, not one.
-constexpr uint32_t kSpinWindowTicks = 10'000;
+/// tick irregularly on a loaded host (bunched, a fifth of the rate or less), so this is fifty
+/// ticks, not one; a pulse requested the usual 100 ms ahead costs at most 50 ms of spinning.
+constexpr uint32_t kSpinWindowTicks = 50'000;
 
 bool reached(uint32_t now, uint32_t target) { return static_cast<int32_t>(now - target) >= 0; }
 
@@ -101,7 +102,18 @@ void configure_capture(uint8_t channel, uint8_t edges) {
 
 bool service() {
   bool spin = false;
-  for (uint8_t ch = 0; ch < kOutputs; ++ch) {
+  // Edges that came due together (QEMU was descheduled) are produced in the order they were
+  // requested, so the achieved stamps keep that order.
+  uint8_t order[kOutputs] = {0, 1};
+  static_assert(kOutputs == 2, "ordering written for two outputs");
+  auto next_edge = [](const Output& o) { return o.phase == Phase::before_active_edge ? o.at : o.fired_at + o.width; };
+  if (g_outputs[1].phase != Phase::idle &&
+      (g_outputs[0].phase == Phase::idle ||
+       static_cast<int32_t>(next_edge(g_outputs[1]) - next_edge(g_outputs[0])) < 0)) {
+    order[0] = 1;
+    order[1] = 0;
+  }
+  for (const uint8_t ch : order) {
     Output& o = g_outputs[ch];
     const uint32_t now = rig_timer_now();
     if (o.phase == Phase::before_active_edge && reached(now, o.at)) {
@@ -113,8 +125,7 @@ bool service() {
     }
     // Spin only when the next edge is near; farther ones are reached from sleep by the next
     // housekeeping tick. A vCPU that spins all the time is what a loaded host deschedules first.
-    const uint32_t next = o.phase == Phase::before_active_edge ? o.at : o.fired_at + o.width;
-    if (o.phase != Phase::idle && static_cast<int32_t>(next - now) < static_cast<int32_t>(kSpinWindowTicks)) {
+    if (o.phase != Phase::idle && static_cast<int32_t>(next_edge(o) - now) < static_cast<int32_t>(kSpinWindowTicks)) {
       spin = true;
     }
   }
