@@ -22,6 +22,7 @@ if(_skip_reason STREQUAL "")
   list(GET _v 1 _minor)
   target_compile_definitions(qemu_firmware_tests PRIVATE
     TIMERIG_QEMU_FIRMWARE="${TIMERIG_FIRMWARE_DIR}/timerig_fw_qemu.elf"
+    TIMERIG_QEMU_FIRMWARE_SLOW_LINK="${TIMERIG_FIRMWARE_DIR}/timerig_fw_qemu_19200.elf"
     TIMERIG_FW_MAJOR=${_major} TIMERIG_FW_MINOR=${_minor})
   add_dependencies(qemu_firmware_tests timerig_firmware_stm32f4)
 

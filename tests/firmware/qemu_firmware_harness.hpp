@@ -21,7 +21,8 @@ struct ReceivedFrame {
 
 class QemuFirmware {
  public:
-  QemuFirmware() : machine_(options(), clock_), link_(machine_.take_serial_link()) {
+  explicit QemuFirmware(const std::string& firmware = TIMERIG_QEMU_FIRMWARE)
+      : machine_(options(firmware), clock_), link_(machine_.take_serial_link()) {
     link_->on_receive([this](HostTime arrival, std::span<const std::uint8_t> bytes) {
       for (const std::uint8_t b : bytes) {
         const auto r = decoder_.push(b);
@@ -35,9 +36,9 @@ class QemuFirmware {
     machine_.while_waiting([this] { link_->poll(Duration::zero()); });
   }
 
-  static rig::host::QemuOptions options() {
+  static rig::host::QemuOptions options(const std::string& firmware) {
     rig::host::QemuOptions o;
-    o.firmware = TIMERIG_QEMU_FIRMWARE;
+    o.firmware = firmware;
     return o;
   }
 

@@ -2,6 +2,7 @@
 # as an ExternalProject, see cross_build.cmake). Three images from one set of sources:
 #   timerig_fw_board.elf      STM32F405/407 (or F411 with -DTIMERIG_MCU=F411) on a real board
 #   timerig_fw_qemu.elf       the same firmware for qemu-system-arm -M netduinoplus2
+#   timerig_fw_qemu_19200.elf the QEMU image with a slow link (edge-flood test)
 #   timerig_fw_selftest.elf   on-target checks for QEMU, exit code through semihosting
 #
 # Inside the host build (a subdirectory of the timerig project) this file only sets up that
@@ -72,6 +73,13 @@ if(_core_sources)
   timerig_firmware_image(timerig_fw_qemu
     SOURCES ${_port_sources} timing_io_qemu.cpp main.cpp ${_core_sources}
     DEFINES TIMERIG_QEMU)
+  # The same QEMU image with a 19200-baud link: the bottleneck the edge-flood test needs. QEMU on a
+  # loaded host takes only a few hundred distinct input interrupts a second (closer edges merge in
+  # its interrupt controller), which a 115200-baud link (~430 edge reports a second) drains without
+  # loss; 19200 baud carries ~70.
+  timerig_firmware_image(timerig_fw_qemu_19200
+    SOURCES ${_port_sources} timing_io_qemu.cpp main.cpp ${_core_sources}
+    DEFINES TIMERIG_QEMU TIMERIG_LINK_BAUD=19200)
 endif()
 timerig_firmware_image(timerig_fw_selftest
   SOURCES ${_port_sources} timing_io_qemu.cpp selftest.cpp semihosting.cpp ${_core_sources}

@@ -20,7 +20,7 @@ if(TIMERIG_FIRMWARE)
       BUILD_COMMAND ${CMAKE_COMMAND} --build ${TIMERIG_FIRMWARE_DIR}
       BUILD_ALWAYS ON
       INSTALL_COMMAND ""
-      BUILD_BYPRODUCTS ${TIMERIG_FIRMWARE_DIR}/timerig_fw_qemu.elf ${TIMERIG_FIRMWARE_DIR}/timerig_fw_selftest.elf
+      BUILD_BYPRODUCTS ${TIMERIG_FIRMWARE_DIR}/timerig_fw_qemu.elf ${TIMERIG_FIRMWARE_DIR}/timerig_fw_qemu_19200.elf ${TIMERIG_FIRMWARE_DIR}/timerig_fw_selftest.elf
                        ${TIMERIG_FIRMWARE_DIR}/timerig_fw_board.elf)
     set(TIMERIG_FIRMWARE_BUILT TRUE CACHE INTERNAL "")
     message(STATUS "firmware: cross-building the STM32F4 images with ${TIMERIG_ARM_GCC}")

@@ -34,12 +34,12 @@ constexpr unsigned kInputTimChannel[] = {0, 1};
 constexpr Pin kOutputs[] = {kLedOut, kTriggerOut};
 constexpr unsigned kOutputTimChannel[] = {2, 3};
 
-#if defined(TIMERIG_QEMU)
+#if defined(TIMERIG_LINK_BAUD)
+/// A build for a slower link (the QEMU image with a 19200-baud link that the edge-flood test uses).
+constexpr uint32_t kLinkBaud = TIMERIG_LINK_BAUD;
+#elif defined(TIMERIG_QEMU)
 /// QEMU's USART ignores BRR; the QEMU build paces its output at this rate (usart_link.hpp), the
-/// common USB-UART default. It is slower than the board's so that the emulated link, like a real
-/// one, is the bottleneck an edge flood runs into: QEMU delivers distinct input interrupts only
-/// about a thousand times a second (faster ones merge in its interrupt controller), which the
-/// board's rate would drain without loss. One edge report is 27 bytes: ~430 a second here.
+/// common USB-UART default, so that its link has a real link's wire time.
 constexpr uint32_t kLinkBaud = 115'200;
 #else
 constexpr uint32_t kLinkBaud = 460'800;
