@@ -4,6 +4,7 @@
 add_library(timerig_rig_qemu STATIC
   qemu_link.cpp
   qemu_machine.cpp
+  serial_link.cpp
   stream_socket_link.cpp
 )
 target_link_libraries(timerig_rig_qemu PUBLIC timerig_core timerig_rig_protocol timerig_rig_host)

@@ -11,6 +11,12 @@ elseif(NOT TIMERIG_QEMU_SYSTEM_ARM)
   set(_skip_reason "qemu-system-arm not installed (Debian qemu-system-arm)")
 endif()
 
+# The termios serial link needs no hardware: a pseudo-terminal stands in for the USB-UART bridge.
+timerig_add_test_suite(serial_link_tests
+  SOURCES test_serial_link.cpp
+  LIBS timerig_rig_qemu
+  LABELS rig)
+
 if(_skip_reason STREQUAL "")
   timerig_add_test_suite(qemu_firmware_tests
     SOURCES test_qemu_firmware.cpp test_qemu_machine.cpp
