@@ -174,13 +174,15 @@ TEST_CASE("qemu firmware: 50 injected edges are all logged with monotonic stamps
   QemuFirmware fw;
   REQUIRE(fw.wait_message<Identify>().has_value());
   configure_input(fw, 0, static_cast<std::uint8_t>(Edge::rising));
+  // 16 ms per pulse: a loaded host can stall QEMU for several milliseconds, and two rising edges
+  // the emulated CPU did not get to in between are one interrupt.
   std::vector<HostTime> injected;
   for (int i = 0; i < 50; ++i) {
     injected.push_back(fw.clock().now());
     fw.machine().set_gpio_input(kPpsGpio, true);
-    pause(fw, milliseconds(2));
+    pause(fw, milliseconds(8));
     fw.machine().set_gpio_input(kPpsGpio, false);
-    pause(fw, milliseconds(3));
+    pause(fw, milliseconds(8));
   }
   const auto edges = fw.drain<EdgeEvent>();
   REQUIRE(edges.size() == 50);
