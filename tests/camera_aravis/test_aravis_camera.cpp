@@ -67,7 +67,9 @@ TEST_CASE("aravis: 120 frames from the fake GigE Vision camera on loopback, ids 
     const double host_ms = to_milliseconds(*frames.back().driver_stamp - *frames.front().driver_stamp) / ids;
     CHECK(camera_ms >= 9.9);
     CHECK(camera_ms < 20.0);
-    CHECK(host_ms == Approx(camera_ms).epsilon(0.03));
+    // Host stamps are arrival stamps: a loaded host delays single frames by tens of ms, so compare
+    // the mean period loosely; the camera stamps above carry the exact check.
+    CHECK(host_ms == Approx(camera_ms).epsilon(0.10));
     INFO("first raw id " << frames.front().raw_id);
     CHECK((wrapped || frames.front().raw_id + frames.size() < 65535));
     for (const auto& f : frames) {
