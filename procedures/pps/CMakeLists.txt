@@ -1,0 +1,10 @@
+# `timerig pps`: PPS characterization, rig oscillator against GPS, and the sync truth check.
+add_library(timerig_pps_procedure STATIC
+  min_rtt_regression.cpp
+  pps_procedure.cpp
+  pulse_train.cpp
+  sim_rig_stand_in.cpp
+  sync_truth_check.cpp
+)
+target_link_libraries(timerig_pps_procedure PUBLIC timerig_procedures timerig_pps)
+set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_pps_procedure)

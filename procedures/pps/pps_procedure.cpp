@@ -1,0 +1,394 @@
+#include "procedures/pps/pps_procedure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+#include "core/sim/wiring.hpp"
+#include "drivers/pps/mock_gps.hpp"
+#include "drivers/pps/rfc2783_source.hpp"
+#include "drivers/pps/sim_edge_observers.hpp"
+#include "procedures/pps/min_rtt_regression.hpp"
+#include "procedures/pps/sim_rig_stand_in.hpp"
+#include "procedures/pps/sync_truth_check.hpp"
+
+namespace timerig::pps {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr Duration kStep = milliseconds(500);
+
+/// Everything acquired during the run, before any analysis.
+struct Acquired {
+  std::string host_name;
+  std::vector<drivers::HostEdge> host_edges;
+  std::uint64_t host_lost = 0;
+  std::string rig_name;
+  std::vector<drivers::RigEdge> rig_edges;
+  std::vector<drivers::QuantizationReport> reports;
+  std::vector<EstimateAtEdge> estimates;
+  std::size_t exchanges = 0;
+  std::size_t exchanges_rejected = 0;
+  std::string rig_serial;
+  bool has_rig = false;
+  bool reports_quantization = false;
+};
+
+template <class Edge>
+std::vector<Edge> rising(const std::vector<Edge>& edges) {
+  std::vector<Edge> out;
+  std::copy_if(edges.begin(), edges.end(), std::back_inserter(out),
+               [](const Edge& e) { return e.polarity == drivers::Polarity::rising; });
+  return out;
+}
+
+Acquired acquire_simulated(Session& session, const PpsOptions& options) {
+  auto& world = *session.world();
+  auto& runtime = session.runtime();
+  const auto& bench = session.bench();
+  const auto& section = bench.device("pps");
+  const auto params = drivers::MockGpsParams::parse(section.node);
+  drivers::MockGps gps(world, params);
+  drivers::SimHostEdgeSource host(
+      world, sim::kGpsPpsLine, "host-pps (mock)",
+      {Duration{std::llround(params.host_latency_ns)}, Duration{std::llround(params.host_jitter_ns)}});
+  Acquired a;
+  a.host_name = host.name();
+  a.reports_quantization = gps.reports_quantization();
+
+  std::unique_ptr<SimRigStandIn> rig;
+  std::unique_ptr<drivers::SimRigEdgeSource> capture;
+  if (params.rig_channel >= 0 && bench.has("rig") && config::is_simulated_driver(bench.device("rig").driver)) {
+    rig = std::make_unique<SimRigStandIn>(world, bench.device("rig"));
+    capture = rig->capture(params.rig_channel);
+    a.rig_name = capture->name();
+    a.rig_serial = rig->serial();
+    a.has_rig = true;
+  }
+  MinRttRegression estimator;
+
+  const HostTime end = runtime.now() + options.duration;
+  while (runtime.now() < end && !runtime.stop_requested()) {
+    gps.run_until(sim::to_sim(runtime.now() + seconds(2)));
+    if (rig) {
+      rig->start_exchange();
+    }
+    runtime.wait_until(std::min(end, runtime.now() + kStep));
+    if (rig) {
+      for (const auto& x : rig->take_exchanges()) {
+        ++a.exchanges;
+        a.exchanges_rejected += estimator.add(x) ? 0 : 1;
+      }
+      for (auto& e : capture->take_edges()) {
+        a.rig_edges.push_back(e);
+      }
+    }
+    for (auto& r : gps.take_quantization_reports()) {
+      a.reports.push_back(r);
+    }
+    for (auto& e : host.take_edges()) {
+      if (rig && e.polarity == drivers::Polarity::rising) {
+        const auto est = estimator.estimate(e.canonical);
+        if (est.converged) {
+          a.estimates.push_back({e.canonical, est.model, est.uncertainty});
+        }
+      }
+      a.host_edges.push_back(e);
+    }
+  }
+  return a;
+}
+
+Acquired acquire_rfc2783(Session& session, const PpsOptions& options) {
+  const auto& section = session.bench().device("pps").node;
+  section.expect_keys({"driver", "device", "edges", "assert_is_rising"});
+  drivers::Rfc2783Options o;
+  const auto edges = section.choice_or("edges", {"assert", "clear", "both"}, "assert");
+  o.capture_assert = edges != "clear";
+  o.capture_clear = edges != "assert";
+  o.assert_is_rising = section.boolean_or("assert_is_rising", true);
+  o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
+  const auto path = section.string("device");
+  drivers::Rfc2783Source source(path, std::make_unique<drivers::TimeppsApi>(path), o);
+  auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
+  if (real == nullptr) {
+    throw BadInput("pps: driver rfc2783 needs a bench with real devices (the session is simulated)");
+  }
+  real->add_pump([&source](Duration max_wait) { source.poll(std::min(max_wait, milliseconds(200))); });
+  Acquired a;
+  a.host_name = path;
+  const HostTime end = real->now() + options.duration;
+  while (real->now() < end && !real->stop_requested()) {
+    real->wait_until(std::min(end, real->now() + kStep));
+    for (auto& e : source.take_edges()) {
+      a.host_edges.push_back(e);
+    }
+  }
+  a.host_lost = source.lost_edges();
+  return a;
+}
+
+json histogram_plot(const std::string& id, const std::string& title, const stats::LatencyHistogram& h) {
+  json x = json::array();
+  json y = json::array();
+  for (const auto& b : h.buckets_json()) {
+    x.push_back(b[0].get<double>());
+    y.push_back(b[2].get<double>());
+  }
+  return {{"id", id},
+          {"title", title},
+          {"kind", "histogram"},
+          {"x_label", "|residual| (ns)"},
+          {"y_label", "pulses"},
+          {"series", json::array({{{"label", "pulses"}, {"x", x}, {"y", y}, {"style", "bars"}}})}};
+}
+
+struct SourceAnalysis {
+  std::string name;
+  std::string clock;
+  PulseTrainResult raw;
+  std::optional<PulseTrainResult> corrected;
+  std::uint64_t lost = 0;
+  [[nodiscard]] const PulseTrainResult& best() const { return corrected ? *corrected : raw; }
+};
+
+json source_json(const SourceAnalysis& s) {
+  const auto& r = s.best();
+  json adev = json::array();
+  for (const auto& p : r.adev) {
+    adev.push_back({{"tau_s", p.tau_s}, {"adev", p.adev}, {"terms", p.terms}});
+  }
+  json j = {{"name", s.name},
+            {"clock", s.clock},
+            {"pulses", r.pulses.size()},
+            {"missed_pulses", r.missed},
+            {"spurious_pulses", r.spurious},
+            {"lost_edges", s.lost},
+            {"period_ns", r.period_ns},
+            {"period_sigma_ns", r.period_sigma_ns},
+            {"frequency_offset_ppm", r.frequency_offset_ppm},
+            {"jitter_ns", r.abs_jitter.summary_json(1.0)},
+            {"jitter_rms_ns", r.jitter_rms_ns},
+            {"quantization_corrected", s.corrected.has_value()},
+            {"adev", adev}};
+  if (s.corrected) {
+    j["jitter_uncorrected_ns"] = s.raw.abs_jitter.summary_json(1.0);
+    j["jitter_rms_uncorrected_ns"] = s.raw.jitter_rms_ns;
+  }
+  return j;
+}
+
+/// The quantization error reported for the pulse that arrived at host time `h`, if any: the
+/// latest report received within the second before the edge.
+std::optional<Duration> qerr_for(const std::vector<drivers::QuantizationReport>& reports, HostTime h) {
+  std::optional<Duration> found;
+  for (const auto& r : reports) {
+    if (r.received <= h && h - r.received < seconds(1)) {
+      found = r.error;
+    }
+  }
+  return found;
+}
+
+}  // namespace
+
+record::Record run_pps(Session& session, const PpsOptions& options) {
+  record::Record rec("pps", "1.0", session.provenance());
+  const auto& pps_section = session.bench().device("pps");
+  const bool simulated = pps_section.driver == "mock";
+  if (!simulated && pps_section.driver != "rfc2783") {
+    pps_section.node.fail("driver", "mock or rfc2783");
+  }
+  rec.subject() = {"pps_source", simulated ? "mock-gps" : "rfc2783", pps_section.node.string_or("device", "gps.pps")};
+  const std::string started = session.runtime().wall_clock().utc_iso();
+  auto clock_s = [&session] { return session.elapsed_s(); };
+
+  Acquired a;
+  if (!rec.phase("acquire", clock_s,
+                 [&] { a = simulated ? acquire_simulated(session, options) : acquire_rfc2783(session, options); })) {
+    rec.set_times(started, session.runtime().wall_clock().utc_iso());
+    return rec;
+  }
+  rec.provenance().rig_serial = a.rig_serial;
+
+  std::vector<SourceAnalysis> sources;
+  std::optional<TruthCheckResult> truth;
+  rec.phase("analyse", clock_s, [&] {
+    const auto host_rising = rising(a.host_edges);
+    const auto rig_rising = rising(a.rig_edges);
+    if (a.has_rig) {
+      truth = run_truth_check(a.estimates, rig_rising);
+    }
+    // Host observer: each edge's reported quantization error found by arrival order.
+    {
+      SourceAnalysis s{a.host_name, "host", {}, std::nullopt, a.host_lost};
+      std::vector<std::int64_t> stamps;
+      std::vector<std::int64_t> corrected;
+      bool all_reported = a.reports_quantization;
+      for (const auto& e : host_rising) {
+        stamps.push_back(e.canonical.ns());
+        const auto q = qerr_for(a.reports, e.canonical);
+        corrected.push_back(e.canonical.ns() - (q ? q->count() : 0));
+      }
+      s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
+      if (all_reported) {
+        s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
+      }
+      sources.push_back(std::move(s));
+    }
+    if (a.has_rig) {
+      SourceAnalysis s{a.rig_name, "rig", {}, std::nullopt, 0};
+      std::vector<std::int64_t> stamps;
+      for (const auto& e : rig_rising) {
+        stamps.push_back(e.source.ns());
+      }
+      s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
+      if (a.reports_quantization && truth) {
+        // A rig edge learns its report through the host edge it was paired with.
+        std::map<std::int64_t, std::int64_t> qerr_by_rig_ns;
+        for (const auto& p : truth->pairs) {
+          if (const auto q = qerr_for(a.reports, p.host)) {
+            qerr_by_rig_ns[p.rig.ns()] = q->count();
+          }
+        }
+        std::vector<std::int64_t> corrected;
+        for (const auto ns : stamps) {
+          const auto it = qerr_by_rig_ns.find(ns);
+          corrected.push_back(ns - (it != qerr_by_rig_ns.end() ? it->second : 0));
+        }
+        s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
+      }
+      sources.push_back(std::move(s));
+    }
+  });
+  if (sources.empty()) {
+    rec.set_times(started, session.runtime().wall_clock().utc_iso());
+    return rec;
+  }
+
+  json& results = rec.results();
+  json plots = json::array();
+  results["duration_s"] = to_seconds(options.duration);
+  results["sources"] = json::array();
+  std::uint64_t missed = 0;
+  std::uint64_t spurious = 0;
+  for (const auto& s : sources) {
+    const auto& r = s.best();
+    results["sources"].push_back(source_json(s));
+    missed = std::max(missed, r.missed);
+    spurious = std::max(spurious, r.spurious);
+    const std::string prefix = s.clock + ".";
+    rec.measure({.name = prefix + "period_ns",
+                 .value = r.period_ns,
+                 .unit = "ns",
+                 .uncertainty = r.period_sigma_ns,
+                 .description = "PPS period in the " + s.clock + " clock (" + s.name + ")"});
+    rec.measure({.name = prefix + "jitter_p99_ns",
+                 .value = r.abs_jitter.quantile_ns(0.99),
+                 .unit = "ns",
+                 .description = "p99 of |residual| about the fitted pulse grid"});
+    rec.measure({.name = prefix + "missed_pulses", .value = static_cast<double>(r.missed), .unit = "pulses"});
+    rec.measure({.name = prefix + "spurious_pulses", .value = static_cast<double>(r.spurious), .unit = "pulses"});
+    plots.push_back(histogram_plot("jitter_" + s.clock, "PPS jitter seen by " + s.name, r.abs_jitter));
+    json ax = json::array();
+    json ay = json::array();
+    for (const auto& p : r.adev) {
+      ax.push_back(p.tau_s);
+      ay.push_back(p.adev);
+    }
+    plots.push_back({{"id", "adev_" + s.clock},
+                     {"title", "Allan deviation of the " + s.clock + " clock against GPS"},
+                     {"kind", "line"},
+                     {"x_label", "tau (s)"},
+                     {"y_label", "ADEV"},
+                     {"series", json::array({{{"label", s.name}, {"x", ax}, {"y", ay}, {"style", "line"}}})}});
+  }
+  results["missed_pulses"] = missed;
+  results["spurious_pulses"] = spurious;
+  results["calibration"] = json::array();
+
+  const auto rig_it = std::find_if(sources.begin(), sources.end(), [](const auto& s) { return s.clock == "rig"; });
+  if (rig_it != sources.end()) {
+    const auto& r = rig_it->best();
+    const double ppm_sigma = r.period_sigma_ns / r.period_ns * 1e6;
+    results["oscillator_ppm"] = record::with_uncertainty(r.frequency_offset_ppm, ppm_sigma, "uncertainty_ppm");
+    rec.measure({.name = "rig.oscillator_ppm",
+                 .value = r.frequency_offset_ppm,
+                 .unit = "ppm",
+                 .uncertainty = ppm_sigma,
+                 .description = "rig oscillator frequency offset against GPS"});
+    results["calibration"].push_back({{"kind", "rig_unit"},
+                                      {"key", a.rig_serial},
+                                      {"quantity", "oscillator_ppm"},
+                                      {"value", r.frequency_offset_ppm},
+                                      {"unit", "ppm"},
+                                      {"uncertainty", ppm_sigma}});
+  } else {
+    rec.note("no rig input is wired to the PPS (pps.rig_channel): no oscillator or sync truth check");
+  }
+
+  if (truth && !truth->pairs.empty()) {
+    const auto& t = *truth;
+    results["asymmetry_us"] = record::with_uncertainty(t.asymmetry_ns * 1e-3, t.asymmetry_sigma_ns * 1e-3);
+    std::vector<double> abs_res;
+    std::vector<double> abs_corr;
+    json rx = json::array();
+    json ry = json::array();
+    json cy = json::array();
+    const auto t0 = t.pairs.front().host;
+    for (std::size_t i = 0; i < t.pairs.size(); ++i) {
+      abs_res.push_back(std::abs(t.pairs[i].residual_ns()));
+      abs_corr.push_back(std::abs(t.corrected_residuals_ns[i]));
+      rx.push_back(to_seconds(t.pairs[i].host - t0));
+      ry.push_back(t.pairs[i].residual_ns() * 1e-3);
+      cy.push_back(t.corrected_residuals_ns[i] * 1e-3);
+    }
+    json sync = {{"estimator", "min-rtt-regression"},
+                 {"pairs", t.pairs.size()},
+                 {"unpaired_host_edges", t.unpaired_host},
+                 {"exchanges", a.exchanges},
+                 {"exchanges_rejected", a.exchanges_rejected},
+                 {"residual_mean_us", t.residual_mean_ns * 1e-3},
+                 {"residual_sd_us", t.residual_sd_ns * 1e-3},
+                 {"residual_p99_us", stats::sample_quantile(abs_res, 0.99) * 1e-3},
+                 {"asymmetry_applied", options.apply_asymmetry}};
+    if (options.apply_asymmetry) {
+      sync["corrected_residual_p99_us"] = stats::sample_quantile(abs_corr, 0.99) * 1e-3;
+    }
+    results["sync_truth"] = sync;
+    rec.measure({.name = "asymmetry_us",
+                 .value = t.asymmetry_ns * 1e-3,
+                 .unit = "us",
+                 .uncertainty = t.asymmetry_sigma_ns * 1e-3,
+                 .description = "link asymmetry (extra host->rig delay) revealed by PPS truth"});
+    rec.measure({.name = "sync_residual_p99_us",
+                 .value = stats::sample_quantile(options.apply_asymmetry ? abs_corr : abs_res, 0.99) * 1e-3,
+                 .unit = "us",
+                 .description =
+                     options.apply_asymmetry ? "estimator - PPS truth, asymmetry corrected" : "estimator - PPS truth"});
+    json series = json::array({{{"label", "estimator - truth"}, {"x", rx}, {"y", ry}, {"style", "points"}}});
+    if (options.apply_asymmetry) {
+      series.push_back({{"label", "asymmetry corrected"}, {"x", rx}, {"y", cy}, {"style", "points"}});
+    }
+    plots.push_back({{"id", "sync_residual"},
+                     {"title", "Ping-pong offset minus PPS truth"},
+                     {"kind", "scatter"},
+                     {"x_label", "time (s)"},
+                     {"y_label", "residual (us)"},
+                     {"series", series}});
+  } else if (a.has_rig) {
+    rec.mark_partial("sync truth check: the estimator never converged or no edges could be paired");
+  }
+  rec.raw()["plots"] = plots;
+  rec.set_times(started, session.runtime().wall_clock().utc_iso());
+  return rec;
+}
+
+}  // namespace timerig::pps
