@@ -34,6 +34,7 @@ struct Acquired {
   std::vector<drivers::RigEdge> rig_edges;
   std::vector<drivers::QuantizationReport> reports;
   std::vector<EstimateAtEdge> estimates;
+  std::optional<ClockModel<domain::Host, domain::Rig>> final_model;
   std::size_t exchanges = 0;
   std::size_t exchanges_rejected = 0;
   std::string rig_serial;
@@ -101,6 +102,11 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
         }
       }
       a.host_edges.push_back(e);
+    }
+  }
+  if (rig) {
+    if (const auto est = estimator.estimate(runtime.now()); est.converged) {
+      a.final_model = est.model;
     }
   }
   return a;
@@ -250,18 +256,13 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
         stamps.push_back(e.source.ns());
       }
       s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
-      if (a.reports_quantization && truth) {
-        // A rig edge learns its report through the host edge it was paired with.
-        std::map<std::int64_t, std::int64_t> qerr_by_rig_ns;
-        for (const auto& p : truth->pairs) {
-          if (const auto q = qerr_for(a.reports, p.host)) {
-            qerr_by_rig_ns[p.rig.ns()] = q->count();
-          }
-        }
+      if (a.reports_quantization && a.final_model) {
+        // A rig edge finds its report through the host time the converged estimate maps it to;
+        // the estimate is good to far better than the half second between report and pulse.
         std::vector<std::int64_t> corrected;
-        for (const auto ns : stamps) {
-          const auto it = qerr_by_rig_ns.find(ns);
-          corrected.push_back(ns - (it != qerr_by_rig_ns.end() ? it->second : 0));
+        for (const auto& e : rig_rising) {
+          const auto q = qerr_for(a.reports, a.final_model->invert(e.source));
+          corrected.push_back(e.source.ns() - (q ? q->count() : 0));
         }
         s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
       }
