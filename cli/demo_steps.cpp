@@ -5,8 +5,11 @@
 
 #include <fmt/format.h>
 
+#include "cli/cli_common.hpp"
 #include "core/config/airframe.hpp"
 #include "core/errors.hpp"
+#include "procedures/pps/pps_procedure.hpp"
+#include "procedures/trigger_sync/trigger_sync_procedure.hpp"
 
 namespace timerig::cli {
 
@@ -16,7 +19,32 @@ using Step = std::function<DemoStepResult(const DemoOptions&)>;
 std::vector<std::pair<std::string, Step>> demo_steps() {
   // Procedures join this list as they land; each runs on its own fresh session of the same bench
   // and seed so that the steps stay independent and each record is reproducible on its own.
-  return {};
+  std::vector<std::pair<std::string, Step>> steps;
+  steps.emplace_back("pps", [](const DemoOptions& o) {
+    Session session(o.session);
+    pps::PpsOptions p;
+    p.duration = seconds(600);
+    const auto record = pps::run_pps(session, p);
+    const auto& r = record.results();
+    std::string summary =
+        fmt::format("missed {} spurious {}", r.value("missed_pulses", 0), r.value("spurious_pulses", 0));
+    if (r.contains("oscillator_ppm")) {
+      summary += fmt::format(" osc {:+.3f} ppm", r["oscillator_ppm"]["value"].get<double>());
+    }
+    if (r.contains("asymmetry_us")) {
+      summary += fmt::format(" asym {:.0f} us", r["asymmetry_us"]["value"].get<double>());
+    }
+    return DemoStepResult{"pps", write_outputs(record, session), summary, exit_code_for(record)};
+  });
+  steps.emplace_back("trigger-sync", [](const DemoOptions& o) {
+    Session session(o.session);
+    const auto record = trigger_sync::run_trigger_sync(session, trigger_sync::TriggerSyncOptions{});
+    const auto& r = record.results();
+    const std::string summary = fmt::format("matched {}/{} delay {:.1f} us", r.value("matched", 0),
+                                            r.value("triggers", 0), r.value("trigger_delay_mean_us", 0.0));
+    return DemoStepResult{"trigger-sync", write_outputs(record, session), summary, exit_code_for(record)};
+  });
+  return steps;
 }
 }  // namespace
 

@@ -1,0 +1,200 @@
+#include "procedures/trigger_sync/trigger_sync_procedure.hpp"
+
+#include <cmath>
+
+#include "core/errors.hpp"
+#include "core/stats/latency_histogram.hpp"
+#include "procedures/trigger_sync/camera_clock_fit.hpp"
+#include "procedures/trigger_sync/sim_triggered_camera.hpp"
+
+namespace timerig::trigger_sync {
+
+namespace {
+
+using nlohmann::json;
+
+int trigger_channel(const config::Bench& bench) {
+  const auto& trig = bench.device("trigger");
+  if (trig.driver != "rig") {
+    trig.node.fail("driver", "rig (the camera trigger is fired by a rig output channel)");
+  }
+  return static_cast<int>(trig.node.integer("channel", config::Range::between(0, 63)));
+}
+
+Acquisition acquire_simulated(Session& session, const TriggerSyncOptions& options) {
+  auto& world = *session.world();
+  auto& runtime = session.runtime();
+  const auto& bench = session.bench();
+  const int channel = trigger_channel(bench);
+  SimTriggerOutput output(world, channel);
+  SimTriggeredCamera camera(world, SimCameraParams::parse(bench.device("camera")), channel);
+  Acquisition a;
+  a.camera_model = camera.params().model;
+  a.backend = "mock";
+  const Duration period = from_seconds(1.0 / options.rate_hz);
+  const HostTime first = runtime.now() + output.lead_time() + milliseconds(10);
+  for (std::size_t k = 0; k < options.triggers; ++k) {
+    output.schedule(first + period * static_cast<std::int64_t>(k), options.width);
+  }
+  const HostTime end = first + period * static_cast<std::int64_t>(options.triggers) + options.match.max_latency;
+  while (runtime.now() < end && !runtime.stop_requested()) {
+    runtime.wait_until(std::min(end, runtime.now() + milliseconds(100)));
+    for (const auto& p : output.take_fired()) {
+      a.triggers.push_back({p.id, p.fired, p.uncertainty});
+    }
+    for (auto& f : camera.take_frames()) {
+      a.frames.push_back(f);
+    }
+  }
+  return a;
+}
+
+json summary_us(const std::vector<double>& values_ns) {
+  stats::LatencyHistogram h;
+  for (const double v : values_ns) {
+    h.add_ns(std::llround(v));
+  }
+  return h.summary_json(1e3);
+}
+
+}  // namespace
+
+record::Record analyse_trigger_sync(Session& session, const Acquisition& a, const TriggerSyncOptions& options,
+                                    const std::string& started_utc) {
+  record::Record rec("trigger-sync", "1.0", session.provenance());
+  rec.subject() = {"camera_model", a.camera_model, ""};
+  auto clock_s = [&session] { return session.elapsed_s(); };
+  MatchResult m;
+  std::optional<CameraClockFit> fit;
+  std::vector<double> delays_ns;
+  rec.phase("match", clock_s, [&] { m = match_frames(a.triggers, a.frames, options.match); });
+  const bool has_latch = !a.frames.empty() && a.frames.front().trigger_latch.has_value();
+  rec.phase("fit", clock_s, [&] {
+    std::vector<StampPair> pairs;
+    for (const auto& mm : m.matches) {
+      const auto& f = a.frames[mm.frame];
+      const auto& t = a.triggers[mm.trigger];
+      // With a latch, the pair is one instant (the trigger edge) in two clocks. Without it, the
+      // exposure start is used, and the trigger delay is folded into the fitted offset.
+      pairs.push_back({t.fired, has_latch ? *f.trigger_latch : f.exposure_start, t.uncertainty});
+    }
+    fit = fit_camera_clock(pairs);
+    if (has_latch) {
+      for (const auto& mm : m.matches) {
+        const auto& f = a.frames[mm.frame];
+        // Camera-clock interval to canonical duration through the fitted rate.
+        delays_ns.push_back(static_cast<double>((f.exposure_start - *f.trigger_latch).count()) /
+                            (1.0 + fit->drift_ppm * 1e-6));
+      }
+    }
+  });
+
+  json& r = rec.results();
+  r["backend"] = a.backend;
+  r["triggers"] = a.triggers.size();
+  r["frames"] = a.frames.size();
+  r["matched"] = m.matches.size();
+  r["dropped_frames"] = m.triggers_without_frame;
+  r["unmatched_frames"] = m.frames_without_trigger;
+  r["resyncs"] = m.resyncs;
+  r["calibration"] = json::array();
+  rec.measure({.name = "unmatched_frames",
+               .value = static_cast<double>(m.frames_without_trigger),
+               .unit = "frames",
+               .limits = {.high = 0.0},
+               .description = "frames no trigger could account for"});
+  json plots = json::array();
+  if (fit) {
+    r["camera_clock"] = {
+        {"offset_us", record::with_uncertainty(fit->offset_ns * 1e-3, fit->offset_sigma_ns * 1e-3)},
+        {"drift_ppm", record::with_uncertainty(fit->drift_ppm, fit->drift_sigma_ppm, "uncertainty_ppm")},
+        {"reference_host_s", fit->reference.seconds()},
+        {"residual_rms_us", fit->residual_rms_ns * 1e-3},
+        {"outliers", fit->outliers},
+        {"stamp", has_latch ? "trigger_latch" : "exposure_start"}};
+    rec.measure({.name = "camera_clock_offset_us",
+                 .value = fit->offset_ns * 1e-3,
+                 .unit = "us",
+                 .uncertainty = fit->offset_sigma_ns * 1e-3,
+                 .description = "camera clock - canonical at the reference time"});
+    rec.measure({.name = "camera_clock_drift_ppm",
+                 .value = fit->drift_ppm,
+                 .unit = "ppm",
+                 .uncertainty = fit->drift_sigma_ppm});
+    rec.measure({.name = "clock_fit_residual_rms_us", .value = fit->residual_rms_ns * 1e-3, .unit = "us"});
+    json x = json::array();
+    json y = json::array();
+    for (std::size_t i = 0; i < fit->residuals_ns.size(); ++i) {
+      x.push_back(to_seconds(a.triggers[m.matches[i].trigger].fired - fit->reference));
+      y.push_back(fit->residuals_ns[i] * 1e-3);
+    }
+    plots.push_back({{"id", "clock_fit_residuals"},
+                     {"title", "Camera clock fit residuals"},
+                     {"kind", "scatter"},
+                     {"x_label", "time from reference (s)"},
+                     {"y_label", "residual (us)"},
+                     {"series", json::array({{{"label", a.camera_model}, {"x", x}, {"y", y}, {"style", "points"}}})}});
+  }
+  if (!delays_ns.empty()) {
+    double mean = 0;
+    for (const double d : delays_ns) {
+      mean += d / static_cast<double>(delays_ns.size());
+    }
+    double ss = 0;
+    for (const double d : delays_ns) {
+      ss += (d - mean) * (d - mean);
+    }
+    const double sd = std::sqrt(ss / std::max<double>(1.0, static_cast<double>(delays_ns.size()) - 1.0));
+    r["trigger_delay_us"] = summary_us(delays_ns);
+    r["trigger_delay_mean_us"] = mean * 1e-3;
+    r["trigger_jitter_us"] = sd * 1e-3;
+    rec.measure({.name = "trigger_delay_us",
+                 .value = mean * 1e-3,
+                 .unit = "us",
+                 .uncertainty = sd * 1e-3 / std::sqrt(static_cast<double>(delays_ns.size())),
+                 .description = "trigger edge -> exposure start"});
+    rec.measure({.name = "trigger_jitter_us", .value = sd * 1e-3, .unit = "us"});
+    r["calibration"].push_back({{"kind", "sensor_model"},
+                                {"key", a.camera_model},
+                                {"quantity", "trigger_delay_us"},
+                                {"value", mean * 1e-3},
+                                {"unit", "us"},
+                                {"uncertainty", sd * 1e-3}});
+    stats::LatencyHistogram h;
+    for (const double d : delays_ns) {
+      h.add_ns(std::llround(d));
+    }
+    json hx = json::array();
+    json hy = json::array();
+    for (const auto& b : h.buckets_json()) {
+      hx.push_back(b[0].get<double>() * 1e-3);
+      hy.push_back(b[2].get<double>());
+    }
+    plots.push_back({{"id", "trigger_delay"},
+                     {"title", "Trigger -> exposure start"},
+                     {"kind", "histogram"},
+                     {"x_label", "delay (us)"},
+                     {"y_label", "frames"},
+                     {"series", json::array({{{"label", a.camera_model}, {"x", hx}, {"y", hy}, {"style", "bars"}}})}});
+  } else {
+    rec.note("the camera reports no trigger latch: the trigger delay is folded into the clock offset");
+  }
+  rec.raw()["plots"] = plots;
+  rec.set_times(started_utc, session.runtime().wall_clock().utc_iso());
+  return rec;
+}
+
+record::Record run_trigger_sync(Session& session, const TriggerSyncOptions& options) {
+  if (!(options.rate_hz > 0) || options.triggers < 3) {
+    throw BadInput("trigger-sync: needs --rate-hz > 0 and at least 3 triggers");
+  }
+  const std::string started = session.runtime().wall_clock().utc_iso();
+  const auto& camera = session.bench().device("camera");
+  if (camera.driver != "mock" || session.world() == nullptr) {
+    camera.node.fail("driver", "mock (a simulated bench); real cameras run through the camera module's backends");
+  }
+  const auto acquisition = acquire_simulated(session, options);
+  return analyse_trigger_sync(session, acquisition, options, started);
+}
+
+}  // namespace timerig::trigger_sync

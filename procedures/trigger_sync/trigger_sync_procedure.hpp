@@ -1,0 +1,34 @@
+#pragma once
+// `timerig trigger-sync`: the rig fires the camera's hardware trigger at known times; frames are
+// matched to triggers (sequence-aware, tolerant of drops); the camera's embedded clock is fitted
+// to canonical time (offset + drift, residuals and outliers); the trigger -> exposure-start delay
+// and its jitter are measured from the camera's own latch of the trigger edge.
+
+#include "core/record/record.hpp"
+#include "procedures/session.hpp"
+#include "procedures/trigger_sync/frame_matching.hpp"
+
+namespace timerig::trigger_sync {
+
+struct TriggerSyncOptions {
+  std::size_t triggers = 600;
+  double rate_hz = 20.0;
+  Duration width = milliseconds(1);
+  MatchOptions match;
+};
+
+/// What one acquisition produced, whatever the camera backend.
+struct Acquisition {
+  std::string camera_model;
+  std::string backend;
+  std::vector<TriggerFired> triggers;
+  std::vector<TriggeredFrame> frames;
+};
+
+/// Matches, fits and measures an acquisition into a record (exposed for backends tested apart).
+record::Record analyse_trigger_sync(Session& session, const Acquisition& acquisition, const TriggerSyncOptions& options,
+                                    const std::string& started_utc);
+
+record::Record run_trigger_sync(Session& session, const TriggerSyncOptions& options);
+
+}  // namespace timerig::trigger_sync

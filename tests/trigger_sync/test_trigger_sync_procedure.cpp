@@ -1,0 +1,65 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "procedures/trigger_sync/trigger_sync_procedure.hpp"
+#include "tests/pps/bench_file.hpp"
+#include "tests/support/schema.hpp"
+
+using namespace timerig;
+
+namespace {
+const char* kBench = R"(bench: trigger-test
+seed: 5
+rig: {driver: sim, serial: SIM-RIG-TS}
+trigger: {driver: rig, channel: 1}
+camera:
+  driver: mock
+  model: acme-gs-640
+  mock:
+    exposure_us: 4000
+    height: 480
+    line_time_us: 20
+    drop_prob: 0.05
+    clock: {offset_s: 1000.0, drift_ppm: -12.0}
+    trigger: {delay_us: 18, jitter_us: 0.5, latch_jitter_us: 0.1}
+)";
+}  // namespace
+
+TEST_CASE("trigger sync on the mock camera: clock offset within 10 us, drift within 0.5 ppm, delay and drops") {
+  Session session(SessionOptions{.bench_path = test::write_bench("trigger", kBench), .out_dir = "/tmp"});
+  trigger_sync::TriggerSyncOptions o;
+  o.triggers = 600;
+  o.rate_hz = 20;
+  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  const auto& r = rec["results"];
+  // Truth: camera = 1000 s + t (1 - 12 ppm); at the reference time t_ref, offset = 1e9 us - 12 ppm * t_ref.
+  const double t_ref = r["camera_clock"]["reference_host_s"].get<double>();
+  const double truth_offset_us = 1000e6 - 12.0 * t_ref;
+  CHECK(std::abs(r["camera_clock"]["offset_us"]["value"].get<double>() - truth_offset_us) < 10.0);
+  CHECK(std::abs(r["camera_clock"]["drift_ppm"]["value"].get<double>() - (-12.0)) < 0.5);
+  CHECK(r["trigger_delay_mean_us"].get<double>() == Approx(18.0).margin(0.2));
+  CHECK(r["trigger_jitter_us"].get<double>() == Approx(0.5).epsilon(0.2));
+  // About 5 % of 600 frames dropped: every delivered frame matched, every drop counted.
+  const auto dropped = r["dropped_frames"].get<std::size_t>();
+  CHECK(dropped > 10);
+  CHECK(r["matched"].get<std::size_t>() + dropped == 600);
+  CHECK(r["frames"] == r["matched"]);
+  CHECK(r["unmatched_frames"] == 0);
+  CHECK(r["calibration"][0]["kind"] == "sensor_model");
+  CHECK(r["calibration"][0]["key"] == "acme-gs-640");
+  CHECK(test::validate_record_json(rec, "trigger-sync") == 0);
+}
+
+TEST_CASE("trigger sync: triggers faster than the sensor can take are ignored by it and still matched") {
+  Session session(SessionOptions{.bench_path = test::write_bench("trigger-fast", kBench), .out_dir = "/tmp"});
+  trigger_sync::TriggerSyncOptions o;
+  o.triggers = 200;
+  o.rate_hz = 110;  // 9.1 ms period, the sensor is busy 13.6 ms: every other trigger is lost
+  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  const auto& r = rec["results"];
+  CHECK(r["unmatched_frames"] == 0);
+  CHECK(r["matched"] == r["frames"]);
+  CHECK(r["matched"].get<int>() < 110);
+  CHECK(r["trigger_delay_mean_us"].get<double>() == Approx(18.0).margin(0.3));
+}
