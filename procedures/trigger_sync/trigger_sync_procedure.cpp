@@ -4,6 +4,7 @@
 
 #include "core/errors.hpp"
 #include "core/stats/latency_histogram.hpp"
+#include "procedures/trigger_sync/aravis_acquisition.hpp"
 #include "procedures/trigger_sync/camera_clock_fit.hpp"
 #include "procedures/trigger_sync/sim_triggered_camera.hpp"
 
@@ -190,10 +191,18 @@ record::Record run_trigger_sync(Session& session, const TriggerSyncOptions& opti
   }
   const std::string started = session.runtime().wall_clock().utc_iso();
   const auto& camera = session.bench().device("camera");
-  if (camera.driver != "mock" || session.world() == nullptr) {
-    camera.node.fail("driver", "mock (a simulated bench); real cameras run through the camera module's backends");
+  Acquisition acquisition;
+  if (camera.driver == "aravis") {
+    auto o = options;
+    o.match.id_modulus = 65536;  // GigE Vision block ids: 16 bits, 0 skipped on wrap
+    o.match.id_skips_zero = true;
+    acquisition = acquire_aravis(session.runtime(), camera, o);
+    return analyse_trigger_sync(session, acquisition, o, started);
   }
-  const auto acquisition = acquire_simulated(session, options);
+  if (camera.driver != "mock" || session.world() == nullptr) {
+    camera.node.fail("driver", "mock (on a simulated bench) or aravis");
+  }
+  acquisition = acquire_simulated(session, options);
   return analyse_trigger_sync(session, acquisition, options, started);
 }
 
