@@ -10,6 +10,7 @@
 
 #include "core/errors.hpp"
 #include "core/sim/wiring.hpp"
+#include "drivers/gpio/gpiod_edge_source.hpp"
 #include "drivers/pps/mock_gps.hpp"
 #include "drivers/pps/rfc2783_source.hpp"
 #include "drivers/pps/sim_edge_observers.hpp"
@@ -122,22 +123,62 @@ Acquired acquire_rfc2783(Session& session, const PpsOptions& options) {
   o.assert_is_rising = section.boolean_or("assert_is_rising", true);
   o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
   const auto path = section.string("device");
-  drivers::Rfc2783Source source(path, std::make_unique<drivers::TimeppsApi>(path), o);
+  auto source = std::make_shared<drivers::Rfc2783Source>(path, std::make_unique<drivers::TimeppsApi>(path), o);
   auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
   if (real == nullptr) {
     throw BadInput("pps: driver rfc2783 needs a bench with real devices (the session is simulated)");
   }
-  real->add_pump([&source](Duration max_wait) { source.poll(std::min(max_wait, milliseconds(200))); });
+  // The runtime keeps its pumps; once this acquisition is over the pump finds the source gone.
+  real->add_pump([weak = std::weak_ptr(source)](Duration max_wait) {
+    if (const auto s = weak.lock()) {
+      s->poll(std::min(max_wait, milliseconds(200)));
+    }
+  });
   Acquired a;
   a.host_name = path;
   const HostTime end = real->now() + options.duration;
   while (real->now() < end && !real->stop_requested()) {
     real->wait_until(std::min(end, real->now() + kStep));
-    for (auto& e : source.take_edges()) {
+    for (auto& e : source->take_edges()) {
       a.host_edges.push_back(e);
     }
   }
-  a.host_lost = source.lost_edges();
+  a.host_lost = source->lost_edges();
+  return a;
+}
+
+Acquired acquire_gpiod(Session& session, const PpsOptions& options) {
+  const auto& section = session.bench().device("pps").node;
+  section.expect_keys({"driver", "chip", "line", "debounce_us", "kernel_stamps"});
+  drivers::GpiodEdgeOptions o;
+  o.chip = section.string("chip");
+  o.offset = static_cast<unsigned>(section.integer("line", config::Range::between(0, 4095)));
+  o.edges = drivers::EdgeRequest::rising;
+  o.debounce = from_microseconds(section.number_or("debounce_us", 0.0, config::Range::non_negative()));
+  // Kernels before 5.7 stamp GPIO events on CLOCK_REALTIME.
+  if (section.choice_or("kernel_stamps", {"monotonic", "realtime"}, "monotonic") == "realtime") {
+    o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
+  }
+  auto source = std::make_shared<drivers::GpiodEdgeSource>(o);
+  auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
+  if (real == nullptr) {
+    throw BadInput("pps: driver gpiod needs a bench with real devices (the session is simulated)");
+  }
+  // The runtime keeps its pumps; once this acquisition is over the pump finds the source gone.
+  real->add_pump([weak = std::weak_ptr(source)](Duration max_wait) {
+    if (const auto s = weak.lock()) {
+      s->poll(std::min(max_wait, milliseconds(200)));
+    }
+  });
+  Acquired a;
+  a.host_name = source->name();
+  const HostTime end = real->now() + options.duration;
+  while (real->now() < end && !real->stop_requested()) {
+    real->wait_until(std::min(end, real->now() + kStep));
+    for (auto& e : source->take_edges()) {
+      a.host_edges.push_back(e);
+    }
+  }
   return a;
 }
 
@@ -209,16 +250,23 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   record::Record rec("pps", "1.0", session.provenance());
   const auto& pps_section = session.bench().device("pps");
   const bool simulated = pps_section.driver == "mock";
-  if (!simulated && pps_section.driver != "rfc2783") {
-    pps_section.node.fail("driver", "mock or rfc2783");
+  if (!simulated && pps_section.driver != "rfc2783" && pps_section.driver != "gpiod") {
+    pps_section.node.fail("driver", "mock, rfc2783 or gpiod");
   }
   rec.subject() = {"pps_source", simulated ? "mock-gps" : "rfc2783", pps_section.node.string_or("device", "gps.pps")};
   const std::string started = session.runtime().wall_clock().utc_iso();
   auto clock_s = [&session] { return session.elapsed_s(); };
 
   Acquired a;
-  if (!rec.phase("acquire", clock_s,
-                 [&] { a = simulated ? acquire_simulated(session, options) : acquire_rfc2783(session, options); })) {
+  if (!rec.phase("acquire", clock_s, [&] {
+        if (simulated) {
+          a = acquire_simulated(session, options);
+        } else if (pps_section.driver == "gpiod") {
+          a = acquire_gpiod(session, options);
+        } else {
+          a = acquire_rfc2783(session, options);
+        }
+      })) {
     rec.set_times(started, session.runtime().wall_clock().utc_iso());
     return rec;
   }

@@ -13,6 +13,12 @@ if(UMOCKDEV_FOUND AND UMOCKDEV_WRAPPER)
       "gpiod: a line the chip does not have is a device error")
     add_test(NAME "gpio_umockdev: ${name}" COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:gpio_umockdev_tests> "${name}")
     set_tests_properties("gpio_umockdev: ${name}" PROPERTIES LABELS gpio SKIP_RETURN_CODE 77 TIMEOUT 60)
+    if(TIMERIG_SANITIZE)
+      # The umockdev preload library is loaded ahead of the ASan runtime, and GLib keeps type data
+      # for the life of the process: let ASan accept the order and skip leak reports of GLib's.
+      set_tests_properties("gpio_umockdev: ${name}" PROPERTIES
+        ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0")
+    endif()
   endforeach()
 else()
   add_test(NAME "gpio_umockdev: umockdev available"
