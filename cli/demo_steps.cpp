@@ -8,6 +8,7 @@
 #include "cli/cli_common.hpp"
 #include "core/config/airframe.hpp"
 #include "core/errors.hpp"
+#include "procedures/camera_latency/camera_latency.hpp"
 #include "procedures/pps/pps_procedure.hpp"
 #include "procedures/trigger_sync/trigger_sync_procedure.hpp"
 
@@ -43,6 +44,18 @@ std::vector<std::pair<std::string, Step>> demo_steps() {
     const std::string summary = fmt::format("matched {}/{} delay {:.1f} us", r.value("matched", 0),
                                             r.value("triggers", 0), r.value("trigger_delay_mean_us", 0.0));
     return DemoStepResult{"trigger-sync", write_outputs(record, session), summary, exit_code_for(record)};
+  });
+  steps.emplace_back("camera-latency", [](const DemoOptions& o) {
+    namespace cl = procedures::camera_latency;
+    auto session = open_session(o.session);
+    const auto record = cl::run(*session, cl::options_from_bench(session->bench(), 0));
+    DemoStepResult result{"camera-latency", write_outputs(record, *session), "", exit_code_for(record)};
+    const auto& r = record.results();
+    result.summary = r.contains("shutter")
+                         ? fmt::format("{} shutter, t_measure->arrival p99 {:.2f} ms", r["shutter"].get<std::string>(),
+                                       r["measure_to_arrival_us"]["p99"].get<double>() / 1e3)
+                         : std::string("failed: see the record's error");
+    return result;
   });
   return steps;
 }
