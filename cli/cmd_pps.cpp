@@ -15,6 +15,7 @@ void register_pps(CLI::App& app, Runner& run) {
     std::string duration = "600s";
     bool apply_asymmetry = false;
     double guard_tolerance_us = 1000.0;
+    std::string estimator = "robust";
   };
   auto options = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -23,6 +24,9 @@ void register_pps(CLI::App& app, Runner& run) {
   sub->add_option("--duration", options->duration, "How long to record pulses (e.g. 600s, 10m)")->capture_default_str();
   sub->add_flag("--apply-asymmetry", options->apply_asymmetry,
                 "Correct the ping-pong offset by the measured asymmetry and report the corrected residuals");
+  sub->add_option("--estimator", options->estimator,
+                  "Ping-pong estimator checked against PPS truth (robust, lowpass, px4, min-rtt)")
+      ->capture_default_str();
   sub->add_option("--guard-tolerance-us", options->guard_tolerance_us,
                   "Pulse-rate guard: accepted deviation from a whole number of seconds")
       ->capture_default_str();
@@ -32,6 +36,7 @@ void register_pps(CLI::App& app, Runner& run) {
       pps::PpsOptions o;
       o.duration = parse_duration(options->duration, "--duration");
       o.apply_asymmetry = options->apply_asymmetry;
+      o.estimator = options->estimator;
       if (!(options->guard_tolerance_us > 0)) {
         throw BadInput(fmt::format("--guard-tolerance-us: got {}, expected a number > 0", options->guard_tolerance_us));
       }

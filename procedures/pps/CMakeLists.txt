@@ -6,5 +6,5 @@ add_library(timerig_pps_procedure STATIC
   sim_rig_stand_in.cpp
   sync_truth_check.cpp
 )
-target_link_libraries(timerig_pps_procedure PUBLIC timerig_procedures timerig_pps timerig_gpio)
+target_link_libraries(timerig_pps_procedure PUBLIC timerig_procedures timerig_pps timerig_gpio timerig_rig_sync)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_pps_procedure)

@@ -17,6 +17,7 @@
 #include "procedures/pps/min_rtt_regression.hpp"
 #include "procedures/pps/sim_rig_stand_in.hpp"
 #include "procedures/pps/sync_truth_check.hpp"
+#include "rig/sync/make_estimator.hpp"
 
 namespace timerig::pps {
 
@@ -74,7 +75,9 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
     a.rig_serial = rig->serial();
     a.has_rig = true;
   }
-  MinRttRegression estimator;
+  const std::unique_ptr<rig::ClockSyncEstimator> estimator = options.estimator == "min-rtt"
+                                                                 ? std::make_unique<MinRttRegression>()
+                                                                 : rig::make_clock_sync_estimator(options.estimator);
 
   const HostTime end = runtime.now() + options.duration;
   while (runtime.now() < end && !runtime.stop_requested()) {
@@ -86,7 +89,7 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
     if (rig) {
       for (const auto& x : rig->take_exchanges()) {
         ++a.exchanges;
-        a.exchanges_rejected += estimator.add(x) ? 0 : 1;
+        a.exchanges_rejected += estimator->add(x) ? 0 : 1;
       }
       for (auto& e : capture->take_edges()) {
         a.rig_edges.push_back(e);
@@ -97,7 +100,7 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
     }
     for (auto& e : host.take_edges()) {
       if (rig && e.polarity == drivers::Polarity::rising) {
-        const auto est = estimator.estimate(e.canonical);
+        const auto est = estimator->estimate(e.canonical);
         if (est.converged) {
           a.estimates.push_back({e.canonical, est.model, est.uncertainty});
         }
@@ -106,7 +109,7 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
     }
   }
   if (rig) {
-    if (const auto est = estimator.estimate(runtime.now()); est.converged) {
+    if (const auto est = estimator->estimate(runtime.now()); est.converged) {
       a.final_model = est.model;
     }
   }
@@ -399,7 +402,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
       ry.push_back(t.pairs[i].residual_ns() * 1e-3);
       cy.push_back(t.corrected_residuals_ns[i] * 1e-3);
     }
-    json sync = {{"estimator", "min-rtt-regression"},
+    json sync = {{"estimator", options.estimator},
                  {"pairs", t.pairs.size()},
                  {"unpaired_host_edges", t.unpaired_host},
                  {"exchanges", a.exchanges},

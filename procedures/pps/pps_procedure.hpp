@@ -4,6 +4,9 @@
 // rig oscillator against GPS (frequency offset and Allan deviation), and runs the sync truth check
 // (ping-pong estimator against the PPS-derived true offset, revealing the link asymmetry).
 
+#include <string>
+#include <vector>
+
 #include "core/record/record.hpp"
 #include "procedures/pps/pulse_train.hpp"
 #include "procedures/session.hpp"
@@ -15,6 +18,9 @@ struct PpsOptions {
   /// Apply the measured asymmetry as a correction and report the corrected residuals as well.
   bool apply_asymmetry = false;
   PulseGuard guard;
+  /// The ping-pong estimator under test: one of rig::kEstimatorKinds, or "min-rtt" (a plain
+  /// fastest-quarter regression).
+  std::string estimator = "robust";
   std::vector<double> adev_taus_s = {1, 2, 5, 10, 20, 50, 100};
 };
 

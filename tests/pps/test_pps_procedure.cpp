@@ -42,11 +42,13 @@ pps:
                      t.drift_ppm, t.random_walk_ppm, t.asymmetry_us, t.gps_jitter_ns, t.host_jitter_ns, quant);
 }
 
-nlohmann::json run(const std::string& tag, const Truth& t, Duration duration, bool apply = false) {
+nlohmann::json run(const std::string& tag, const Truth& t, Duration duration, bool apply = false,
+                   const std::string& estimator = "robust") {
   Session session(SessionOptions{.bench_path = test::write_bench(tag, bench_yaml(t)), .out_dir = "/tmp"});
   pps::PpsOptions o;
   o.duration = duration;
   o.apply_asymmetry = apply;
+  o.estimator = estimator;
   return pps::run_pps(session, o).to_json();
 }
 
@@ -107,6 +109,18 @@ TEST_CASE("the sync truth check recovers a 300 us link asymmetry within 30 us") 
   const auto& sync = rec["results"]["sync_truth"];
   CHECK(sync["residual_mean_us"].get<double>() == Approx(150.0).margin(15.0));
   CHECK(sync["corrected_residual_p99_us"].get<double>() < sync["residual_p99_us"].get<double>() - 50.0);
+}
+
+TEST_CASE("the sync truth check works with another estimator, and exposes a biased one") {
+  Truth t;
+  t.asymmetry_us = 300;
+  const auto min_rtt = run("asym-min-rtt", t, seconds(600), false, "min-rtt");
+  CHECK(min_rtt["results"]["sync_truth"]["estimator"] == "min-rtt");
+  CHECK(std::abs(min_rtt["results"]["asymmetry_us"]["value"].get<double>() - 300.0) < 30.0);
+  // A plain low-pass of every exchange lets RTT spikes through: its error against PPS truth is
+  // more than the link asymmetry alone, and the check says so instead of assuming it away.
+  const auto lowpass = run("asym-lowpass", t, seconds(600), false, "lowpass");
+  CHECK(std::abs(lowpass["results"]["asymmetry_us"]["value"].get<double>() - 300.0) > 30.0);
 }
 
 TEST_CASE("the sync truth check finds no asymmetry on a symmetric link") {
