@@ -23,6 +23,7 @@ void EscLink::command(const std::vector<double>& throttle) {
   for (const auto& f : encode_message_transfer(id, kRawCommandSignature, transfer_id_, payload)) {
     bus_.send(f);
   }
+  on_wire_[transfer_id_].reset();
   transfer_id_ = static_cast<std::uint8_t>((transfer_id_ + 1U) & 0x1FU);
   ++commands_sent_;
 }
@@ -34,7 +35,7 @@ void EscLink::poll(const std::function<void(const EscTelemetry&)>& on_status) {
       const TailByte tail = decode_tail(frame->data[frame->len == 0 ? 0 : frame->len - 1]);
       if (!id.service && id.data_type_id == kRawCommandId && tail.end) {
         last_on_wire_ = frame->received;
-        last_echo_tid_ = tail.transfer_id;
+        on_wire_[tail.transfer_id] = frame->received;
       }
       continue;
     }

@@ -4,6 +4,7 @@
 // of the frame that completed them. esc.Status carries no timestamp of its own, so that stamp is
 // all the host knows of when the value was true.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -42,8 +43,8 @@ class EscLink {
   [[nodiscard]] std::optional<HostTime> last_command_on_wire() const { return last_on_wire_; }
   /// Transfer id the next RawCommand will carry.
   [[nodiscard]] std::uint8_t next_transfer_id() const { return transfer_id_; }
-  /// Transfer id of the RawCommand whose echo set last_command_on_wire().
-  [[nodiscard]] std::optional<std::uint8_t> last_echoed_transfer_id() const { return last_echo_tid_; }
+  /// When the RawCommand with transfer id `tid` was on the wire, once its echo came back.
+  [[nodiscard]] std::optional<HostTime> on_wire(std::uint8_t tid) const { return on_wire_[tid & 0x1FU]; }
 
   [[nodiscard]] const ReassemblyCounters& counters() const { return reassembler_.counters(); }
   [[nodiscard]] std::uint64_t commands_sent() const { return commands_sent_; }
@@ -56,7 +57,7 @@ class EscLink {
   std::uint64_t commands_sent_ = 0;
   TransferReassembler reassembler_;
   std::optional<HostTime> last_on_wire_;
-  std::optional<std::uint8_t> last_echo_tid_;
+  std::array<std::optional<HostTime>, 32> on_wire_{};
 };
 
 }  // namespace timerig::can::dronecan

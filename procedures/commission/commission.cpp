@@ -1,0 +1,492 @@
+#include "procedures/commission/commission.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "core/errors.hpp"
+#include "core/sim/wiring.hpp"
+#include "drivers/can/dronecan/esc_link.hpp"
+#include "drivers/can/mock/mock_esc.hpp"
+#include "drivers/can/mock_can_bus.hpp"
+#include "drivers/can/socketcan_bus.hpp"
+#include "drivers/can/tacho/sim_line_edge_source.hpp"
+#include "procedures/commission/fopdt_fit.hpp"
+#include "procedures/commission/rpm_series.hpp"
+#include "procedures/commission/step_plan.hpp"
+
+namespace timerig::commission {
+
+namespace {
+
+using can::dronecan::EscTelemetry;
+using nlohmann::json;
+
+constexpr Duration kCommandPeriod = milliseconds(10);  // RawCommand rate: ESCs disarm without a stream
+constexpr Duration kZeroHold = milliseconds(500);      // zero throttle is repeated this long after an abort
+
+// The CAN side of the bench and the simulated ESCs behind it.
+struct Hardware {
+  std::unique_ptr<can::CanBus> bus;
+  std::vector<std::unique_ptr<can::mock::MockEsc>> mock_escs;
+  std::vector<std::unique_ptr<can::tacho::EdgeSource>> tachos;  // per motor; null without a tachometer
+  std::vector<int> blades;
+  std::uint8_t local_node_id = 127;
+  std::string rpm_source = "esc_telemetry";
+};
+
+Hardware open_hardware(Session& session, const config::Airframe& airframe) {
+  Hardware hw;
+  const auto& can_dev = session.bench().device("can");
+  can_dev.node.expect_keys({"driver", "interface", "node_id", "bitrate", "mock"});
+  hw.local_node_id = static_cast<std::uint8_t>(can_dev.node.integer_or("node_id", 127, config::Range::between(1, 127)));
+  const double bitrate = can_dev.node.number_or("bitrate", 1e6, config::Range::between(10e3, 1e6));
+  std::optional<int> tacho_first;
+  if (const auto tacho = airframe.root().optional_child("tacho")) {
+    tacho->expect_keys({"first_channel"});
+    tacho_first = static_cast<int>(tacho->integer("first_channel", config::Range::between(0, 63)));
+  }
+  for (const auto& m : airframe.motors()) {
+    hw.blades.push_back(static_cast<int>(m.node.integer_or("blades", 2, config::Range::between(1, 12))));
+  }
+  if (can_dev.driver == "mock") {
+    sim::SimWorld* world = session.world();
+    if (world == nullptr) {
+      can_dev.node.fail("driver", "a simulated bench (every device mock/sim) for the mock CAN bus");
+    }
+    auto bus = std::make_unique<can::MockCanBus>(*world, bitrate);
+    for (std::size_t i = 0; i < airframe.motors().size(); ++i) {
+      const auto& m = airframe.motors()[i];
+      if (!m.mock) {
+        m.node.fail("mock", "a mock: block with the motor's ground truth (the bench's CAN bus is simulated)");
+      }
+      can::mock::MockEscOptions opt{.blades = hw.blades[i], .tacho_line = std::nullopt};
+      if (tacho_first) {
+        opt.tacho_line = sim::rig_input_line(*tacho_first + static_cast<int>(i));
+      }
+      hw.mock_escs.push_back(
+          std::make_unique<can::mock::MockEsc>(*world, *bus, m, can::mock::parse_mock_motor(*m.mock), opt));
+      hw.tachos.push_back(opt.tacho_line ? std::make_unique<can::tacho::SimLineEdgeSource>(*world, *opt.tacho_line)
+                                         : nullptr);
+    }
+    if (tacho_first) {
+      hw.rpm_source = "tachometer";
+    }
+    hw.bus = std::move(bus);
+  } else if (can_dev.driver == "socketcan") {
+    auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
+    if (real == nullptr) {
+      can_dev.node.fail("driver", "mock on a simulated bench (socketcan needs real devices)");
+    }
+    auto bus = std::make_unique<can::SocketCanBus>(can_dev.node.string_or("interface", "can0"), real->clock());
+    auto* raw = bus.get();
+    real->add_pump([raw](Duration max_wait) { raw->pump(max_wait); });
+    hw.tachos.resize(airframe.motors().size());
+    hw.bus = std::move(bus);
+  } else {
+    can_dev.node.fail("driver", "mock or socketcan");
+  }
+  return hw;
+}
+
+struct StepRecord {
+  HostTime command;
+  HostTime window_end;
+  bool up = true;
+};
+
+struct MotorRun {
+  std::vector<RpmPoint> telemetry;
+  std::vector<HostTime> edges;
+  std::vector<StepRecord> steps;
+  std::optional<std::string> abort_reason;
+  double max_current_a = 0;
+};
+
+// Commands, watches and records one motor at a time while keeping every ESC fed with commands.
+class Controller {
+ public:
+  Controller(Session& session, const config::Airframe& airframe, Hardware& hw)
+      : session_(session),
+        rt_(session.runtime()),
+        airframe_(airframe),
+        hw_(hw),
+        link_(*hw.bus, hw.local_node_id),
+        throttle_(static_cast<std::size_t>(max_index(airframe) + 1), 0.0) {}
+
+  // Runs `levels` on motor `k`; each level held `hold` (the first `settle`).
+  MotorRun run_motor(std::size_t k, const StepPlan& plan) {
+    MotorRun run;
+    const auto& motor = airframe_.motors()[k];
+    const auto levels = plan.levels();
+    motor_started_ = rt_.now();
+    last_telemetry_ = std::nullopt;
+    current_ = {&run, k};
+    for (std::size_t j = 0; j < levels.size() && !run.abort_reason; ++j) {
+      const double level = std::clamp(levels[j], airframe_.limits().throttle_min, airframe_.limits().throttle_max);
+      const double before = j == 0 ? 0.0 : levels[j - 1];
+      throttle_[static_cast<std::size_t>(motor.esc_index)] = level;
+      const std::uint8_t tid = link_.next_transfer_id();
+      const HostTime sent = rt_.now();
+      send();
+      const Duration hold = j == 0 ? plan.settle : plan.hold;
+      run.abort_reason = run_for(hold, run);
+      if (j > 0) {
+        // The step's instant is when its command was on the wire (its echo); without an echo, when sent.
+        const HostTime on_wire = link_.on_wire(tid).value_or(sent);
+        run.steps.push_back({on_wire, rt_.now(), level > before});
+        if (!run.abort_reason) {
+          run.abort_reason = check_response(run, plan, before, level);
+        }
+      }
+    }
+    throttle_.assign(throttle_.size(), 0.0);
+    hold_zero();
+    if (const double rpm = last_rpm_; run.abort_reason && rpm > plan.min_response_rpm) {
+      *run.abort_reason += fmt::format("; still at {:.0f} rpm after zero throttle was commanded", rpm);
+    }
+    if (hw_.tachos[k]) {
+      auto e = hw_.tachos[k]->take_edges();
+      run.edges.insert(run.edges.end(), e.begin(), e.end());
+    }
+    current_ = {nullptr, 0};
+    return run;
+  }
+
+  void hold_zero() {
+    throttle_.assign(throttle_.size(), 0.0);
+    const HostTime end = rt_.now() + kZeroHold;
+    while (rt_.now() < end) {
+      send();
+      rt_.wait_for(kCommandPeriod);
+      poll();
+    }
+  }
+
+  [[nodiscard]] const can::dronecan::EscLink& link() const { return link_; }
+
+ private:
+  static int max_index(const config::Airframe& af) {
+    int m = 0;
+    for (const auto& motor : af.motors()) {
+      m = std::max(m, motor.esc_index);
+    }
+    return m;
+  }
+
+  void send() {
+    try {
+      link_.command(throttle_);
+    } catch (const DeviceError&) {
+      // A bus that cannot carry commands cannot carry a zero either: stop where we are.
+      throttle_.assign(throttle_.size(), 0.0);
+      throw;
+    }
+  }
+
+  void poll() {
+    link_.poll([this](const EscTelemetry& t) {
+      if (current_.run == nullptr) {
+        return;
+      }
+      const auto& motor = airframe_.motors()[current_.motor];
+      current_.run->max_current_a = std::max(current_.run->max_current_a, t.current_a);
+      if (t.current_a > airframe_.limits().max_current_a) {
+        over_current_ = fmt::format("over-current: ESC node {} reports {:.1f} A (limit {:.1f} A)", t.node_id,
+                                    t.current_a, airframe_.limits().max_current_a);
+      }
+      if (t.node_id == motor.esc_node_id) {
+        current_.run->telemetry.push_back({t.received, t.rpm});
+        last_telemetry_ = t.received;
+        last_rpm_ = t.rpm;
+      }
+    });
+    if (current_.run != nullptr && hw_.tachos[current_.motor]) {
+      auto e = hw_.tachos[current_.motor]->take_edges();
+      current_.run->edges.insert(current_.run->edges.end(), e.begin(), e.end());
+    }
+  }
+
+  // Lets `d` pass while commanding and watching; returns why the motor must stop, if it must.
+  std::optional<std::string> run_for(Duration d, MotorRun& /*run*/) {
+    const HostTime end = rt_.now() + d;
+    const Duration timeout = from_milliseconds(airframe_.limits().telemetry_timeout_ms);
+    while (rt_.now() < end) {
+      rt_.wait_until(std::min(end, rt_.now() + kCommandPeriod));
+      poll();
+      if (rt_.stop_requested()) {
+        return std::string("stopped by the operator (interrupt)");
+      }
+      if (over_current_) {
+        return std::exchange(over_current_, std::nullopt);
+      }
+      const HostTime since = last_telemetry_.value_or(motor_started_);
+      if (rt_.now() - since > timeout) {
+        return fmt::format("telemetry lost: no esc.Status from node {} for {:.0f} ms (limit {:.0f} ms)",
+                           airframe_.motors()[current_.motor].esc_node_id, to_milliseconds(rt_.now() - since),
+                           airframe_.limits().telemetry_timeout_ms);
+      }
+      send();
+    }
+    return std::nullopt;
+  }
+
+  // An ESC that does not follow its commands must not be stepped further.
+  std::optional<std::string> check_response(const MotorRun& run, const StepPlan& plan, double from, double to) {
+    const auto& st = run.steps.back();
+    std::vector<double> before;
+    std::vector<double> after;
+    const HostTime prev = run.steps.size() > 1 ? run.steps[run.steps.size() - 2].command : motor_started_;
+    for (const auto& p : run.telemetry) {
+      if (p.t < st.command && p.t > prev + (st.command - prev) * 3 / 4) {
+        before.push_back(p.rpm);
+      } else if (p.t > st.command + (st.window_end - st.command) * 3 / 4) {
+        after.push_back(p.rpm);
+      }
+    }
+    if (before.empty() || after.empty()) {
+      return std::nullopt;  // the telemetry watchdog speaks for missing data
+    }
+    const double b = before.back();
+    const double a = after.back();
+    if ((to > from && a - b < plan.min_response_rpm) || (to < from && b - a < plan.min_response_rpm)) {
+      return fmt::format(
+          "ESC not following commands: throttle {:.2f} -> {:.2f} moved the motor {:.0f} rpm (expected at least {:.0f})",
+          from, to, a - b, plan.min_response_rpm);
+    }
+    return std::nullopt;
+  }
+
+  struct Current {
+    MotorRun* run = nullptr;
+    std::size_t motor = 0;
+  };
+
+  Session& session_;
+  Runtime& rt_;
+  const config::Airframe& airframe_;
+  Hardware& hw_;
+  can::dronecan::EscLink link_;
+  std::vector<double> throttle_;
+  Current current_;
+  HostTime motor_started_{};
+  std::optional<HostTime> last_telemetry_;
+  double last_rpm_ = 0;
+  std::optional<std::string> over_current_;
+};
+
+// The step observations of one motor from one rpm source.
+std::vector<StepData> steps_from(const MotorRun& run, const std::vector<RpmPoint>* points,
+                                 const std::vector<RpmInterval>* intervals) {
+  std::vector<StepData> out;
+  for (std::size_t i = 0; i < run.steps.size(); ++i) {
+    const auto& st = run.steps[i];
+    const Duration hold = st.window_end - st.command;
+    const HostTime start = st.command - std::min(hold * 3 / 10, milliseconds(300));
+    out.push_back(points != nullptr ? cut_step(*points, st.command, start, st.window_end, st.up)
+                                    : cut_step(*intervals, st.command, start, st.window_end, st.up));
+  }
+  return out;
+}
+
+json estimate_json(const Estimate& e, double scale) {
+  return {{"value", e.value * scale},
+          {"uncertainty", e.sigma * scale},
+          {"ci95_low", e.ci95_low() * scale},
+          {"ci95_high", e.ci95_high() * scale}};
+}
+
+json fit_json(const FopdtFit& f, const std::string& source) {
+  return {{"source", source},
+          {"tau_up_ms", estimate_json(f.tau_up, 1e3)},
+          {"tau_down_ms", estimate_json(f.tau_down, 1e3)},
+          {"dead_time_ms", estimate_json(f.dead_time, 1e3)},
+          {"residual_rms_rpm", f.residual_rms},
+          {"samples", f.samples},
+          {"steps", f.levels.size()},
+          {"iterations", f.iterations},
+          {"converged", f.converged}};
+}
+
+// A plot of every step of one direction, normalized to its own levels, with the fitted model.
+json step_plot(const std::string& id, const std::string& title, const std::vector<StepData>& steps, const FopdtFit& f,
+               bool up, bool intervals) {
+  json data = {{"label", intervals ? "tachometer (per revolution)" : "ESC telemetry"},
+               {"x", json::array()},
+               {"y", json::array()},
+               {"style", "points"}};
+  double t_max = 0;
+  for (std::size_t i = 0; i < steps.size() && i < f.levels.size(); ++i) {
+    if (steps[i].up != up) {
+      continue;
+    }
+    const auto& lv = f.levels[i];
+    const double span = lv.y1 - lv.y0;
+    if (std::abs(span) < 1e-9) {
+      continue;
+    }
+    for (const auto& s : steps[i].samples) {
+      data["x"].push_back(0.5 * (s.t_a + s.t_b) * 1e3);
+      data["y"].push_back((s.value - lv.y0) / span);
+      t_max = std::max(t_max, s.t_b);
+    }
+  }
+  const double tau = up ? f.tau_up.value : f.tau_down.value;
+  json model = {{"label", "fitted model"}, {"x", json::array()}, {"y", json::array()}, {"style", "line"}};
+  const StepLevels unit{0.0, 1.0};
+  const double t_end = std::min(t_max, f.dead_time.value + 8 * tau);
+  for (int i = 0; i <= 200; ++i) {
+    const double t = -0.05 * t_end + 1.05 * t_end * i / 200.0;
+    model["x"].push_back(t * 1e3);
+    model["y"].push_back(fopdt_point(unit, tau, f.dead_time.value, t));
+  }
+  return {{"id", id},
+          {"title", title},
+          {"kind", "line"},
+          {"x_label", "time since command on the wire (ms)"},
+          {"y_label", "fraction of the step"},
+          {"series", json::array({data, model})},
+          {"markers", json::array({json{{"label", "dead time"}, {"x", f.dead_time.value * 1e3}}})}};
+}
+
+}  // namespace
+
+record::Record run_commission(Session& session, const config::Airframe& airframe) {
+  const StepPlan plan = load_step_plan(airframe);
+  Hardware hw = open_hardware(session, airframe);
+  record::Record rec(kProcedureName, kProcedureVersion, session.provenance());
+  rec.provenance().backends["can"] = hw.bus->name();
+  rec.subject() = {"airframe", airframe.model(), airframe.name()};
+  const std::string started = session.runtime().wall_clock().utc_iso();
+  auto clock_s = [&session] { return session.elapsed_s(); };
+
+  json results = {{"airframe", airframe.name()},
+                  {"model", airframe.model()},
+                  {"airframe_file", airframe.file()},
+                  {"rpm_source", hw.rpm_source},
+                  {"plan",
+                   {{"operating_points", plan.operating_points},
+                    {"step", plan.step},
+                    {"repeats", plan.repeats},
+                    {"hold_ms", to_milliseconds(plan.hold)}}},
+                  {"motors", json::array()},
+                  {"calibration", json::array()}};
+  json plots = json::array();
+  Controller ctl(session, airframe, hw);
+  if (hw.rpm_source != "tachometer") {
+    rec.note("no tachometer: dead time is measured from ESC telemetry and includes its delivery delay");
+  }
+
+  for (std::size_t k = 0; k < airframe.motors().size(); ++k) {
+    const auto& motor = airframe.motors()[k];
+    json mj = {{"position", motor.position},
+               {"serial", motor.serial},
+               {"esc_node_id", motor.esc_node_id},
+               {"esc_index", motor.esc_index},
+               {"status", "ok"}};
+    if (session.runtime().stop_requested()) {
+      mj["status"] = "skipped";
+      mj["reason"] = "session stopped before this motor";
+      results["motors"].push_back(mj);
+      continue;
+    }
+    MotorRun run;
+    const bool completed = rec.phase(fmt::format("motor {} ({})", motor.position, motor.serial), clock_s, [&] {
+      run = ctl.run_motor(k, plan);
+      if (run.abort_reason) {
+        throw DeviceError(fmt::format("motor {} ({}): {}; zero throttle commanded", motor.position, motor.serial,
+                                      *run.abort_reason),
+                          /*lost=*/true);
+      }
+    });
+    mj["max_current_a"] = run.max_current_a;
+    mj["telemetry_messages"] = run.telemetry.size();
+    mj["tachometer_edges"] = run.edges.size();
+    if (!completed) {
+      mj["status"] = "aborted";
+      mj["reason"] = run.abort_reason.value_or("device error");
+      results["motors"].push_back(mj);
+      continue;
+    }
+    try {
+      const auto held = first_of_each_hold(run.telemetry);
+      const auto tel_steps = steps_from(run, &held, nullptr);
+      const FopdtFit tel_fit = fit_fopdt(tel_steps);
+      mj["telemetry_fit"] = fit_json(tel_fit, "esc_telemetry");
+      FopdtFit primary = tel_fit;
+      std::vector<StepData> primary_steps = tel_steps;
+      bool from_tacho = false;
+      if (hw.tachos[k]) {
+        const auto revs = revolutions_from_edges(run.edges, hw.blades[k], milliseconds(200));
+        primary_steps = steps_from(run, nullptr, &revs);
+        primary = fit_fopdt(primary_steps);
+        from_tacho = true;
+        mj["tachometer_fit"] = fit_json(primary, "tachometer");
+        // The telemetry's dead time is the motor's plus the ESC's sample-to-message delay.
+        const Estimate latency{tel_fit.dead_time.value - primary.dead_time.value,
+                               std::hypot(tel_fit.dead_time.sigma, primary.dead_time.sigma)};
+        mj["telemetry_latency_ms"] = estimate_json(latency, 1e3);
+      }
+      mj["rpm_source"] = from_tacho ? "tachometer" : "esc_telemetry";
+      const std::map<std::string, const Estimate*> quantities = {
+          {"tau_up_ms", &primary.tau_up}, {"tau_down_ms", &primary.tau_down}, {"dead_time_ms", &primary.dead_time}};
+      for (const auto& [name, e] : quantities) {
+        mj[name] = estimate_json(*e, 1e3);
+        rec.measure({.name = fmt::format("{}.{}", motor.position, name),
+                     .value = e->value * 1e3,
+                     .unit = "ms",
+                     .uncertainty = e->sigma * 1e3,
+                     .description = fmt::format("{} of motor {} ({})", name, motor.serial, mj["rpm_source"].get<std::string>())});
+        json cal = {{"kind", "actuator_unit"},
+                    {"key", motor.serial},
+                    {"model", airframe.model()},
+                    {"airframe", airframe.name()},
+                    {"position", motor.position},
+                    {"esc_node_id", motor.esc_node_id},
+                    {"quantity", name},
+                    {"value", e->value * 1e3},
+                    {"unit", "ms"},
+                    {"uncertainty", e->sigma * 1e3},
+                    {"ci95_low", e->ci95_low() * 1e3},
+                    {"ci95_high", e->ci95_high() * 1e3}};
+        results["calibration"].push_back(cal);
+      }
+      rec.measure({.name = fmt::format("{}.fit_residual_rpm", motor.position),
+                   .value = primary.residual_rms,
+                   .unit = "rpm",
+                   .description = "RMS residual of the step fit"});
+      mj["fit_residual_rpm"] = primary.residual_rms;
+      plots.push_back(step_plot(fmt::format("commission-{}-up", motor.serial),
+                                fmt::format("{} ({}) steps up", motor.position, motor.serial), primary_steps, primary,
+                                true, from_tacho));
+      plots.push_back(step_plot(fmt::format("commission-{}-down", motor.serial),
+                                fmt::format("{} ({}) steps down", motor.position, motor.serial), primary_steps,
+                                primary, false, from_tacho));
+    } catch (const BadInput& e) {
+      mj["status"] = "fit_failed";
+      mj["reason"] = e.what();
+      rec.mark_partial(fmt::format("motor {} ({}): {}", motor.position, motor.serial, e.what()));
+    }
+    results["motors"].push_back(mj);
+  }
+  ctl.hold_zero();
+  rec.results() = results;
+  rec.raw()["plots"] = plots;
+  rec.raw()["can"] = {{"commands_sent", ctl.link().commands_sent()},
+                      {"status_transfers", ctl.link().counters().transfers},
+                      {"crc_errors", ctl.link().counters().crc_errors},
+                      {"toggle_errors", ctl.link().counters().toggle_errors},
+                      {"bus_state", can::to_string(hw.bus->state())}};
+  if (session.runtime().stop_requested()) {
+    rec.set_aborted("stopped by the operator; zero throttle commanded");
+  }
+  rec.set_times(started, session.runtime().wall_clock().utc_iso());
+  return rec;
+}
+
+}  // namespace timerig::commission

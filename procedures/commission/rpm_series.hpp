@@ -1,0 +1,41 @@
+#pragma once
+// From what the host receives to what the step fit reads.
+//
+// ESC telemetry is sample-and-hold: the ESC measures, then repeats that value for several messages,
+// each arriving a fixed delay after its sample. Only the first message of each run of equal values
+// is new information, and its receive stamp is the sample instant plus a constant delay (which the
+// fit's dead time absorbs, and the tachometer separates). The tachometer's edges give, per
+// revolution, the mean speed over that revolution: an interval observation, not a point.
+
+#include <vector>
+
+#include "core/time/timestamp.hpp"
+#include "procedures/commission/fopdt_fit.hpp"
+
+namespace timerig::commission {
+
+struct RpmPoint {
+  HostTime t;
+  double rpm = 0;
+};
+
+struct RpmInterval {
+  HostTime a;
+  HostTime b;
+  double rpm = 0;  ///< mean over [a, b]
+};
+
+/// Keeps the first message of each run of repeated values.
+std::vector<RpmPoint> first_of_each_hold(const std::vector<RpmPoint>& telemetry);
+
+/// Mean speed of each whole revolution (`blades` consecutive edge intervals), revolutions not
+/// overlapping; a gap longer than `max_gap` (the motor stopped, an edge missed) restarts the count.
+std::vector<RpmInterval> revolutions_from_edges(const std::vector<HostTime>& edges, int blades, Duration max_gap);
+
+/// One step's observations, times relative to `command` (seconds), from `window_start` to `window_end`.
+StepData cut_step(const std::vector<RpmPoint>& points, HostTime command, HostTime window_start, HostTime window_end,
+                  bool up);
+StepData cut_step(const std::vector<RpmInterval>& intervals, HostTime command, HostTime window_start,
+                  HostTime window_end, bool up);
+
+}  // namespace timerig::commission
