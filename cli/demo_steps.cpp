@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "cli/cmd_commission.hpp"
 #include "core/config/airframe.hpp"
 #include "core/errors.hpp"
 
@@ -16,7 +17,9 @@ using Step = std::function<DemoStepResult(const DemoOptions&)>;
 std::vector<std::pair<std::string, Step>> demo_steps() {
   // Procedures join this list as they land; each runs on its own fresh session of the same bench
   // and seed so that the steps stay independent and each record is reproducible on its own.
-  return {};
+  return {
+      {"commission", commission_demo_step},
+  };
 }
 }  // namespace
 

@@ -131,14 +131,15 @@ class Controller {
       const double level = std::clamp(levels[j], airframe_.limits().throttle_min, airframe_.limits().throttle_max);
       const double before = j == 0 ? 0.0 : levels[j - 1];
       throttle_[static_cast<std::size_t>(motor.esc_index)] = level;
-      const std::uint8_t tid = link_.next_transfer_id();
+      pending_tid_ = link_.next_transfer_id();
+      step_on_wire_.reset();
       const HostTime sent = rt_.now();
       send();
       const Duration hold = j == 0 ? plan.settle : plan.hold;
       run.abort_reason = run_for(hold, run);
       if (j > 0) {
         // The step's instant is when its command was on the wire (its echo); without an echo, when sent.
-        const HostTime on_wire = link_.on_wire(tid).value_or(sent);
+        const HostTime on_wire = step_on_wire_.value_or(sent);
         run.steps.push_back({on_wire, rt_.now(), level > before});
         if (!run.abort_reason) {
           run.abort_reason = check_response(run, plan, before, level);
@@ -206,6 +207,13 @@ class Controller {
         last_rpm_ = t.rpm;
       }
     });
+    // Transfer ids wrap every 32 commands: take the step command's echo as soon as it is back.
+    if (pending_tid_) {
+      if (const auto t = link_.on_wire(*pending_tid_)) {
+        step_on_wire_ = t;
+        pending_tid_.reset();
+      }
+    }
     if (current_.run != nullptr && hw_.tachos[current_.motor]) {
       auto e = hw_.tachos[current_.motor]->take_edges();
       current_.run->edges.insert(current_.run->edges.end(), e.begin(), e.end());
@@ -278,6 +286,8 @@ class Controller {
   std::optional<HostTime> last_telemetry_;
   double last_rpm_ = 0;
   std::optional<std::string> over_current_;
+  std::optional<std::uint8_t> pending_tid_;
+  std::optional<HostTime> step_on_wire_;
 };
 
 // The step observations of one motor from one rpm source.

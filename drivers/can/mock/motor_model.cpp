@@ -45,22 +45,18 @@ std::optional<SimTime> MotorModel::time_of_revolutions(double revs) const {
     }
   }
   double x = 0.5 * (lo + hi);
-  for (int i = 0; i < 100 && hi - lo > 1e-10; ++i) {
+  for (int i = 0; i < 200; ++i) {
     const SimTime tx = t0_ + from_seconds(x);
     const double f = revolutions_at(tx) - revs;
-    if (f > 0) {
-      hi = x;
-    } else {
-      lo = x;
+    if (std::abs(f) < 1e-9 || hi - lo < 1e-10) {
+      break;
     }
+    (f > 0 ? hi : lo) = x;
     const double slope = rpm_at(tx) / 60.0;
-    double next = slope > 0 ? x - f / slope : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) {
-      next = 0.5 * (lo + hi);
-    }
-    x = next;
+    const double newton = slope > 0 ? x - f / slope : lo;
+    x = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
   }
-  return t0_ + from_seconds(0.5 * (lo + hi));
+  return t0_ + from_seconds(x);
 }
 
 }  // namespace timerig::can::mock

@@ -1,0 +1,147 @@
+// `timerig commission --bench FILE --airframe FILE [--db URL] [--yes]`: steps every motor of an
+// airframe, fits its time constants, writes one record and stores the per-unit values.
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "calibration/store.hpp"
+#include "cli/cli_common.hpp"
+#include "cli/cmd_commission.hpp"
+#include "cli/commands.hpp"
+#include "core/config/airframe.hpp"
+#include "core/errors.hpp"
+#include "procedures/commission/commission.hpp"
+#include "procedures/commission/unit_history.hpp"
+
+namespace timerig::cli {
+
+namespace {
+
+struct CommissionCli {
+  SessionOptions session;
+  std::string airframe;
+  std::string db_url;
+  bool yes = false;
+};
+
+std::atomic<Runtime*> g_running{nullptr};
+
+extern "C" void on_interrupt(int /*sig*/) {
+  if (Runtime* rt = g_running.load()) {
+    rt->request_stop();  // the procedure commands zero at its next tick
+  }
+}
+
+// Motors are about to spin: the operator says so on the command line or at the terminal.
+void confirm(const config::Airframe& af, bool yes) {
+  if (yes) {
+    return;
+  }
+  if (::isatty(STDIN_FILENO) == 0) {
+    throw BadInput(fmt::format("commission: {} motor(s) of '{}' will spin up to throttle {:.2f}; confirm with --yes",
+                               af.motors().size(), af.name(), af.limits().throttle_max));
+  }
+  fmt::print(stderr, "{} motor(s) of '{}' will spin up to throttle {:.2f}. Propellers removed or airframe secured? [y/N] ",
+             af.motors().size(), af.name(), af.limits().throttle_max);
+  std::string answer;
+  std::getline(std::cin, answer);
+  if (answer != "y" && answer != "yes") {
+    throw BadInput("commission: not confirmed, nothing was commanded");
+  }
+}
+
+struct Outcome {
+  std::string record_path;
+  std::string summary;
+  int exit_code = 0;
+};
+
+Outcome commission(const SessionOptions& session_options, const std::string& airframe_path, const std::string& db_url,
+                   bool yes) {
+  const auto airframe = config::Airframe::load(airframe_path);
+  auto session = open_session(session_options);
+  confirm(airframe, yes);
+  std::unique_ptr<calibration::Store> store;
+  if (!db_url.empty()) {
+    store = calibration::open_store(db_url);  // before any motor turns: a bad URL fails fast
+  }
+  g_running = &session->runtime();
+  auto previous = std::signal(SIGINT, on_interrupt);
+  record::Record rec = [&] {
+    try {
+      auto r = commission::run_commission(*session, airframe);
+      std::signal(SIGINT, previous);
+      g_running = nullptr;
+      return r;
+    } catch (...) {
+      std::signal(SIGINT, previous);
+      g_running = nullptr;
+      throw;
+    }
+  }();
+  if (store) {
+    rec.results()["moved_since_last"] = commission::moved_since_last(*store, rec.results()["calibration"]);
+  }
+  Outcome out;
+  out.record_path = write_outputs(rec, *session);
+  std::size_t ok = 0;
+  for (const auto& m : rec.results()["motors"]) {
+    if (m["status"] == "ok") {
+      ++ok;
+    } else if (!session->quiet()) {
+      fmt::print("motor {} ({}): {}: {}\n", m["position"].get<std::string>(), m["serial"].get<std::string>(),
+                 m["status"].get<std::string>(), m.value("reason", ""));
+    }
+  }
+  if (store) {
+    const auto imported = store->import_record(rec.to_json());
+    if (!session->quiet()) {
+      fmt::print("calibration store ({}): {} value(s) of {} unit(s)\n", store->backend(), imported.values_stored,
+                 imported.keys.size());
+      for (const auto& m : rec.results()["moved_since_last"]) {
+        fmt::print("moved since last commissioning: {} ({}) {} {:.2f} -> {:.2f} ({:+.1f} %)\n",
+                   m["key"].get<std::string>(), m["position"].get<std::string>(), m["quantity"].get<std::string>(),
+                   m["previous"].get<double>(), m["value"].get<double>(), 100.0 * m["relative"].get<double>());
+      }
+    }
+  } else if (!session->quiet()) {
+    fmt::print("calibration store: not written (no --db URL)\n");
+  }
+  out.summary = fmt::format("{}/{} motors commissioned", ok, rec.results()["motors"].size());
+  out.exit_code = exit_code_for(rec);
+  return out;
+}
+
+}  // namespace
+
+DemoStepResult commission_demo_step(const DemoOptions& options) {
+  // The demo runs on a simulated bench only when it is one; a real bench still asks.
+  const bool simulated = config::Bench::load(options.session.bench_path).fully_simulated();
+  const std::string db = options.db_url.empty() ? "sqlite://" + options.session.out_dir + "/calibration.sqlite"
+                                                : options.db_url;
+  const Outcome o = commission(options.session, options.airframe_path, db, simulated);
+  return {commission::kProcedureName, o.record_path, o.summary, o.exit_code};
+}
+
+void register_commission(CLI::App& app, Runner& run) {
+  auto options = std::make_shared<CommissionCli>();
+  auto* sub = app.add_subcommand("commission",
+                                 "Step every motor of an airframe over DroneCAN and fit tau_up, tau_down, dead time");
+  add_session_options(*sub, options->session);
+  sub->add_option("--airframe", options->airframe, "Airframe file (YAML)")->required();
+  sub->add_option("--db", options->db_url, "Calibration store URL (sqlite://PATH or postgresql://...)");
+  sub->add_flag("--yes", options->yes, "Confirm that the motors may spin (otherwise asked on the terminal)");
+  sub->callback([options, &run] {
+    run = [options] {
+      const Outcome o = commission(options->session, options->airframe, options->db_url, options->yes);
+      return o.exit_code;
+    };
+  });
+}
+
+}  // namespace timerig::cli

@@ -1,0 +1,5 @@
+timerig_add_test_suite(actuator_tests
+  SOURCES
+    test_mock_motor.cpp
+  LIBS timerig_commission
+  LABELS actuator)
