@@ -46,7 +46,8 @@ void confirm(const config::Airframe& af, bool yes) {
     throw BadInput(fmt::format("commission: {} motor(s) of '{}' will spin up to throttle {:.2f}; confirm with --yes",
                                af.motors().size(), af.name(), af.limits().throttle_max));
   }
-  fmt::print(stderr, "{} motor(s) of '{}' will spin up to throttle {:.2f}. Propellers removed or airframe secured? [y/N] ",
+  fmt::print(stderr,
+             "{} motor(s) of '{}' will spin up to throttle {:.2f}. Propellers removed or airframe secured? [y/N] ",
              af.motors().size(), af.name(), af.limits().throttle_max);
   std::string answer;
   std::getline(std::cin, answer);
@@ -122,8 +123,8 @@ Outcome commission(const SessionOptions& session_options, const std::string& air
 DemoStepResult commission_demo_step(const DemoOptions& options) {
   // The demo runs on a simulated bench only when it is one; a real bench still asks.
   const bool simulated = config::Bench::load(options.session.bench_path).fully_simulated();
-  const std::string db = options.db_url.empty() ? "sqlite://" + options.session.out_dir + "/calibration.sqlite"
-                                                : options.db_url;
+  const std::string db =
+      options.db_url.empty() ? "sqlite://" + options.session.out_dir + "/calibration.sqlite" : options.db_url;
   const Outcome o = commission(options.session, options.airframe_path, db, simulated);
   return {commission::kProcedureName, o.record_path, o.summary, o.exit_code};
 }

@@ -409,9 +409,9 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
     const bool completed = rec.phase(fmt::format("motor {} ({})", motor.position, motor.serial), clock_s, [&] {
       run = ctl.run_motor(k, plan);
       if (run.abort_reason) {
-        throw DeviceError(fmt::format("motor {} ({}): {}; zero throttle commanded", motor.position, motor.serial,
-                                      *run.abort_reason),
-                          /*lost=*/true);
+        throw DeviceError(
+            fmt::format("motor {} ({}): {}; zero throttle commanded", motor.position, motor.serial, *run.abort_reason),
+            /*lost=*/true);
       }
     });
     mj["max_current_a"] = run.max_current_a;
@@ -451,7 +451,8 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
                      .value = e->value * 1e3,
                      .unit = "ms",
                      .uncertainty = e->sigma * 1e3,
-                     .description = fmt::format("{} of motor {} ({})", name, motor.serial, mj["rpm_source"].get<std::string>())});
+                     .description =
+                         fmt::format("{} of motor {} ({})", name, motor.serial, mj["rpm_source"].get<std::string>())});
         json cal = {{"kind", "actuator_unit"},
                     {"key", motor.serial},
                     {"model", airframe.model()},
@@ -475,8 +476,8 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
                                 fmt::format("{} ({}) steps up", motor.position, motor.serial), primary_steps, primary,
                                 true, from_tacho));
       plots.push_back(step_plot(fmt::format("commission-{}-down", motor.serial),
-                                fmt::format("{} ({}) steps down", motor.position, motor.serial), primary_steps,
-                                primary, false, from_tacho));
+                                fmt::format("{} ({}) steps down", motor.position, motor.serial), primary_steps, primary,
+                                false, from_tacho));
     } catch (const BadInput& e) {
       mj["status"] = "fit_failed";
       mj["reason"] = e.what();

@@ -50,8 +50,8 @@ StepPlan load_step_plan(const config::Airframe& airframe) {
     const double hi = lim.throttle_max - plan.step;
     if (hi < lo) {
       const auto& where = node ? *node : airframe.root();
-      where.fail("step", fmt::format("a step that fits between throttle_min {} and throttle_max {}",
-                                     lim.throttle_min, lim.throttle_max));
+      where.fail("step", fmt::format("a step that fits between throttle_min {} and throttle_max {}", lim.throttle_min,
+                                     lim.throttle_max));
     }
     plan.operating_points = {lo, 0.5 * (lo + hi), hi};
   }
