@@ -88,8 +88,13 @@ Outcome commission(const SessionOptions& session_options, const std::string& air
   if (store) {
     rec.results()["moved_since_last"] = commission::moved_since_last(*store, rec.results()["calibration"]);
   }
+  // The record is on disk before the store sees it: a store failure loses no measurement.
   Outcome out;
   out.record_path = write_outputs(rec, *session);
+  std::optional<calibration::ImportResult> imported;
+  if (store) {
+    imported = store->import_record(rec.to_json());
+  }
   std::size_t ok = 0;
   for (const auto& m : rec.results()["motors"]) {
     if (m["status"] == "ok") {
@@ -100,10 +105,9 @@ Outcome commission(const SessionOptions& session_options, const std::string& air
     }
   }
   if (store) {
-    const auto imported = store->import_record(rec.to_json());
     if (!session->quiet()) {
-      fmt::print("calibration store ({}): {} value(s) of {} unit(s)\n", store->backend(), imported.values_stored,
-                 imported.keys.size());
+      fmt::print("calibration store ({}): {} value(s) of {} unit(s)\n", store->backend(), imported->values_stored,
+                 imported->keys.size());
       for (const auto& m : rec.results()["moved_since_last"]) {
         fmt::print("moved since last commissioning: {} ({}) {} {:.2f} -> {:.2f} ({:+.1f} %)\n",
                    m["key"].get<std::string>(), m["position"].get<std::string>(), m["quantity"].get<std::string>(),

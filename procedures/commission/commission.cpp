@@ -19,6 +19,7 @@
 #include "procedures/commission/fopdt_fit.hpp"
 #include "procedures/commission/rpm_series.hpp"
 #include "procedures/commission/step_plan.hpp"
+#include "procedures/commission/unit_history.hpp"
 
 namespace timerig::commission {
 
@@ -30,18 +31,10 @@ using nlohmann::json;
 constexpr Duration kCommandPeriod = milliseconds(10);  // RawCommand rate: ESCs disarm without a stream
 constexpr Duration kZeroHold = milliseconds(500);      // zero throttle is repeated this long after an abort
 
-// The CAN side of the bench and the simulated ESCs behind it.
-struct Hardware {
-  std::unique_ptr<can::CanBus> bus;
-  std::vector<std::unique_ptr<can::mock::MockEsc>> mock_escs;
-  std::vector<std::unique_ptr<can::tacho::EdgeSource>> tachos;  // per motor; null without a tachometer
-  std::vector<int> blades;
-  std::uint8_t local_node_id = 127;
-  std::string rpm_source = "esc_telemetry";
-};
+}  // namespace
 
-Hardware open_hardware(Session& session, const config::Airframe& airframe) {
-  Hardware hw;
+CommissionHardware open_hardware(Session& session, const config::Airframe& airframe) {
+  CommissionHardware hw;
   const auto& can_dev = session.bench().device("can");
   can_dev.node.expect_keys({"driver", "interface", "node_id", "bitrate", "mock"});
   hw.local_node_id = static_cast<std::uint8_t>(can_dev.node.integer_or("node_id", 127, config::Range::between(1, 127)));
@@ -93,6 +86,10 @@ Hardware open_hardware(Session& session, const config::Airframe& airframe) {
   }
   return hw;
 }
+
+namespace {
+
+using Hardware = CommissionHardware;
 
 struct StepRecord {
   HostTime command;
@@ -367,8 +364,17 @@ json step_plot(const std::string& id, const std::string& title, const std::vecto
 }  // namespace
 
 record::Record run_commission(Session& session, const config::Airframe& airframe) {
+  CommissionHardware hw = open_hardware(session, airframe);
+  return run_commission(session, airframe, hw);
+}
+
+calibration::ImportResult store_results(calibration::Store& store, record::Record& record) {
+  record.results()["moved_since_last"] = moved_since_last(store, record.results()["calibration"]);
+  return store.import_record(record.to_json());
+}
+
+record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw) {
   const StepPlan plan = load_step_plan(airframe);
-  Hardware hw = open_hardware(session, airframe);
   record::Record rec(kProcedureName, kProcedureVersion, session.provenance());
   rec.provenance().backends["can"] = hw.bus->name();
   rec.subject() = {"airframe", airframe.model(), airframe.name()};
@@ -426,9 +432,17 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
     try {
       const auto held = first_of_each_hold(run.telemetry);
       const auto tel_steps = steps_from(run, &held, nullptr);
-      const FopdtFit tel_fit = fit_fopdt(tel_steps);
-      mj["telemetry_fit"] = fit_json(tel_fit, "esc_telemetry");
-      FopdtFit primary = tel_fit;
+      std::optional<FopdtFit> tel_fit;
+      try {
+        tel_fit = fit_fopdt(tel_steps);
+        mj["telemetry_fit"] = fit_json(*tel_fit, "esc_telemetry");
+      } catch (const BadInput& e) {
+        if (!hw.tachos[k]) {
+          throw;
+        }
+        mj["telemetry_fit"] = {{"source", "esc_telemetry"}, {"error", e.what()}};  // too coarse for this motor
+      }
+      FopdtFit primary;
       std::vector<StepData> primary_steps = tel_steps;
       bool from_tacho = false;
       if (hw.tachos[k]) {
@@ -437,10 +451,14 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
         primary = fit_fopdt(primary_steps);
         from_tacho = true;
         mj["tachometer_fit"] = fit_json(primary, "tachometer");
-        // The telemetry's dead time is the motor's plus the ESC's sample-to-message delay.
-        const Estimate latency{tel_fit.dead_time.value - primary.dead_time.value,
-                               std::hypot(tel_fit.dead_time.sigma, primary.dead_time.sigma)};
-        mj["telemetry_latency_ms"] = estimate_json(latency, 1e3);
+        if (tel_fit) {
+          // The telemetry's dead time is the motor's plus the ESC's sample-to-message delay.
+          const Estimate latency{tel_fit->dead_time.value - primary.dead_time.value,
+                                 std::hypot(tel_fit->dead_time.sigma, primary.dead_time.sigma)};
+          mj["telemetry_latency_ms"] = estimate_json(latency, 1e3);
+        }
+      } else {
+        primary = *tel_fit;
       }
       mj["rpm_source"] = from_tacho ? "tachometer" : "esc_telemetry";
       const std::map<std::string, const Estimate*> quantities = {

@@ -10,10 +10,16 @@
 // zero throttle at once. A fault ends that motor's run (the record says what happened and why) and
 // the others still run; a stop request ends the whole session.
 
+#include <memory>
 #include <string>
+#include <vector>
 
+#include "calibration/store.hpp"
 #include "core/config/airframe.hpp"
 #include "core/record/record.hpp"
+#include "drivers/can/can_bus.hpp"
+#include "drivers/can/mock/mock_esc.hpp"
+#include "drivers/can/tacho/edge_source.hpp"
 #include "procedures/session.hpp"
 
 namespace timerig::commission {
@@ -21,9 +27,29 @@ namespace timerig::commission {
 inline constexpr const char* kProcedureName = "commission";
 inline constexpr const char* kProcedureVersion = "1.0";
 
-/// Runs the commissioning of `airframe` on the session's CAN bus. The caller has obtained the
-/// operator's confirmation. Bad input (a motor without a `mock:` block on a simulated bus, a
-/// CAN section with unknown keys) raises BadInput/ConfigError before any motor turns.
+/// The CAN side of the bench: the bus, the simulated ESCs behind a mock bus (ground truth for
+/// tests), and each motor's tachometer edge input (null without one).
+struct CommissionHardware {
+  std::unique_ptr<can::CanBus> bus;
+  std::vector<std::unique_ptr<can::mock::MockEsc>> mock_escs;
+  std::vector<std::unique_ptr<can::tacho::EdgeSource>> tachos;
+  std::vector<int> blades;
+  std::uint8_t local_node_id = 127;
+  std::string rpm_source = "esc_telemetry";
+};
+
+/// Opens the bench's `can:` device (driver mock or socketcan; keys interface, node_id, bitrate)
+/// and, on a mock bus, one simulated ESC per motor from its `mock:` block. The airframe's
+/// `tacho: {first_channel: N}` puts motor k's photodiode on rig input N + k. Bad input raises
+/// ConfigError/BadInput before any motor turns.
+CommissionHardware open_hardware(Session& session, const config::Airframe& airframe);
+
+/// Runs the commissioning of `airframe`. The caller has obtained the operator's confirmation.
+record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw);
 record::Record run_commission(Session& session, const config::Airframe& airframe);
+
+/// Adds `results.moved_since_last` (units whose values moved past the store's drift tolerance since
+/// their last commissioning), then imports the record's per-unit values. Returns what was imported.
+calibration::ImportResult store_results(calibration::Store& store, record::Record& record);
 
 }  // namespace timerig::commission
