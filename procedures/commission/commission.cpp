@@ -123,6 +123,7 @@ class Controller {
     const auto levels = plan.levels();
     motor_started_ = rt_.now();
     last_telemetry_ = std::nullopt;
+    over_current_ = std::nullopt;
     current_ = {&run, k};
     for (std::size_t j = 0; j < levels.size() && !run.abort_reason; ++j) {
       const double level = std::clamp(levels[j], airframe_.limits().throttle_min, airframe_.limits().throttle_max);
@@ -193,12 +194,13 @@ class Controller {
         return;
       }
       const auto& motor = airframe_.motors()[current_.motor];
-      current_.run->max_current_a = std::max(current_.run->max_current_a, t.current_a);
-      if (t.current_a > airframe_.limits().max_current_a) {
-        over_current_ = fmt::format("over-current: ESC node {} reports {:.1f} A (limit {:.1f} A)", t.node_id,
-                                    t.current_a, airframe_.limits().max_current_a);
-      }
+      // Only the motor under test is driven; the others are commanded zero and at most coasting down.
       if (t.node_id == motor.esc_node_id) {
+        current_.run->max_current_a = std::max(current_.run->max_current_a, t.current_a);
+        if (t.current_a > airframe_.limits().max_current_a) {
+          over_current_ = fmt::format("over-current: ESC node {} reports {:.1f} A (limit {:.1f} A)", t.node_id,
+                                      t.current_a, airframe_.limits().max_current_a);
+        }
         current_.run->telemetry.push_back({t.received, t.rpm});
         last_telemetry_ = t.received;
         last_rpm_ = t.rpm;
