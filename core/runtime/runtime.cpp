@@ -35,8 +35,18 @@ void SimRuntime::wait_until(HostTime t) {
   }
 }
 
-void RealRuntime::wait_until(HostTime t) {
-  while (!stop_requested()) {
+void SimRuntime::wait_until_even_if_stopped(HostTime t) {
+  if (world_.scheduler().now() < sim::to_sim(t)) {
+    world_.scheduler().run_until(sim::to_sim(t));
+  }
+}
+
+void RealRuntime::wait_until(HostTime t) { pass_time_until(t, /*stop_early=*/true); }
+
+void RealRuntime::wait_until_even_if_stopped(HostTime t) { pass_time_until(t, /*stop_early=*/false); }
+
+void RealRuntime::pass_time_until(HostTime t, bool stop_early) {
+  while (!(stop_early && stop_requested())) {
     const HostTime now = clock_.now();
     if (!(now < t)) {
       return;

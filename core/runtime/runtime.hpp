@@ -40,6 +40,9 @@ class Runtime {
   /// Lets time pass until `t` (returns early only when a stop was requested).
   virtual void wait_until(HostTime t) = 0;
   void wait_for(Duration d) { wait_until(now() + d); }
+  /// Lets time pass until `t` even after a stop was requested: only for the short, safe shutdown
+  /// a stop itself calls for (commanding motors to zero, closing a valve), which needs time to act.
+  virtual void wait_until_even_if_stopped(HostTime t) { wait_until(t); }
   [[nodiscard]] virtual bool simulated() const = 0;
   /// The simulated world, or nullptr on real hardware.
   [[nodiscard]] virtual sim::SimWorld* world() { return nullptr; }
@@ -59,6 +62,7 @@ class SimRuntime final : public Runtime {
   [[nodiscard]] const HostClock& clock() const override { return host_clock_; }
   [[nodiscard]] const WallClock& wall_clock() const override { return wall_; }
   void wait_until(HostTime t) override;
+  void wait_until_even_if_stopped(HostTime t) override;
   [[nodiscard]] bool simulated() const override { return true; }
   [[nodiscard]] sim::SimWorld* world() override { return &world_; }
 
@@ -85,10 +89,12 @@ class RealRuntime final : public Runtime {
   [[nodiscard]] const HostClock& clock() const override { return clock_; }
   [[nodiscard]] const WallClock& wall_clock() const override { return wall_; }
   void wait_until(HostTime t) override;
+  void wait_until_even_if_stopped(HostTime t) override;
   [[nodiscard]] bool simulated() const override { return false; }
   void add_pump(Pump pump) { pumps_.push_back(std::move(pump)); }
 
  private:
+  void pass_time_until(HostTime t, bool stop_early);
   MonotonicHostClock clock_;
   SystemWallClock wall_;
   std::vector<Pump> pumps_;

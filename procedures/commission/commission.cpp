@@ -162,7 +162,7 @@ class Controller {
     const HostTime end = rt_.now() + kZeroHold;
     while (rt_.now() < end) {
       send();
-      rt_.wait_for(kCommandPeriod);
+      rt_.wait_until_even_if_stopped(std::min(end, rt_.now() + kCommandPeriod));
       poll();
     }
   }

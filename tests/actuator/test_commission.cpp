@@ -63,10 +63,14 @@ TEST_CASE("commission: random mock airframes recover tau within 3 % and dead tim
 }
 
 namespace {
-// Four motors, the first one faulty (it runs first: settle 1.5 s, then its first step at 1.5 s).
+// Four motors, the first one faulty (when `fault` names mock keys) (it runs first: settle 1.5 s, then its first step
+// at 1.5 s).
 config::Airframe faulty_airframe(const std::string& fault, std::vector<MotorTruth>& truth) {
   std::string yaml = airframe_header("faulty", true, 1000);
-  truth = {{"F-0", 40, 70, 5, ", " + fault}, {"F-1", 30, 55, 6, ""}, {"F-2", 60, 90, 12, ""}, {"F-3", 25, 45, 2, ""}};
+  truth = {{"F-0", 40, 70, 5, fault.empty() ? "" : ", " + fault},
+           {"F-1", 30, 55, 6, ""},
+           {"F-2", 60, 90, 12, ""},
+           {"F-3", 25, 45, 2, ""}};
   for (std::size_t i = 0; i < truth.size(); ++i) {
     yaml += motor_yaml(static_cast<int>(i), truth[i], 200, 3, 4, 30);
   }
@@ -149,4 +153,24 @@ TEST_CASE("commission: levels outside the airframe's throttle limits are rejecte
       "airframe: x\nmotors:\n  - {position: a, esc_node_id: 1, serial: S, mock: {tau_up_ms: 10, tau_dwn_ms: 10}}\n";
   const auto bad = config::Airframe::parse(config::ConfigNode::from_string(typo, "typo.yaml"));
   CHECK_THROWS_WITH(commission::run_commission(session, bad), Catch::Contains("tau_dwn_ms"));
+}
+
+TEST_CASE("commission: a stop request (Ctrl-C) commands zero at once and skips the remaining motors") {
+  std::vector<MotorTruth> truth;
+  const auto airframe = faulty_airframe("", truth);  // no fault: the operator stops it
+  Session session(mock_session(14));
+  auto hw = commission::open_hardware(session, airframe);
+  session.world()->scheduler().schedule_at(SimTime::from_ns(2'000'000'000), [&] { session.runtime().request_stop(); });
+  const auto j = commission::run_commission(session, airframe, hw).to_json();
+  const auto& first = motor_result(j["results"], "F-0");
+  CHECK(first["status"] == "aborted");
+  CHECK_THAT(first["reason"].get<std::string>(), Catch::Contains("stopped by the operator"));
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    CHECK(motor_result(j["results"], truth[i].serial)["status"] == "skipped");
+  }
+  CHECK(hw.mock_escs[0]->throttle() == 0.0);
+  CHECK(hw.mock_escs[0]->model().target() == 0.0);
+  CHECK(j["outcome"] == "aborted");
+  CHECK(j["phases"][0]["ended_s"].get<double>() == Approx(2.0 + 0.5).margin(0.03));
+  CHECK(test::validate_record_json(j, "commission-stop") == 0);
 }
