@@ -109,8 +109,7 @@ struct MotorRun {
 class Controller {
  public:
   Controller(Session& session, const config::Airframe& airframe, Hardware& hw)
-      : session_(session),
-        rt_(session.runtime()),
+      : rt_(session.runtime()),
         airframe_(airframe),
         hw_(hw),
         link_(*hw.bus, hw.local_node_id),
@@ -274,7 +273,6 @@ class Controller {
     std::size_t motor = 0;
   };
 
-  Session& session_;
   Runtime& rt_;
   const config::Airframe& airframe_;
   Hardware& hw_;
