@@ -123,7 +123,10 @@ struct Commissioning {
 };
 
 struct DriftTolerance {
-  double relative = 0.15;          ///< flag a change larger than this fraction
+  double relative = 0.15;  ///< flag a change from the unit's previous value larger than this fraction
+  /// Flag a unit further than this fraction from the median of its model's other units. Wider than
+  /// `relative`: units of one model differ, which is why they are calibrated one by one.
+  double population = 0.30;
   std::size_t min_population = 3;  ///< units of a model needed before comparing against it
 };
 
@@ -169,6 +172,7 @@ class Store {
   [[nodiscard]] std::vector<nlohmann::json> all_records();
   /// The full JSON of a stored record; BadInput when unknown.
   [[nodiscard]] nlohmann::json record_json(const std::string& record_id);
+  [[nodiscard]] bool contains_record(const std::string& record_id);
   [[nodiscard]] std::size_t record_count();
   [[nodiscard]] std::size_t value_count();
   [[nodiscard]] int schema_version();
