@@ -1,12 +1,15 @@
 timerig_add_test_suite(actuator_tests
   SOURCES
     test_commission.cpp
+    test_cli_commission.cpp
     test_commission_store.cpp
     test_dronecan.cpp
     test_fopdt_fit.cpp
     test_mock_motor.cpp
   LIBS timerig_commission
   LABELS actuator)
+# The CLI test runs the built binary.
+add_dependencies(actuator_tests timerig)
 
 # SocketCAN on a real kernel interface: skipped (77) where the kernel has no CAN or no vcan0.
 add_executable(socketcan_live socketcan_live.cpp)

@@ -27,7 +27,7 @@ bool covers(const nlohmann::json& e, double truth) {
 }
 }  // namespace
 
-TEST_CASE("commission: random mock airframes recover tau within 3 % and dead time within 1 ms; 95 % intervals cover") {
+TEST_CASE("commission: random mock airframes recover tau within 3 % and dead time within 1 ms, 95 % intervals cover") {
   constexpr int kSeeds = 8;
   int intervals = 0;
   int covered = 0;
@@ -92,7 +92,7 @@ void check_others_complete(const nlohmann::json& j, const std::vector<MotorTruth
 }
 }  // namespace
 
-TEST_CASE("commission: telemetry lost mid-step aborts that motor with zero throttle; the others complete") {
+TEST_CASE("commission: telemetry lost mid-step aborts that motor with zero throttle, the others complete") {
   std::vector<MotorTruth> truth;
   const auto airframe = faulty_airframe("telemetry_loss_at_s: 2.0", truth);
   Session session(mock_session(11));

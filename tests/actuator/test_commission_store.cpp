@@ -28,7 +28,7 @@ record::Record commission_once(const std::string& yaml, std::uint64_t seed, cali
 }
 }  // namespace
 
-TEST_CASE("commission + store: two commissionings are both in the history; a changed tau is named as drift") {
+TEST_CASE("commission + store: two commissionings are both in the history, a changed tau is named as drift") {
   const auto dir = std::filesystem::temp_directory_path() / ("timerig-commission-store-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);

@@ -35,7 +35,7 @@ TEST_CASE("motor model: exact first-order response with separate up and down con
   CHECK(std::abs(t->ns() - 2'100'000'000) < 100);
 }
 
-TEST_CASE("mock ESC: follows RawCommand after its dead time; tachometer edges give the revolution speed") {
+TEST_CASE("mock ESC: follows RawCommand after its dead time, tachometer edges give the revolution speed") {
   const auto af = one_motor(
       "{tau_up_ms: 30, tau_down_ms: 60, dead_time_ms: 8, rpm_max: 20000, telemetry_hz: 100, telemetry_hold: 2, "
       "telemetry_delay_ms: 3, noise_rpm: 0}");
