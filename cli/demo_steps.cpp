@@ -7,6 +7,7 @@
 
 #include "calibration/import_folder.hpp"
 #include "cli/cli_common.hpp"
+#include "cli/cmd_commission.hpp"
 #include "core/config/airframe.hpp"
 #include "core/errors.hpp"
 #include "procedures/camera_latency/camera_latency.hpp"
@@ -84,6 +85,7 @@ std::vector<std::pair<std::string, Step>> demo_steps() {
     return result;
   });
   // The calibration store's step stays last: it stores the records the steps before it wrote.
+  steps.emplace_back("commission", commission_demo_step);
   steps.emplace_back("calibration-db", store_session_records);
   return steps;
 }

@@ -1,0 +1,55 @@
+#pragma once
+// `timerig commission`: per motor of an airframe, a series of throttle steps up and down at
+// several operating points over DroneCAN, the first-order-plus-dead-time fit of each motor's
+// response (from the optical tachometer when the airframe has one, and from ESC telemetry), and
+// one record for the airframe with per-unit tau_up, tau_down and dead time.
+//
+// Safety first: nothing spins without confirmation; every level is inside the airframe's throttle
+// limits; while a motor runs, telemetry silence longer than `telemetry_timeout_ms`, a current over
+// `max_current_a`, an ESC that does not follow its commands, or a stop request (Ctrl-C) commands
+// zero throttle at once. A fault ends that motor's run (the record says what happened and why) and
+// the others still run; a stop request ends the whole session.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "calibration/store.hpp"
+#include "core/config/airframe.hpp"
+#include "core/record/record.hpp"
+#include "drivers/can/can_bus.hpp"
+#include "drivers/can/mock/mock_esc.hpp"
+#include "drivers/can/tacho/edge_source.hpp"
+#include "procedures/session.hpp"
+
+namespace timerig::commission {
+
+inline constexpr const char* kProcedureName = "commission";
+inline constexpr const char* kProcedureVersion = "1.0";
+
+/// The CAN side of the bench: the bus, the simulated ESCs behind a mock bus (ground truth for
+/// tests), and each motor's tachometer edge input (null without one).
+struct CommissionHardware {
+  std::unique_ptr<can::CanBus> bus;
+  std::vector<std::unique_ptr<can::mock::MockEsc>> mock_escs;
+  std::vector<std::unique_ptr<can::tacho::EdgeSource>> tachos;
+  std::vector<int> blades;
+  std::uint8_t local_node_id = 127;
+  std::string rpm_source = "esc_telemetry";
+};
+
+/// Opens the bench's `can:` device (driver mock or socketcan; keys interface, node_id, bitrate)
+/// and, on a mock bus, one simulated ESC per motor from its `mock:` block. The airframe's
+/// `tacho: {first_channel: N}` puts motor k's photodiode on rig input N + k. Bad input raises
+/// ConfigError/BadInput before any motor turns.
+CommissionHardware open_hardware(Session& session, const config::Airframe& airframe);
+
+/// Runs the commissioning of `airframe`. The caller has obtained the operator's confirmation.
+record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw);
+record::Record run_commission(Session& session, const config::Airframe& airframe);
+
+/// Adds `results.moved_since_last` (units whose values moved past the store's drift tolerance since
+/// their last commissioning), then imports the record's per-unit values. Returns what was imported.
+calibration::ImportResult store_results(calibration::Store& store, record::Record& record);
+
+}  // namespace timerig::commission
