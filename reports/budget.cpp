@@ -1,0 +1,211 @@
+#include "reports/budget.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+#include "reports/record_report.hpp"
+
+namespace timerig::reports {
+
+namespace {
+constexpr double kNsPerMs = 1e6;
+constexpr std::size_t kHistogramBars = 160;
+
+nlohmann::json histogram_plot(const BudgetSpec& spec, const BudgetResult& r) {
+  // Re-bin the fine grid into bars a reader can see; y is probability density per ms.
+  const double lo = r.total.lower_ns();
+  const double hi = r.total.upper_ns();
+  const double width = std::max((hi - lo) / kHistogramBars, r.total.step_ns);
+  nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();
+  for (double edge = lo; edge < hi; edge += width) {
+    const double mass = r.total.cdf(edge + width) - r.total.cdf(edge);
+    x.push_back((edge + width / 2) / kNsPerMs);
+    y.push_back(mass / (width / kNsPerMs));
+  }
+  return {{"id", "budget-end-to-end"},
+          {"title", fmt::format("End-to-end latency of {} (convolution of {} stages)", spec.name, spec.stages.size())},
+          {"kind", "histogram"},
+          {"x_label", "latency (ms)"},
+          {"y_label", "probability density (1/ms)"},
+          {"series", nlohmann::json::array({{{"label", "end to end"}, {"x", x}, {"y", y}, {"style", "bars"}}})},
+          {"markers", nlohmann::json::array({{{"label", "p50"}, {"x", r.p50_ms}},
+                                             {{"label", "p99"}, {"x", r.p99_ms}},
+                                             {{"label", "p99.9"}, {"x", r.p999_ms}},
+                                             {{"label", "freshness budget"}, {"x", spec.freshness_budget_ms}},
+                                             {{"label", "sum of p99s"}, {"x", r.sum_of_p99_ms}}})}};
+}
+
+nlohmann::json cdf_plot(const BudgetSpec& spec, const BudgetResult& r) {
+  nlohmann::json series = nlohmann::json::array();
+  const double hi = r.total.upper_ns();
+  constexpr int kPoints = 300;
+  auto curve = [&](const std::string& label, const auto& cdf) {
+    nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();
+    for (int i = 0; i <= kPoints; ++i) {
+      const double t = hi * i / kPoints;
+      x.push_back(t / kNsPerMs);
+      y.push_back(cdf(t));
+    }
+    series.push_back({{"label", label}, {"x", x}, {"y", y}, {"style", "line"}});
+  };
+  for (const auto& s : spec.stages) {
+    curve(s.name, [&](double t) { return s.distribution->cdf(t); });
+  }
+  curve("end to end", [&](double t) { return r.total.cdf(t); });
+  return {{"id", "budget-stage-cdfs"},
+          {"title", "Cumulative distribution of each stage and of the end-to-end latency"},
+          {"kind", "line"},
+          {"x_label", "latency (ms)"},
+          {"y_label", "P(latency <= x)"},
+          {"series", series},
+          {"markers", nlohmann::json::array({{{"label", "freshness budget"}, {"x", spec.freshness_budget_ms}}})}};
+}
+}  // namespace
+
+BudgetResult compose(const BudgetSpec& spec, std::size_t grid_bins) {
+  if (spec.stages.empty()) {
+    throw BadInput(spec.file + ": a budget needs at least one stage");
+  }
+  double span = 0;
+  for (const auto& s : spec.stages) {
+    span += s.distribution->upper_ns();
+  }
+  const double step = std::max(1.0, span / static_cast<double>(std::max<std::size_t>(grid_bins, 100)));
+
+  BudgetResult r;
+  bool first = true;
+  double largest_p99 = -1;
+  for (const auto& s : spec.stages) {
+    const auto& d = *s.distribution;
+    StageSummary sum{s.name,
+                     s.source,
+                     d.describe(),
+                     d.mean_ns() / kNsPerMs,
+                     d.quantile_ns(0.5) / kNsPerMs,
+                     d.quantile_ns(0.99) / kNsPerMs,
+                     d.quantile_ns(0.999) / kNsPerMs};
+    r.sum_of_p99_ms += sum.p99_ms;
+    if (sum.p99_ms > largest_p99) {
+      largest_p99 = sum.p99_ms;
+      r.dominant_stage = s.name;
+    }
+    r.stages.push_back(sum);
+    const GridPmf g = GridPmf::from_distribution(d, step);
+    r.total = first ? g : convolve(r.total, g);
+    first = false;
+  }
+  r.mean_ms = r.total.mean_ns() / kNsPerMs;
+  r.p50_ms = r.total.quantile_ns(0.5) / kNsPerMs;
+  r.p99_ms = r.total.quantile_ns(0.99) / kNsPerMs;
+  r.p999_ms = r.total.quantile_ns(0.999) / kNsPerMs;
+  r.standoff_m = spec.speed_m_s * r.p99_ms / 1e3;
+  r.closes = r.p99_ms <= spec.freshness_budget_ms;
+  return r;
+}
+
+nlohmann::json budget_json(const BudgetSpec& spec, const BudgetResult& r) {
+  nlohmann::json stages = nlohmann::json::array();
+  for (const auto& s : r.stages) {
+    stages.push_back({{"name", s.name},
+                      {"source", s.source},
+                      {"distribution", s.description},
+                      {"mean_ms", s.mean_ms},
+                      {"p50_ms", s.p50_ms},
+                      {"p99_ms", s.p99_ms},
+                      {"p999_ms", s.p999_ms}});
+  }
+  return {{"budget", spec.name},
+          {"p50_ms", r.p50_ms},
+          {"p99_ms", r.p99_ms},
+          {"p999_ms", r.p999_ms},
+          {"mean_ms", r.mean_ms},
+          {"sum_of_p99_ms", r.sum_of_p99_ms},
+          {"dominant_stage", r.dominant_stage},
+          {"speed_m_s", spec.speed_m_s},
+          {"standoff_m", r.standoff_m},
+          {"freshness_budget_ms", spec.freshness_budget_ms},
+          {"closes", r.closes},
+          {"grid_step_ms", r.total.step_ns / kNsPerMs},
+          {"stages", stages}};
+}
+
+BaselineCheck check_baseline(const BudgetResult& result, const std::string& baseline_record, double tolerance_pct) {
+  const auto j = load_record(baseline_record);
+  const auto& results = j.at("results");
+  if (!results.contains("p99_ms") || !results.at("p99_ms").is_number()) {
+    throw BadInput(fmt::format("{}: the baseline is not a budget record (no results.p99_ms)", baseline_record));
+  }
+  BaselineCheck c;
+  c.file = baseline_record;
+  c.baseline_p99_ms = results.at("p99_ms").get<double>();
+  c.tolerance_pct = tolerance_pct;
+  c.widened_pct = c.baseline_p99_ms > 0 ? (result.p99_ms - c.baseline_p99_ms) / c.baseline_p99_ms * 100.0 : 0.0;
+  c.passed = c.widened_pct <= tolerance_pct;
+  return c;
+}
+
+record::Record budget_record(const BudgetSpec& spec, const BudgetResult& r, record::Provenance provenance,
+                             const std::optional<BaselineCheck>& baseline) {
+  record::Record rec("budget", "1.0", std::move(provenance));
+  rec.subject() = {"budget", spec.name, ""};
+  rec.measure({.name = "end_to_end_p99",
+               .value = r.p99_ms,
+               .unit = "ms",
+               .limits = {.high = spec.freshness_budget_ms, .marginal_fraction = 0.1},
+               .description = "p99 of the convolved stages against the consumer's freshness budget"});
+  rec.measure({.name = "end_to_end_p50", .value = r.p50_ms, .unit = "ms"});
+  rec.measure({.name = "end_to_end_p999", .value = r.p999_ms, .unit = "ms"});
+  rec.measure({.name = "sum_of_stage_p99s",
+               .value = r.sum_of_p99_ms,
+               .unit = "ms",
+               .description = "what adding percentiles would claim; the p99 of the sum is smaller"});
+  rec.measure({.name = "standoff", .value = r.standoff_m, .unit = "m",
+               .description = fmt::format("distance covered at {} m/s during the p99", spec.speed_m_s)});
+  if (baseline) {
+    rec.measure({.name = "p99_widening_vs_baseline",
+                 .value = baseline->widened_pct,
+                 .unit = "%",
+                 .limits = {.high = baseline->tolerance_pct},
+                 .description = fmt::format("against {} (p99 {} ms)", baseline->file, baseline->baseline_p99_ms)});
+  }
+  auto j = budget_json(spec, r);
+  j.erase("budget");
+  rec.results() = j;
+  if (baseline) {
+    rec.results()["baseline"] = {{"file", baseline->file},
+                                 {"p99_ms", baseline->baseline_p99_ms},
+                                 {"widened_pct", baseline->widened_pct},
+                                 {"tolerance_pct", baseline->tolerance_pct}};
+  }
+  rec.raw()["plots"] = nlohmann::json::array({histogram_plot(spec, r), cdf_plot(spec, r)});
+  rec.note(fmt::format("{} stages composed by convolution on a {:.4g} ms grid from {}", spec.stages.size(),
+                       r.total.step_ns / kNsPerMs, spec.file));
+  return rec;
+}
+
+std::string budget_text(const BudgetSpec& spec, const BudgetResult& r, const std::optional<BaselineCheck>& baseline) {
+  std::string out = fmt::format("budget {} ({} stages)\n", spec.name, spec.stages.size());
+  out += fmt::format("  {:<28} {:>10} {:>10} {:>10}\n", "stage", "p50 ms", "p99 ms", "p99.9 ms");
+  for (const auto& s : r.stages) {
+    out += fmt::format("  {:<28} {:>10.2f} {:>10.2f} {:>10.2f}{}\n", s.name, s.p50_ms, s.p99_ms, s.p999_ms,
+                       s.name == r.dominant_stage ? "  <- dominant" : "");
+  }
+  out += fmt::format("  {:<28} {:>10.2f} {:>10.2f} {:>10.2f}\n", "end to end (convolved)", r.p50_ms, r.p99_ms,
+                     r.p999_ms);
+  out += fmt::format("  sum of p99s {:.2f} ms vs p99 of the sum {:.2f} ms (adding percentiles overstates by {:.2f} ms)\n",
+                     r.sum_of_p99_ms, r.p99_ms, r.sum_of_p99_ms - r.p99_ms);
+  out += fmt::format("  standoff at {} m/s: {:.2f} m\n", spec.speed_m_s, r.standoff_m);
+  out += fmt::format("  freshness budget {} ms: {}\n", spec.freshness_budget_ms,
+                     r.closes ? "closes" : fmt::format("DOES NOT CLOSE (p99 over by {:.2f} ms)",
+                                                       r.p99_ms - spec.freshness_budget_ms));
+  if (baseline) {
+    out += fmt::format("  baseline p99 {:.2f} ms: widened {:+.2f} % (tolerance {} %): {}\n", baseline->baseline_p99_ms,
+                       baseline->widened_pct, baseline->tolerance_pct, baseline->passed ? "ok" : "FAIL");
+  }
+  return out;
+}
+
+}  // namespace timerig::reports
