@@ -8,6 +8,7 @@
 
 #include "core/config/config_error.hpp"
 #include "core/errors.hpp"
+#include "reports/record_report.hpp"
 
 namespace timerig::cli {
 
@@ -79,12 +80,19 @@ int guarded(const std::function<int()>& body) {
   }
 }
 
-std::string write_outputs(const record::Record& record, const Session& session) {
-  const std::string path = record.write(session.out_dir());
-  if (!session.quiet()) {
-    fmt::print("record: {}\n", path);
+std::string write_record_files(const record::Record& record, const std::string& out_dir, bool quiet) {
+  const std::string path = record.write(out_dir);
+  const std::filesystem::path p(path);
+  const std::string dir = p.parent_path().empty() ? std::string(".") : p.parent_path().string();
+  const auto report = reports::write_record_report(record.to_json(), dir, p.stem().string());
+  if (!quiet) {
+    fmt::print("record: {}\nreport: {}\n", path, report.html);
   }
   return path;
+}
+
+std::string write_outputs(const record::Record& record, const Session& session) {
+  return write_record_files(record, session.out_dir(), session.quiet());
 }
 
 int exit_code_for(const record::Record& r) {

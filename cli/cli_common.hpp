@@ -26,9 +26,13 @@ Duration parse_duration(const std::string& text, const std::string& flag);
 /// Runs a subcommand body and turns exceptions into an exit code with a one-line message on stderr.
 int guarded(const std::function<int()>& body);
 
-/// Writes a finished record into the session's --out folder (and its HTML report once the report
-/// module renders it), prints where it went unless --quiet, and returns the record's path.
+/// Writes a finished record into the session's --out folder with its HTML report and CSV beside it,
+/// prints where they went unless --quiet, and returns the record's path.
 std::string write_outputs(const record::Record& record, const Session& session);
+
+/// Writes a record and its HTML report (with the CSV of its plots) into `out_dir`; prints where
+/// they went unless `quiet`. Returns the record's path. For commands that run without a Session.
+std::string write_record_files(const record::Record& record, const std::string& out_dir, bool quiet);
 
 /// The exit code a finished record calls for.
 int exit_code_for(const record::Record& r);

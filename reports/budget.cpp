@@ -16,8 +16,9 @@ constexpr std::size_t kHistogramBars = 160;
 
 nlohmann::json histogram_plot(const BudgetSpec& spec, const BudgetResult& r) {
   // Re-bin the fine grid into bars a reader can see; y is probability density per ms.
-  const double lo = r.total.lower_ns();
-  const double hi = r.total.upper_ns();
+  // Draw the range that holds all but 1e-5 of the mass; the far tail is invisible anyway.
+  const double lo = r.total.quantile_ns(1e-5);
+  const double hi = std::max(r.total.quantile_ns(1 - 1e-5), spec.freshness_budget_ms * kNsPerMs * 1.05);
   const double width = std::max((hi - lo) / kHistogramBars, r.total.step_ns);
   nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();
   for (double edge = lo; edge < hi; edge += width) {
@@ -40,7 +41,7 @@ nlohmann::json histogram_plot(const BudgetSpec& spec, const BudgetResult& r) {
 
 nlohmann::json cdf_plot(const BudgetSpec& spec, const BudgetResult& r) {
   nlohmann::json series = nlohmann::json::array();
-  const double hi = r.total.upper_ns();
+  const double hi = std::max(r.total.quantile_ns(1 - 1e-5), spec.freshness_budget_ms * kNsPerMs * 1.05);
   constexpr int kPoints = 300;
   auto curve = [&](const std::string& label, const auto& cdf) {
     nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();

@@ -42,6 +42,26 @@ std::string value_html(const json& v) {
   if (v.is_boolean()) {
     return v.get<bool>() ? "yes" : "no";
   }
+  // A list of like records (stages, windows) reads best as a table of its own.
+  if (v.is_array() && !v.empty() && v.front().is_object()) {
+    std::vector<std::string> cols;
+    for (const auto& [k, _] : v.front().items()) {
+      cols.push_back(k);
+    }
+    std::string t = "<table><tr>";
+    for (const auto& c : cols) {
+      t += "<th>" + escape(c) + "</th>";
+    }
+    t += "</tr>";
+    for (const auto& row : v) {
+      t += "<tr>";
+      for (const auto& c : cols) {
+        t += "<td>" + (row.is_object() && row.contains(c) ? value_html(row.at(c)) : std::string{}) + "</td>";
+      }
+      t += "</tr>";
+    }
+    return t + "</table>";
+  }
   // Small objects read better as text; large ones go into a preformatted block.
   const std::string dumped = v.dump(v.size() > 6 ? 2 : -1);
   return v.size() > 6 ? "<pre>" + escape(dumped) + "</pre>" : "<code>" + escape(dumped) + "</code>";

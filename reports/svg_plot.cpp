@@ -138,14 +138,39 @@ std::string axes(const Frame& f, const std::string& title, const std::string& xl
   return out;
 }
 
-std::string legend(const std::vector<Series>& series, const Frame& f) {
+struct LegendLayout {
+  std::vector<std::pair<double, double>> at;  // (x, y) of each entry's swatch
+  int rows = 0;
+};
+
+// Legend entries flow left to right under the title and wrap, so many series never overlap it.
+LegendLayout layout_legend(const std::vector<Series>& series, double left, double right_edge) {
+  LegendLayout l;
+  if (series.size() < 2 && (series.empty() || series[0].label.empty())) {
+    return l;
+  }
+  double x = left;
+  l.rows = 1;
+  for (const auto& s : series) {
+    const double w = 22 + 6.5 * static_cast<double>(s.label.size());
+    if (x + w > right_edge && x > left) {
+      x = left;
+      ++l.rows;
+    }
+    l.at.emplace_back(x, 26.0 + 14.0 * (l.rows - 1));
+    x += w;
+  }
+  return l;
+}
+
+std::string legend(const std::vector<Series>& series, const LegendLayout& l) {
   std::string out;
-  double x = f.width - f.right - 10;
-  for (std::size_t i = series.size(); i-- > 0;) {
-    const double w = 14 + 7.0 * static_cast<double>(series[i].label.size());
-    x -= w;
-    out += fmt::format(R"(<rect x="{:.1f}" y="8" width="10" height="10" fill="{}"/>)", x, kPalette[i % kPaletteSize]);
-    out += fmt::format(R"(<text x="{:.1f}" y="17" font-size="11">{}</text>)", x + 13, escape(series[i].label));
+  for (std::size_t i = 0; i < l.at.size(); ++i) {
+    const auto [x, y] = l.at[i];
+    out += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="10" height="10" fill="{}"/>)", x, y,
+                       kPalette[i % kPaletteSize]);
+    out += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="11">{}</text>)", x + 13, y + 9,
+                       escape(series[i].label));
   }
   return out;
 }
@@ -333,6 +358,8 @@ std::string render_plot_svg(const nlohmann::json& plot, SvgSize size) {
   }
   Frame f{x0, x1, y0, y1};
   f.width = size.width;
+  const LegendLayout leg = kind == "timing" ? LegendLayout{} : layout_legend(series, f.left, f.width - f.right);
+  f.top = 34 + 14.0 * leg.rows;
   f.height = kind == "timing" ? std::max(160, 40 + 60 * static_cast<int>(series.size())) : size.height;
 
   std::string body;
@@ -363,7 +390,7 @@ std::string render_plot_svg(const nlohmann::json& plot, SvgSize size) {
       }
     }
     body += markers_svg(markers, f);
-    body += legend(series, f);
+    body += legend(series, leg);
   }
   return fmt::format(
       R"(<svg id="plot-{}" class="plot plot-{}" xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" role="img" aria-label="{}">{}</svg>)",
