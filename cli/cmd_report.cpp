@@ -23,8 +23,8 @@ nlohmann::json history_for(const nlohmann::json& record, const nlohmann::json& a
   const auto cal = record.value("results", nlohmann::json::object()).value("calibration", nlohmann::json::array());
   for (const auto& plot : all_history) {
     for (const auto& v : cal) {
-      const auto id = reports::safe_id("history-" + v.value("key", std::string{}) + "-" +
-                                       v.value("quantity", std::string{}));
+      const auto id =
+          reports::safe_id("history-" + v.value("key", std::string{}) + "-" + v.value("quantity", std::string{}));
       if (plot.value("id", std::string{}) == id) {
         mine.push_back(plot);
         break;
@@ -54,8 +54,8 @@ void register_report(CLI::App& app, Runner& run) {
           records.push_back(reports::load_record(path));
         }
         const auto history = reports::history_plots(records);
-        const fs::path index_dir = options->out.empty() ? fs::path(options->records.front()).parent_path()
-                                                        : fs::path(options->out);
+        const fs::path index_dir =
+            options->out.empty() ? fs::path(options->records.front()).parent_path() : fs::path(options->out);
         const bool with_index = records.size() > 1;
         std::vector<reports::IndexEntry> entries;
         for (std::size_t i = 0; i < records.size(); ++i) {
@@ -66,12 +66,13 @@ void register_report(CLI::App& app, Runner& run) {
           if (with_index) {
             extras.index_href = fs::relative(index_dir / "index.html", dir.empty() ? "." : dir).generic_string();
           }
-          const auto files = reports::write_record_report(records[i], dir.empty() ? "." : dir.string(),
-                                                          src.stem().string(), extras);
+          const auto files =
+              reports::write_record_report(records[i], dir.empty() ? "." : dir.string(), src.stem().string(), extras);
           if (!verbosity().quiet) {
             fmt::print("report: {}\n", files.html);
           }
-          entries.push_back({records[i], fs::relative(files.html, index_dir.empty() ? "." : index_dir).generic_string()});
+          entries.push_back(
+              {records[i], fs::relative(files.html, index_dir.empty() ? "." : index_dir).generic_string()});
         }
         if (with_index) {
           const fs::path index = (index_dir.empty() ? fs::path(".") : index_dir) / "index.html";

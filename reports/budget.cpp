@@ -163,7 +163,9 @@ record::Record budget_record(const BudgetSpec& spec, const BudgetResult& r, reco
                .value = r.sum_of_p99_ms,
                .unit = "ms",
                .description = "what adding percentiles would claim; the p99 of the sum is smaller"});
-  rec.measure({.name = "standoff", .value = r.standoff_m, .unit = "m",
+  rec.measure({.name = "standoff",
+               .value = r.standoff_m,
+               .unit = "m",
                .description = fmt::format("distance covered at {} m/s during the p99", spec.speed_m_s)});
   if (baseline) {
     rec.measure({.name = "p99_widening_vs_baseline",
@@ -194,14 +196,15 @@ std::string budget_text(const BudgetSpec& spec, const BudgetResult& r, const std
     out += fmt::format("  {:<28} {:>10.2f} {:>10.2f} {:>10.2f}{}\n", s.name, s.p50_ms, s.p99_ms, s.p999_ms,
                        s.name == r.dominant_stage ? "  <- dominant" : "");
   }
-  out += fmt::format("  {:<28} {:>10.2f} {:>10.2f} {:>10.2f}\n", "end to end (convolved)", r.p50_ms, r.p99_ms,
-                     r.p999_ms);
-  out += fmt::format("  sum of p99s {:.2f} ms vs p99 of the sum {:.2f} ms (adding percentiles overstates by {:.2f} ms)\n",
-                     r.sum_of_p99_ms, r.p99_ms, r.sum_of_p99_ms - r.p99_ms);
+  out +=
+      fmt::format("  {:<28} {:>10.2f} {:>10.2f} {:>10.2f}\n", "end to end (convolved)", r.p50_ms, r.p99_ms, r.p999_ms);
+  out +=
+      fmt::format("  sum of p99s {:.2f} ms vs p99 of the sum {:.2f} ms (adding percentiles overstates by {:.2f} ms)\n",
+                  r.sum_of_p99_ms, r.p99_ms, r.sum_of_p99_ms - r.p99_ms);
   out += fmt::format("  standoff at {} m/s: {:.2f} m\n", spec.speed_m_s, r.standoff_m);
-  out += fmt::format("  freshness budget {} ms: {}\n", spec.freshness_budget_ms,
-                     r.closes ? "closes" : fmt::format("DOES NOT CLOSE (p99 over by {:.2f} ms)",
-                                                       r.p99_ms - spec.freshness_budget_ms));
+  out += fmt::format(
+      "  freshness budget {} ms: {}\n", spec.freshness_budget_ms,
+      r.closes ? "closes" : fmt::format("DOES NOT CLOSE (p99 over by {:.2f} ms)", r.p99_ms - spec.freshness_budget_ms));
   if (baseline) {
     out += fmt::format("  baseline p99 {:.2f} ms: widened {:+.2f} % (tolerance {} %): {}\n", baseline->baseline_p99_ms,
                        baseline->widened_pct, baseline->tolerance_pct, baseline->passed ? "ok" : "FAIL");

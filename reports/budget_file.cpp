@@ -44,8 +44,9 @@ stats::DistributionPtr stage_from_record(const std::string& path, const std::str
     const std::string u = unit.empty() ? unit_from_label(plot.value("x_label", std::string{})) : unit;
     const double scale = unit_scale_ns(u);
     if (scale == 0.0) {
-      throw BadInput(fmt::format("{}: plot '{}': cannot tell the latency unit from x_label \"{}\"; add unit: ms|us|ns|s",
-                                 path, plot.value("id", std::string{}), plot.value("x_label", std::string{})));
+      throw BadInput(
+          fmt::format("{}: plot '{}': cannot tell the latency unit from x_label \"{}\"; add unit: ms|us|ns|s", path,
+                      plot.value("id", std::string{}), plot.value("x_label", std::string{})));
     }
     const auto& s = plot.at("series").at(0);
     std::vector<double> centres, counts;

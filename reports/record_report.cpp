@@ -154,8 +154,8 @@ std::string phases_table(const json& phases) {
 std::string provenance_table(const json& r) {
   std::vector<std::pair<std::string, std::string>> rows = {
       {"record id", str(r, "record_id")},
-      {"procedure", str(r.value("procedure", json::object()), "name") + " " +
-                        str(r.value("procedure", json::object()), "version")},
+      {"procedure",
+       str(r.value("procedure", json::object()), "name") + " " + str(r.value("procedure", json::object()), "version")},
       {"bench", str(r.value("bench", json::object()), "name")},
       {"bench file", str(r.value("bench", json::object()), "file")},
       {"subject", str(r.value("subject", json::object()), "kind") + ": " +
@@ -171,7 +171,8 @@ std::string provenance_table(const json& r) {
       {"ended (UTC)", str(r, "ended_utc")},
       {"partial", r.value("partial", false) ? "yes: only part of the data is here" : "no"},
   };
-  for (const auto& [kind, backend] : r.value("backends", json::object()).items()) {
+  const json backends = r.value("backends", json::object());
+  for (const auto& [kind, backend] : backends.items()) {
     rows.emplace_back("backend: " + kind, backend.is_string() ? backend.get<std::string>() : backend.dump());
   }
   std::string out = "<table id=\"provenance\">\n";

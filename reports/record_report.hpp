@@ -18,8 +18,8 @@ struct ReportFiles {
 /// Extra views drawn after the record's own (e.g. the per-unit history of its calibration values).
 struct ReportExtras {
   nlohmann::json plots = nlohmann::json::array();
-  std::string csv_name;     ///< link to the CSV beside the page, when written
-  std::string index_href;   ///< link back to an index page, when there is one
+  std::string csv_name;    ///< link to the CSV beside the page, when written
+  std::string index_href;  ///< link back to an index page, when there is one
 };
 
 std::string render_record_html(const nlohmann::json& record, const ReportExtras& extras = {});

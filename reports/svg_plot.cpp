@@ -58,8 +58,9 @@ std::vector<Series> read_series(const nlohmann::json& plot, const std::string& w
     if (!s.is_object() || !s.contains("label") || !s.contains("x") || !s.contains("y")) {
       throw BadInput(w + ": a series needs 'label', 'x' and 'y'");
     }
-    Series ser{s.at("label").get<std::string>(), s.value("style", std::string{}), numbers(s, "x", w), numbers(s, "y", w),
-               numbers(s, "lower", w), numbers(s, "upper", w)};
+    Series ser{
+        s.at("label").get<std::string>(), s.value("style", std::string{}), numbers(s, "x", w), numbers(s, "y", w),
+        numbers(s, "lower", w),           numbers(s, "upper", w)};
     if (ser.x.size() != ser.y.size()) {
       throw BadInput(fmt::format("{}: 'x' has {} values but 'y' has {}", w, ser.x.size(), ser.y.size()));
     }
@@ -133,8 +134,9 @@ std::string axes(const Frame& f, const std::string& title, const std::string& xl
   }
   out += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="12" text-anchor="middle">{}</text>)",
                      (f.left + f.width - f.right) / 2, f.height - 10.0, escape(xl));
-  out += fmt::format(R"svg(<text transform="translate(16,{:.1f}) rotate(-90)" font-size="12" text-anchor="middle">{}</text>)svg",
-                     (f.top + f.height - f.bottom) / 2, escape(yl));
+  out += fmt::format(
+      R"svg(<text transform="translate(16,{:.1f}) rotate(-90)" font-size="12" text-anchor="middle">{}</text>)svg",
+      (f.top + f.height - f.bottom) / 2, escape(yl));
   return out;
 }
 
@@ -169,8 +171,8 @@ std::string legend(const std::vector<Series>& series, const LegendLayout& l) {
     const auto [x, y] = l.at[i];
     out += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="10" height="10" fill="{}"/>)", x, y,
                        kPalette[i % kPaletteSize]);
-    out += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="11">{}</text>)", x + 13, y + 9,
-                       escape(series[i].label));
+    out +=
+        fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="11">{}</text>)", x + 13, y + 9, escape(series[i].label));
   }
   return out;
 }
@@ -186,7 +188,8 @@ std::string polyline(const Series& s, const Frame& f, const char* color, bool st
     prev_y = f.py(s.y[i]);
     pts += fmt::format("{:.1f},{:.1f} ", f.px(s.x[i]), prev_y);
   }
-  return fmt::format(R"(<polyline class="series" fill="none" stroke="{}" stroke-width="1.6" points="{}"/>)", color, pts);
+  return fmt::format(R"(<polyline class="series" fill="none" stroke="{}" stroke-width="1.6" points="{}"/>)", color,
+                     pts);
 }
 
 std::string band(const Series& s, const Frame& f, const char* color) {
@@ -393,7 +396,7 @@ std::string render_plot_svg(const nlohmann::json& plot, SvgSize size) {
     body += legend(series, leg);
   }
   return fmt::format(
-      R"(<svg id="plot-{}" class="plot plot-{}" xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" role="img" aria-label="{}">{}</svg>)",
+      R"(<svg id="plot-{}" class="plot plot-{}" width="{}" height="{}" viewBox="0 0 {} {}" role="img" aria-label="{}">{}</svg>)",
       safe_id(id), kind, f.width, f.height, f.width, f.height, escape(plot.at("title").get<std::string>()), body);
 }
 

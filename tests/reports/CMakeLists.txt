@@ -1,0 +1,20 @@
+timerig_add_test_suite(reports_tests
+  SOURCES
+    test_budget.cpp
+    test_record_report.cpp
+  LIBS timerig_reports
+  LABELS reports)
+
+# The report pages in headless Chromium: no console errors, the expected SVG plots, and a
+# screenshot written into the build tree as a CI artifact. Skipped (77) when chromium is absent.
+add_test(NAME "reports: pages render in headless chromium"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chromium_check.sh $<TARGET_FILE:timerig> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/artifacts/reports)
+set_tests_properties("reports: pages render in headless chromium" PROPERTIES SKIP_RETURN_CODE 77 LABELS reports
+                     TIMEOUT 240 RESOURCE_LOCK chromium)
+
+# The budget subcommand end to end: text and --json output, exit 1 when the budget does not close
+# or the p99 widened past the baseline's tolerance, exit 2 with file:line:key on a bad file.
+add_test(NAME "cli: budget"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_budget.sh $<TARGET_FILE:timerig> ${CMAKE_SOURCE_DIR})
+set_tests_properties("cli: budget" PROPERTIES LABELS "reports;cli" TIMEOUT 120)
