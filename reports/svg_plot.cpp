@@ -113,24 +113,36 @@ void widen(double& lo, double& hi) {
 
 std::size_t stride_for(std::size_t n) { return n > kMaxDrawnPoints ? (n + kMaxDrawnPoints - 1) / kMaxDrawnPoints : 1; }
 
+/// Tick labels with enough digits that neighbours differ (1.25e+07 vs 1.2500012e+07).
+std::string tick_label(double t, const std::vector<double>& all) {
+  const double step = all.size() > 1 ? std::abs(all[1] - all[0]) : 0.0;
+  int digits = 4;
+  if (step > 0 && t != 0) {
+    digits = std::clamp(static_cast<int>(std::ceil(std::log10(std::abs(t) / step))) + 1, 4, 12);
+  }
+  return format_number(t, digits);
+}
+
 std::string axes(const Frame& f, const std::string& title, const std::string& xl, const std::string& yl) {
   std::string out;
   out += fmt::format(R"(<text x="{}" y="20" font-size="15" font-weight="bold">{}</text>)", f.left, escape(title));
   out += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="none" stroke="#999"/>)",
                      f.left, f.top, f.width - f.left - f.right, f.height - f.top - f.bottom);
-  for (const double t : ticks(f.x0, f.x1)) {
+  const auto xt = ticks(f.x0, f.x1);
+  for (const double t : xt) {
     const double x = f.px(t);
     out += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#eee"/>)", x, f.top,
                        f.height - f.bottom);
     out += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="11" text-anchor="middle">{}</text>)", x,
-                       f.height - f.bottom + 15, format_number(t));
+                       f.height - f.bottom + 15, tick_label(t, xt));
   }
-  for (const double t : ticks(f.y0, f.y1, 5)) {
+  const auto yt = ticks(f.y0, f.y1, 5);
+  for (const double t : yt) {
     const double y = f.py(t);
     out += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{2:.1f}" y2="{1:.1f}" stroke="#eee"/>)", f.left, y,
                        f.width - f.right);
     out += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="11" text-anchor="end">{}</text>)", f.left - 5, y + 4,
-                       format_number(t));
+                       tick_label(t, yt));
   }
   out += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="12" text-anchor="middle">{}</text>)",
                      (f.left + f.width - f.right) / 2, f.height - 10.0, escape(xl));

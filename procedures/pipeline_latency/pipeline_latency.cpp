@@ -1,0 +1,114 @@
+#include "procedures/pipeline_latency/pipeline_latency.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/errors.hpp"
+#include "core/progress/progress.hpp"
+#include "core/stats/latency_histogram.hpp"
+#include "procedures/conditions/conditions.hpp"
+#include "procedures/conditions/mock_pipeline.hpp"
+
+namespace timerig::procedures {
+
+namespace {
+nlohmann::json histogram_plot(const stats::LatencyHistogram& h) {
+  // Re-bin the log-linear buckets onto ~120 linear bars between p0.01 and max for the picture.
+  const double lo = h.quantile_ns(0.0001);
+  const double hi = static_cast<double>(h.max_ns());
+  const double width = std::max(1.0, (hi - lo) / 120.0);
+  std::vector<double> counts(121, 0.0);
+  for (const auto& b : h.buckets_json()) {
+    const double centre = b[0].get<double>() + b[1].get<double>() / 2;
+    const auto i = static_cast<std::size_t>(std::clamp((centre - lo) / width, 0.0, 120.0));
+    counts[i] += b[2].get<double>();
+  }
+  nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    x.push_back((lo + (static_cast<double>(i) + 0.5) * width) * 1e-6);
+    y.push_back(counts[i]);
+  }
+  return {{"id", "pipeline-latency-histogram"},
+          {"title", "Pipeline latency (t_publish - t_measure)"},
+          {"kind", "histogram"},
+          {"x_label", "latency (ms)"},
+          {"y_label", "messages"},
+          {"series", nlohmann::json::array({{{"label", "messages"}, {"x", x}, {"y", y}}})},
+          {"markers", nlohmann::json::array({{{"label", "p50"}, {"x", h.quantile_ns(0.5) * 1e-6}},
+                                             {{"label", "p99"}, {"x", h.quantile_ns(0.99) * 1e-6}},
+                                             {{"label", "p99.9"}, {"x", h.quantile_ns(0.999) * 1e-6}}})}};
+}
+}  // namespace
+
+record::Record run_pipeline_latency(Session& session, const PipelineLatencyOptions& options) {
+  if (session.world() == nullptr) {
+    throw BadInput(session.bench().file() + ": pipeline-latency runs on a simulated bench (mock pipeline)");
+  }
+  record::Record rec("pipeline-latency", "1.0", session.provenance());
+  rec.subject() = {"pipeline", session.bench().name(), ""};
+  auto& rt = session.runtime();
+  const std::string started = rt.wall_clock().utc_iso();
+  const auto clock = [&session] { return session.elapsed_s(); };
+
+  conditions::PipelineConfig config;
+  rec.phase("configure", clock, [&] { config = conditions::pipeline_from_bench(session.bench()); });
+  conditions::ConditionsScope scope(session);
+  const Duration duration = options.duration.value_or(scope.endurance() ? seconds(3600) : seconds(60));
+
+  stats::LatencyHistogram total;
+  std::uint64_t messages = 0;
+  const HostTime start = rt.now();
+  const HostTime end = start + duration;
+  conditions::MockLatencyPipeline pipeline(*session.world(), config, scope.mock_traffic(),
+                                           [&](const conditions::Delivery& d) {
+                                             const Duration latency = d.published - d.measured;
+                                             total.add(latency);
+                                             // Stragglers published after the run still count in the
+                                             // total, but would make a short, biased last window.
+                                             if (d.published < end) {
+                                               scope.observe(d.published, latency);
+                                             }
+                                             ++messages;
+                                           });
+  rec.phase("run", clock, [&] {
+    Progress progress("pipeline-latency", to_seconds(duration), session.interactive(), session.quiet());
+    pipeline.run_until(sim::to_sim(start + duration));
+    // Step in one-second slices so progress shows and a stop request is honoured.
+    for (HostTime t = start; t < start + duration && !rt.stop_requested();) {
+      t = std::min(t + seconds(1), start + duration);
+      rt.wait_until(t);
+      progress.update(to_seconds(t - start), fmt::format("{} messages", messages));
+    }
+    // Let messages still in flight arrive (they were measured inside the run).
+    rt.wait_for(seconds(2));
+    progress.finish(fmt::format("{} messages", messages));
+  });
+  rec.phase("analyze", clock, [&] {
+    if (total.empty()) {
+      throw DeviceError("the pipeline delivered no messages");
+    }
+    rec.measure({.name = "latency_p50", .value = total.quantile_ns(0.5) * 1e-6, .unit = "ms"});
+    rec.measure({.name = "latency_p99",
+                 .value = total.quantile_ns(0.99) * 1e-6,
+                 .unit = "ms",
+                 .limits = {.high = options.p99_limit_ms, .marginal_fraction = 0.1}});
+    rec.measure({.name = "latency_p999", .value = total.quantile_ns(0.999) * 1e-6, .unit = "ms"});
+    rec.measure({.name = "messages", .value = static_cast<double>(messages), .unit = "count"});
+    rec.results()["latency_ms"] = total.summary_json(1e6);
+    rec.results()["rate_hz"] = config.rate_hz;
+    rec.results()["duration_s"] = to_seconds(duration);
+    rec.results()["traffic_messages"] = pipeline.traffic_messages();
+    nlohmann::json stages = nlohmann::json::array();
+    for (const auto& s : config.stages) {
+      stages.push_back({{"name", s.name}, {"distribution", s.latency->describe()}});
+    }
+    rec.results()["stages"] = stages;
+    rec.raw()["plots"] = nlohmann::json::array({histogram_plot(total)});
+    rec.raw()["histogram_ns"] = total.buckets_json();
+    scope.finish(rec, end);
+  });
+  rec.set_times(started, rt.wall_clock().utc_iso());
+  return rec;
+}
+
+}  // namespace timerig::procedures

@@ -1,0 +1,20 @@
+#pragma once
+// Measures the latency t_publish - t_measure of every message of the bench's mock pipeline over a
+// run, into a streaming histogram: p50/p99/p99.9 against an optional p99 limit, under the session's
+// conditions (loaded: competing mock traffic; endurance: windowed p99 trend and memory).
+
+#include <optional>
+
+#include "core/record/record.hpp"
+#include "procedures/session.hpp"
+
+namespace timerig::procedures {
+
+struct PipelineLatencyOptions {
+  std::optional<Duration> duration;  ///< default: 60 s, or 1 h under endurance
+  std::optional<double> p99_limit_ms;
+};
+
+record::Record run_pipeline_latency(Session& session, const PipelineLatencyOptions& options);
+
+}  // namespace timerig::procedures
