@@ -1,0 +1,6 @@
+# `timerig demo` end to end: every step runs on the mock bench, records validate against the schema,
+# the combined report links every page, and the run ends by saying where the report is.
+add_test(NAME "cli: demo"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_demo.sh $<TARGET_FILE:timerig> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/artifacts/demo)
+set_tests_properties("cli: demo" PROPERTIES LABELS cli TIMEOUT 300)
