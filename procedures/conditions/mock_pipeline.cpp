@@ -24,7 +24,7 @@ PipelineStage parse_stage(const config::ConfigNode& node, bool allow_leak) {
 
 PipelineConfig parse_pipeline(const config::ConfigNode& node) {
   node.expect_map("a pipeline {rate_hz, stages, link_service}");
-  node.expect_keys({"rate_hz", "stages", "link_service"});
+  node.expect_keys({"rate_hz", "stages", "link_service", "stalls"});
   PipelineConfig c;
   c.rate_hz = node.number_or("rate_hz", c.rate_hz, {0.0, 100000.0, true, false});
   const auto stages = node.child("stages");
@@ -33,6 +33,14 @@ PipelineConfig parse_pipeline(const config::ConfigNode& node) {
   }
   for (const auto& s : stages.items()) {
     c.stages.push_back(parse_stage(s, true));
+  }
+  if (const auto stalls = node.optional_child("stalls")) {
+    for (const auto& st : stalls->items()) {
+      st.expect_map("a stall {at_s, for_s}");
+      st.expect_keys({"at_s", "for_s"});
+      c.stalls.push_back({from_seconds(st.number("at_s", config::Range::non_negative())),
+                          from_seconds(st.number("for_s", config::Range::positive()))});
+    }
   }
   if (const auto link = node.optional_child("link_service")) {
     c.link_service = stats::parse_distribution(*link);
@@ -89,6 +97,13 @@ void MockLatencyPipeline::measure_next() {
   if (world_.now() >= until_) {
     return;
   }
+  world_.scheduler().schedule_after(from_seconds(1.0 / config_.rate_hz), [this] { measure_next(); });
+  const Duration since = world_.now() - started_;
+  for (const auto& st : config_.stalls) {
+    if (since >= st.at && since < st.at + st.length) {
+      return;
+    }
+  }
   ++messages_;
   const HostTime measured = sim::to_host(world_.now());
   Duration through{0};
@@ -96,7 +111,6 @@ void MockLatencyPipeline::measure_next() {
     through += stage_latency(s);
   }
   world_.scheduler().schedule_after(through, [this, measured] { enter_link(measured); });
-  world_.scheduler().schedule_after(from_seconds(1.0 / config_.rate_hz), [this] { measure_next(); });
 }
 
 void MockLatencyPipeline::enter_link(HostTime measured) {

@@ -12,6 +12,7 @@
 //         - {name: readout, dist: fixed, value_us: 900}
 //         - {name: driver_queue, dist: uniform, min_ms: 0.5, max_ms: 3, leak_us_per_min: 20}
 //       link_service: {dist: fixed, value_us: 100}
+//       stalls: [{at_s: 30, for_s: 2}]
 
 #include <functional>
 #include <optional>
@@ -31,13 +32,20 @@ struct PipelineStage {
   double leak_us_per_min = 0;
 };
 
+/// A span in which the source publishes nothing (a hung driver): what staleness alarms are for.
+struct Stall {
+  Duration at;
+  Duration length;
+};
+
 struct PipelineConfig {
   double rate_hz = 30;
+  std::vector<Stall> stalls;
   std::vector<PipelineStage> stages;
   stats::DistributionPtr link_service;  ///< nullptr: the link adds only queueing behind traffic
 };
 
-/// {rate_hz, stages: [{name, <distribution>, leak_us_per_min}], link_service: <distribution>}
+/// {rate_hz, stages: [{name, <distribution>, leak_us_per_min}], link_service: <distribution>, stalls}
 PipelineConfig parse_pipeline(const config::ConfigNode& node);
 /// The bench's `procedures.pipeline_latency`, else the camera's `mock.pipeline` stages at its fps.
 PipelineConfig pipeline_from_bench(const config::Bench& bench);

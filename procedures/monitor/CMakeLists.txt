@@ -1,0 +1,5 @@
+# Live health of a running bench: per-adapter sliding-window latency, publisher staleness, sync
+# residuals, and the watchdog alarms raised from them.
+add_library(timerig_monitor STATIC health_monitor.cpp)
+target_link_libraries(timerig_monitor PUBLIC timerig_conditions)
+set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_monitor)
