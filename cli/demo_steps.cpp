@@ -58,6 +58,7 @@ std::vector<std::pair<std::string, Step>> demo_steps() {
   // and seed so that the steps stay independent and each record is reproducible on its own.
   return {
       {"pipeline latency (cold)", [](const DemoOptions& o) { return pipeline_step(o, "cold"); }},
+      {"pipeline latency (loaded)", [](const DemoOptions& o) { return pipeline_step(o, "loaded"); }},
       {"pipeline latency (endurance, 1 h simulated)",
        [](const DemoOptions& o) { return pipeline_step(o, "endurance"); }},
       {"latency budget (UAV obstacle avoidance)", budget_step},
