@@ -1,5 +1,6 @@
 #include "reports/html.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -37,7 +38,23 @@ std::string format_number(double value, int significant) {
   if (!std::isfinite(value)) {
     return std::isnan(value) ? "n/a" : (value > 0 ? "inf" : "-inf");
   }
-  return fmt::format("{:.{}g}", value, significant);
+  const double mag = std::abs(value);
+  if (mag == 0.0) {
+    return "0";
+  }
+  if (mag < 1e-3 || mag >= 1e7) {
+    return fmt::format("{:.{}g}", value, significant);
+  }
+  // Plain decimals in the everyday range (10000, not 1e+04), trailing zeros dropped.
+  const int decimals = std::max(0, significant - 1 - static_cast<int>(std::floor(std::log10(mag))));
+  std::string text = fmt::format("{:.{}f}", value, decimals);
+  if (text.find('.') != std::string::npos) {
+    text.erase(text.find_last_not_of('0') + 1);
+    if (text.back() == '.') {
+      text.pop_back();
+    }
+  }
+  return text == "-0" ? "0" : text;
 }
 
 std::string safe_id(std::string_view text) {

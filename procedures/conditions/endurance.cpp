@@ -147,7 +147,7 @@ void EnduranceWindows::apply_to(record::Record& rec, const EnduranceVerdict& v) 
   }
   plots.push_back(
       {{"id", "endurance-windowed-p99"},
-       {"title", fmt::format("Windowed latency over the endurance run ({} s windows)", to_seconds(config_.window))},
+       {"title", fmt::format("Windowed latency over the endurance run ({:g} s windows)", to_seconds(config_.window))},
        {"kind", "line"},
        {"x_label", "time (s)"},
        {"y_label", "latency (us)"},

@@ -18,3 +18,9 @@ set_tests_properties("reports: pages render in headless chromium" PROPERTIES SKI
 add_test(NAME "cli: budget"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_budget.sh $<TARGET_FILE:timerig> ${CMAKE_SOURCE_DIR})
 set_tests_properties("cli: budget" PROPERTIES LABELS "reports;cli" TIMEOUT 120)
+
+# The benchmark of budget composition (grid convolution vs a Monte Carlo baseline).
+add_executable(bench_budget ${CMAKE_SOURCE_DIR}/tests/benchmarks/bench_budget.cpp)
+target_link_libraries(bench_budget PRIVATE timerig_reports)
+add_custom_target(run_bench_budget COMMAND bench_budget DEPENDS bench_budget)
+add_dependencies(bench run_bench_budget)

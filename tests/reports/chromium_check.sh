@@ -41,8 +41,11 @@ if [ -z "$(console_messages "$artifacts/control.err")" ]; then
 fi
 rm -f "$control" "$artifacts/control.err"
 
+# Every procedure the binary has (through the demo, which runs them all), plus a record that uses
+# every plot kind of the contract.
 cp "$src/tests/reports/data/all-plot-kinds.json" "$artifacts/records/"
-"$timerig" --quiet budget "$src/fixtures/budgets/uav-obstacle-avoidance.yaml" --out "$artifacts/records" >/dev/null
+"$timerig" --quiet demo --out "$artifacts/demo" >/dev/null 2>&1 || { echo "FAIL: demo"; exit 1; }
+cp "$artifacts"/demo/*.json "$artifacts/records/"
 "$timerig" report "$artifacts"/records/*.json --out "$artifacts/pages" --title "chromium check" || exit 1
 
 failures=0
