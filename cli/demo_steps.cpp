@@ -190,8 +190,8 @@ int run_demo(const DemoOptions& options) {
         options.db_url.empty() ? "sqlite://" + options.session.out_dir + "/calibration.sqlite" : options.db_url;
     auto store = calibration::open_store(url);
     const auto stored = calibration::import_folder(*store, options.session.out_dir);
-    fmt::print("DB: {} ({} record(s) and {} calibration value(s) stored now, {} already there)\n", url,
-               stored.imported, stored.values, stored.already_stored);
+    fmt::print("DB: {} ({} record(s) and {} calibration value(s) stored now, {} already there)\n", url, stored.imported,
+               stored.values, stored.already_stored);
     return worst;
   });
 }
