@@ -23,6 +23,7 @@ struct SyncCliOptions {
   std::string duration = "600s";
   double rate_hz = 1.0;
   int burst = 1;
+  double acquisition_rate_hz = 4.0;
   std::string estimator = "robust";
   std::string json_lines;
   std::string exchanges_csv;
@@ -42,6 +43,7 @@ int run_sync(const SyncCliOptions& o) {
   options.duration = parse_duration(o.duration, "--duration");
   options.rate_hz = o.rate_hz;
   options.burst = o.burst;
+  options.acquisition_rate_hz = o.acquisition_rate_hz;
   options.estimator = o.estimator;
   std::ofstream json_lines;
   std::ofstream csv;
@@ -103,6 +105,9 @@ void register_sync(CLI::App& app, Runner& run) {
   sub->add_option("--duration", o->duration, "How long to run (600s, 10m, ...)")->capture_default_str();
   sub->add_option("--rate", o->rate_hz, "Exchanges per second")->capture_default_str();
   sub->add_option("--burst", o->burst, "Exchanges per tick, 5 ms apart")->capture_default_str();
+  sub->add_option("--acquire-rate", o->acquisition_rate_hz,
+                  "Exchanges per second until converged (start, after a rig reset); 0: always --rate")
+      ->capture_default_str();
   sub->add_option("--estimator", o->estimator, "robust, lowpass or px4")->capture_default_str();
   sub->add_option("--json-lines", o->json_lines, "Write one JSON object per second to FILE");
   sub->add_option("--exchanges-csv", o->exchanges_csv, "Write every exchange as t1_ns,t2_ticks,t3_ticks,t4_ns");

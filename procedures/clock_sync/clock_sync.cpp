@@ -200,6 +200,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
   const double start_s = runtime.now().seconds();
   if (connected) {
     rec.phase("synchronise", clock_s, [&] {
+      rig->sync().set_acquisition_rate(options.acquisition_rate_hz);
       rig->sync().start(options.rate_hz, options.burst);
       const HostTime start = runtime.now();
       auto* sim_rig = rig->mock_sim_rig();

@@ -43,6 +43,8 @@ struct SyncOptions {
   Duration duration = seconds(600);
   double rate_hz = 1.0;
   int burst = 1;
+  /// Exchange rate while not converged (start, after a reset); 0 keeps `rate_hz` throughout.
+  double acquisition_rate_hz = 4.0;
   std::string estimator = "robust";
   /// Errors are judged against this band: |estimate - truth| <= band_sigmas * uncertainty.
   double band_sigmas = 3.0;

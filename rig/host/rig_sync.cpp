@@ -81,7 +81,11 @@ void RigSync::tick() {
       });
     }
   }
-  next_due_ = now + period_;
+  Duration period = period_;
+  if (acquisition_period_ > Duration{0} && acquisition_period_ < period_ && !estimator_->estimate(now).converged) {
+    period = acquisition_period_;
+  }
+  next_due_ = now + period;
   if (world != nullptr) {
     schedule_next(next_due_);
   }

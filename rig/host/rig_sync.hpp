@@ -26,6 +26,12 @@ class RigSync {
 
   /// Starts periodic exchanges at `rate_hz`, `burst` exchanges each time, spaced `burst_gap` apart.
   void start(double rate_hz, int burst = 1, Duration burst_gap = milliseconds(5));
+  /// While the estimate is not converged (at start and after a reset), exchange at this faster
+  /// rate instead, as chrony's iburst does: convergence then takes seconds of exchanges, not
+  /// tens. 0 (or a rate not above the normal one) keeps the normal rate throughout.
+  void set_acquisition_rate(double rate_hz) {
+    acquisition_period_ = rate_hz > 0 ? from_seconds(1.0 / rate_hz) : Duration{0};
+  }
   void stop();
   [[nodiscard]] bool running() const { return running_; }
 
@@ -44,6 +50,7 @@ class RigSync {
   std::unique_ptr<ClockSyncEstimator> estimator_;
   std::vector<Observer> observers_;
   Duration period_{seconds(1)};
+  Duration acquisition_period_{0};
   Duration burst_gap_{milliseconds(5)};
   int burst_ = 1;
   bool running_ = false;

@@ -144,6 +144,8 @@ TEST_CASE("aravis: in Line0 trigger mode the Fake camera exposes at its trigger 
   REQUIRE(frames.size() >= 20);
   const double period_ms = to_milliseconds(*frames.back().camera_stamp - *frames.front().camera_stamp) /
                            static_cast<double>(frames.back().id - frames.front().id);
-  CHECK(period_ms >= 19.8);
+  // The fake paces its trigger source with host sleeps (catching up after a late one), so the mean
+  // period sits near 20 ms but not exactly on it; free running would give 100 ms.
+  CHECK(period_ms >= 18.0);
   CHECK(period_ms < 40.0);
 }

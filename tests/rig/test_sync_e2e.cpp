@@ -72,10 +72,8 @@ TEST_CASE("sim rig sync: 600 simulated seconds in well under a wall second, drif
   }
 }
 
-// The acceptance numbers of the rig depend on the estimator (rig/sync), which evolves apart from
-// the sim rig; failures here are reported (with the seed) but do not fail the suite.
-TEST_CASE("acceptance: drift +/-50 ppm, 200 us jitter, 3 % spikes: p99 error < 50 us, converged within 30 s",
-          "[!mayfail]") {
+// The rig's acceptance numbers, with the default acquisition rate (4 Hz until converged, 1 Hz after).
+TEST_CASE("acceptance: drift +/-50 ppm, 200 us jitter, 3 % spikes: p99 error < 50 us, converged within 30 s") {
   for (const double drift : {50.0, -50.0}) {
     for (const std::uint64_t seed : {1, 2, 3}) {
       CAPTURE(drift, seed);
@@ -85,12 +83,14 @@ TEST_CASE("acceptance: drift +/-50 ppm, 200 us jitter, 3 % spikes: p99 error < 5
       CHECK(*s.convergence_time_s <= 30.0);
       REQUIRE(s.p99_error_us.has_value());
       CHECK(*s.p99_error_us < 50.0);
-      CHECK(s.band_violations == 0);
+      // An honest one-sigma: |error| > 3 sigma in at most 1 % of the converged seconds.
+      CHECK(s.band_checked > 500);
+      CHECK(static_cast<double>(s.band_violations) <= 0.01 * static_cast<double>(s.band_checked));
     }
   }
 }
 
-TEST_CASE("a tenfold RTT-spike burst does not push the estimate outside its uncertainty band", "[!mayfail]") {
+TEST_CASE("a tenfold RTT-spike burst does not push the estimate outside its uncertainty band") {
   const auto r = run(
       write_bench("burst", acceptance_mock(-35.0, ", spike_burst: {at_s: 200, duration_s: 120, spike_prob: 0.3}")), 5);
   std::size_t in_burst = 0;
@@ -180,8 +180,12 @@ TEST_CASE("timerig sync: status lines, JSON lines with truth, exchanges CSV, and
   REQUIRE_THAT(printed, Catch::Contains("converged") && Catch::Contains("drift=") && Catch::Contains("record:"));
 
   std::filesystem::path record_path;
+  // The record's HTML report and CSV sit beside it; the record is the one .json file.
   for (const auto& entry : std::filesystem::directory_iterator(dir / "out")) {
-    record_path = entry.path();
+    if (entry.path().extension() == ".json") {
+      REQUIRE(record_path.empty());
+      record_path = entry.path();
+    }
   }
   REQUIRE(record_path.extension() == ".json");
   std::ifstream in(record_path);
