@@ -22,6 +22,7 @@
 #include "rig/firmware/core/firmware_core.hpp"
 #include "rig/host/hid_link.hpp"
 #include "tests/rig/fake_hal.hpp"
+#include "tests/support/umockdev_ioctl_thread.hpp"
 
 using namespace timerig;
 using namespace timerig::rig;
@@ -60,66 +61,18 @@ std::vector<std::uint8_t> report(const std::vector<std::uint8_t>& frame, bool wi
   return r;
 }
 
-/// Answers hidapi's probe on its own main context, in its own thread.
-class DescriptorProbeHandler {
- public:
-  DescriptorProbeHandler(UMockdevTestbed* testbed, const char* devnode) {
-    thread_ = std::thread([this, testbed, devnode] {
-      context_ = g_main_context_new();
-      g_main_context_push_thread_default(context_);
-      handler_ = umockdev_ioctl_base_new();
-      g_signal_connect(handler_, "handle-ioctl", G_CALLBACK(&DescriptorProbeHandler::on_ioctl), nullptr);
-      GError* error = nullptr;
-      attached_ = umockdev_testbed_attach_ioctl(testbed, devnode, handler_, &error) != 0;
-      if (error != nullptr) {
-        error_ = error->message;
-        g_error_free(error);
-      }
-      {
-        std::lock_guard lock(mutex_);
-        ready_ = true;
-      }
-      ready_cv_.notify_all();
-      while (!stop_) {
-        g_main_context_iteration(context_, TRUE);
-      }
-      g_main_context_pop_thread_default(context_);
-    });
-    std::unique_lock lock(mutex_);
-    ready_cv_.wait(lock, [this] { return ready_; });
+/// Answers hidapi's HIDIOCGRDESCSIZE probe (the only ioctl the hidraw backend needs here).
+gboolean answer_descriptor_probe(UMockdevIoctlBase* /*self*/, UMockdevIoctlClient* client, gpointer /*data*/) {
+  if (umockdev_ioctl_client_get_request(client) != HIDIOCGRDESCSIZE) {
+    return FALSE;
   }
-  ~DescriptorProbeHandler() {
-    stop_ = true;
-    g_main_context_wakeup(context_);
-    thread_.join();
-    g_object_unref(handler_);
-    g_main_context_unref(context_);
-  }
-  [[nodiscard]] bool attached() const { return attached_; }
-  [[nodiscard]] const std::string& error() const { return error_; }
-
- private:
-  static gboolean on_ioctl(UMockdevIoctlBase* /*self*/, UMockdevIoctlClient* client, gpointer /*data*/) {
-    if (umockdev_ioctl_client_get_request(client) != HIDIOCGRDESCSIZE) {
-      return FALSE;
-    }
-    UMockdevIoctlData* arg = umockdev_ioctl_client_get_arg(client);
-    UMockdevIoctlData* size = umockdev_ioctl_data_resolve(arg, 0, sizeof(int), nullptr);
-    const int descriptor_size = 34;
-    std::memcpy(size->data, &descriptor_size, sizeof descriptor_size);
-    umockdev_ioctl_client_complete(client, 0, 0);
-    return TRUE;
-  }
-  std::thread thread_;
-  GMainContext* context_ = nullptr;
-  UMockdevIoctlBase* handler_ = nullptr;
-  std::atomic<bool> stop_{false};
-  bool attached_ = false;
-  std::string error_;
-  std::mutex mutex_;
-  std::condition_variable ready_cv_;
-  bool ready_ = false;
-};
+  UMockdevIoctlData* arg = umockdev_ioctl_client_get_arg(client);
+  UMockdevIoctlData* size = umockdev_ioctl_data_resolve(arg, 0, sizeof(int), nullptr);
+  const int descriptor_size = 34;
+  std::memcpy(size->data, &descriptor_size, sizeof descriptor_size);
+  umockdev_ioctl_client_complete(client, 0, 0);
+  return TRUE;
+}
 
 }  // namespace
 
@@ -162,7 +115,7 @@ TEST_CASE("HID link: frames of our protocol go out as reports and the rig's repl
   const bool loaded = umockdev_testbed_load_script(testbed, "/dev/hidraw0", script_path.c_str(), &error) != 0;
   INFO((error != nullptr ? error->message : ""));
   REQUIRE(loaded);
-  DescriptorProbeHandler probe(testbed, "/dev/hidraw0");
+  test::IoctlHandlerThread probe(testbed, "/dev/hidraw0", &answer_descriptor_probe, nullptr);
   INFO(probe.error());
   REQUIRE(probe.attached());
 

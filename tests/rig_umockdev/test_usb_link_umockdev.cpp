@@ -15,11 +15,13 @@
 #include <cstring>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "rig/firmware/core/firmware_core.hpp"
 #include "rig/host/usb_link.hpp"
 #include "tests/rig/fake_hal.hpp"
+#include "tests/support/umockdev_ioctl_thread.hpp"
 
 using namespace timerig;
 using namespace timerig::rig;
@@ -38,43 +40,19 @@ class UsbRig {
  public:
   UsbRig(UMockdevTestbed* testbed, const char* devnode) : core_(hal_, {2, 0, 1}) {
     hal_.raw = 4242000;
-    thread_ = std::thread([this, testbed, devnode] {
-      context_ = g_main_context_new();
-      g_main_context_push_thread_default(context_);
-      handler_ = umockdev_ioctl_base_new();
-      g_signal_connect(handler_, "handle-ioctl", G_CALLBACK(&UsbRig::on_ioctl), this);
-      GError* error = nullptr;
-      attached_ = umockdev_testbed_attach_ioctl(testbed, devnode, handler_, &error) != 0;
-      if (error != nullptr) {
-        g_error_free(error);
-      }
-      {
-        std::lock_guard lock(mutex_);
-        ready_ = true;
-      }
-      ready_cv_.notify_all();
-      while (!stop_) {
-        g_main_context_iteration(context_, TRUE);
-      }
-      g_main_context_pop_thread_default(context_);
-    });
-    std::unique_lock lock(mutex_);
-    ready_cv_.wait(lock, [this] { return ready_; });
+    // Serving starts here, once the rig is fully set up.
+    io_.emplace(testbed, devnode, &UsbRig::on_ioctl, this);
   }
   ~UsbRig() {
-    stop_ = true;
-    g_main_context_wakeup(context_);
-    thread_.join();
+    io_->stop();  // no ioctl runs any more: the URBs can go
     for (auto& u : done_) {
       umockdev_ioctl_data_unref(u.urb);
     }
     for (auto& u : pending_in_) {
       umockdev_ioctl_data_unref(u.urb);
     }
-    g_object_unref(handler_);
-    g_main_context_unref(context_);
   }
-  [[nodiscard]] bool attached() const { return attached_; }
+  [[nodiscard]] bool attached() const { return io_->attached(); }
   [[nodiscard]] std::size_t bytes_received() const { return bytes_out_.load(); }
   [[nodiscard]] int discarded() const { return discarded_.load(); }
 
@@ -212,14 +190,7 @@ class UsbRig {
   std::deque<Urb> done_;
   std::atomic<std::size_t> bytes_out_{0};
   std::atomic<int> discarded_{0};
-  std::thread thread_;
-  GMainContext* context_ = nullptr;
-  UMockdevIoctlBase* handler_ = nullptr;
-  std::atomic<bool> stop_{false};
-  bool attached_ = false;
-  std::mutex mutex_;
-  std::condition_variable ready_cv_;
-  bool ready_ = false;
+  std::optional<test::IoctlHandlerThread> io_;
 };
 
 // Device, configuration, interface and two bulk endpoint descriptors of the rig's USB function.
