@@ -39,12 +39,13 @@ std::string short_id(const std::string& id) { return id.substr(0, 8); }
 
 std::string describe(const StoredValue& s) {
   const auto& v = s.value;
-  std::string text = fmt::format("{} {}", v.value, v.unit);
+  // Six significant digits for people; --json carries the full precision.
+  std::string text = fmt::format("{:.6g} {}", v.value, v.unit);
   if (v.uncertainty) {
-    text += fmt::format(" ± {}", *v.uncertainty);
+    text += fmt::format(" ± {:.3g}", *v.uncertainty);
   }
   if (v.ci95_low && v.ci95_high) {
-    text += fmt::format(" (95% [{}, {}])", *v.ci95_low, *v.ci95_high);
+    text += fmt::format(" (95% [{:.6g}, {:.6g}])", *v.ci95_low, *v.ci95_high);
   }
   return text;
 }
