@@ -1,6 +1,6 @@
 # The STM32F4 firmware under QEMU: the real QEMU image driven over its serial link and qtest, and
 # the on-target self-test whose exit code comes back through semihosting. QEMU runs are serialised
-# (RESOURCE_LOCK qemu): timing checks need the host's cores, which the machine has two of.
+# and run alone (RUN_SERIAL): their timing checks need the host's cores, which the machine has two of.
 find_program(TIMERIG_QEMU_SYSTEM_ARM qemu-system-arm)
 set(_skip_reason "")
 if(NOT TIMERIG_FIRMWARE)
@@ -22,7 +22,7 @@ if(_skip_reason STREQUAL "")
     SOURCES test_qemu_firmware.cpp test_qemu_machine.cpp
     LIBS timerig_rig_qemu timerig_rig_sync
     LABELS qemu
-    PROPERTIES RESOURCE_LOCK qemu TIMEOUT 30)
+    PROPERTIES RUN_SERIAL TRUE TIMEOUT 30)
   string(REPLACE "." ";" _v ${PROJECT_VERSION})
   list(GET _v 0 _major)
   list(GET _v 1 _minor)
@@ -36,7 +36,7 @@ if(_skip_reason STREQUAL "")
            COMMAND ${TIMERIG_QEMU_SYSTEM_ARM} -M netduinoplus2 -nodefaults -display none
                    -semihosting-config enable=on,target=native -kernel ${TIMERIG_FIRMWARE_DIR}/timerig_fw_selftest.elf)
   set_tests_properties("firmware: on-target self-test under QEMU (semihosting exit code)"
-                       PROPERTIES TIMEOUT 30 RESOURCE_LOCK qemu LABELS qemu)
+                       PROPERTIES TIMEOUT 30 RUN_SERIAL TRUE LABELS qemu)
 else()
   add_test(NAME "qemu_firmware: skipped" COMMAND sh -c "echo 'skipped: ${_skip_reason}'; exit 77")
   set_tests_properties("qemu_firmware: skipped" PROPERTIES SKIP_RETURN_CODE 77 LABELS qemu)
