@@ -34,16 +34,8 @@ std::unique_ptr<drivers::PulseOutput> open_led(Session& session) {
   }
   led.node.expect_keys({"driver", "channel"});
   const auto channel = static_cast<std::uint8_t>(led.node.integer("channel", config::Range::between(0, 63)));
-  Runtime& runtime = session.runtime();
-  auto device = rig::host::open_rig(session.bench(), runtime, rig::make_clock_sync_estimator("robust"));
-  device->sync().start(2.0, 4);
-  const HostTime deadline = runtime.now() + seconds(120);
-  while (!device->sync().estimate(runtime.now()).converged) {
-    if (runtime.now() >= deadline || runtime.stop_requested()) {
-      throw DeviceError("camera-latency: the rig's clock sync did not converge within 120 s");
-    }
-    runtime.wait_for(milliseconds(500));
-  }
+  auto device = rig::host::open_synced_rig(session.bench(), session.runtime(), rig::make_clock_sync_estimator("robust"),
+                                           "camera-latency", {2.0, 4});
   return std::make_unique<RigLed>(std::move(device), channel);
 }
 

@@ -16,10 +16,13 @@
 #include "drivers/can/mock_can_bus.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 #include "drivers/can/tacho/sim_line_edge_source.hpp"
+#include "drivers/pps/canonical_edge_source.hpp"
 #include "procedures/commission/fopdt_fit.hpp"
 #include "procedures/commission/rpm_series.hpp"
 #include "procedures/commission/step_plan.hpp"
 #include "procedures/commission/unit_history.hpp"
+#include "rig/host/rig_edge_source.hpp"
+#include "rig/sync/make_estimator.hpp"
 
 namespace timerig::commission {
 
@@ -30,6 +33,41 @@ using nlohmann::json;
 
 constexpr Duration kCommandPeriod = milliseconds(10);  // RawCommand rate: ESCs disarm without a stream
 constexpr Duration kZeroHold = milliseconds(500);      // zero throttle is repeated this long after an abort
+
+/// The tachometer's new rising edges appended to `edges`.
+void append_rising(std::vector<drivers::HostEdge>& edges, drivers::HostEdgeSource& tacho) {
+  for (auto& e : tacho.take_edges()) {
+    if (e.polarity == drivers::Polarity::rising) {
+      edges.push_back(std::move(e));
+    }
+  }
+}
+
+/// Motor k's tachometer on input first + k: the rig's input capture when the bench has a rig,
+/// otherwise (simulated benches only) a capture watching the wire on the canonical clock.
+void open_tachometers(Session& session, int first, CommissionHardware& hw) {
+  const auto& bench = session.bench();
+  const auto channel = [first](std::size_t k) { return first + static_cast<int>(k); };
+  if (bench.has("rig")) {
+    hw.rig =
+        rig::host::open_synced_rig(bench, session.runtime(), rig::make_clock_sync_estimator("robust"), "commission");
+    for (std::size_t k = 0; k < hw.tachos.size(); ++k) {
+      auto capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*hw.rig, static_cast<std::uint8_t>(channel(k)));
+      hw.tachos[k] = std::make_unique<drivers::CanonicalEdgeSource<domain::Rig>>(std::move(capture));
+    }
+    hw.tacho_capture = "rig";
+  } else if (sim::SimWorld* world = session.world()) {
+    for (std::size_t k = 0; k < hw.tachos.size(); ++k) {
+      hw.tachos[k] = std::make_unique<can::tacho::SimLineEdgeSource>(*world, sim::rig_input_line(channel(k)));
+    }
+    hw.tacho_capture = "mock_line";
+  } else {
+    throw BadInput(bench.file() +
+                   ": the airframe has a tachometer (tacho.first_channel) but the bench has no rig: "
+                   "section to capture its edges");
+  }
+  hw.rpm_source = "tachometer";
+}
 
 }  // namespace
 
@@ -64,11 +102,6 @@ CommissionHardware open_hardware(Session& session, const config::Airframe& airfr
       }
       hw.mock_escs.push_back(
           std::make_unique<can::mock::MockEsc>(*world, *bus, m, can::mock::parse_mock_motor(*m.mock), opt));
-      hw.tachos.push_back(opt.tacho_line ? std::make_unique<can::tacho::SimLineEdgeSource>(*world, *opt.tacho_line)
-                                         : nullptr);
-    }
-    if (tacho_first) {
-      hw.rpm_source = "tachometer";
     }
     hw.bus = std::move(bus);
   } else if (can_dev.driver == "socketcan") {
@@ -79,10 +112,13 @@ CommissionHardware open_hardware(Session& session, const config::Airframe& airfr
     auto bus = std::make_unique<can::SocketCanBus>(can_dev.node.string_or("interface", "can0"), real->clock());
     auto* raw = bus.get();
     real->add_pump([raw](Duration max_wait) { raw->pump(max_wait); });
-    hw.tachos.resize(airframe.motors().size());
     hw.bus = std::move(bus);
   } else {
     can_dev.node.fail("driver", "mock or socketcan");
+  }
+  hw.tachos.resize(airframe.motors().size());
+  if (tacho_first) {
+    open_tachometers(session, *tacho_first, hw);
   }
   return hw;
 }
@@ -99,7 +135,7 @@ struct StepRecord {
 
 struct MotorRun {
   std::vector<RpmPoint> telemetry;
-  std::vector<HostTime> edges;
+  std::vector<drivers::HostEdge> edges;
   std::vector<StepRecord> steps;
   std::optional<std::string> abort_reason;
   double max_current_a = 0;
@@ -149,8 +185,7 @@ class Controller {
       *run.abort_reason += fmt::format("; still at {:.0f} rpm after zero throttle was commanded", rpm);
     }
     if (hw_.tachos[k]) {
-      auto e = hw_.tachos[k]->take_edges();
-      run.edges.insert(run.edges.end(), e.begin(), e.end());
+      append_rising(run.edges, *hw_.tachos[k]);
     }
     current_ = {nullptr, 0};
     return run;
@@ -213,8 +248,7 @@ class Controller {
       }
     }
     if (current_.run != nullptr && hw_.tachos[current_.motor]) {
-      auto e = hw_.tachos[current_.motor]->take_edges();
-      current_.run->edges.insert(current_.run->edges.end(), e.begin(), e.end());
+      append_rising(current_.run->edges, *hw_.tachos[current_.motor]);
     }
   }
 
@@ -392,6 +426,15 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
                     {"hold_ms", to_milliseconds(plan.hold)}}},
                   {"motors", json::array()},
                   {"calibration", json::array()}};
+  if (!hw.tacho_capture.empty()) {
+    results["tachometer_capture"] = hw.tacho_capture;
+    rec.provenance().backends["tachometer"] = hw.tacho_capture;
+  }
+  if (hw.rig) {
+    const auto& id = hw.rig->client().identity();
+    rec.provenance().rig_serial = id.serial;
+    rec.provenance().rig_firmware = id.firmware;
+  }
   json plots = json::array();
   Controller ctl(session, airframe, hw);
   if (hw.rpm_source != "tachometer") {
@@ -423,6 +466,13 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
     mj["max_current_a"] = run.max_current_a;
     mj["telemetry_messages"] = run.telemetry.size();
     mj["tachometer_edges"] = run.edges.size();
+    if (hw.tachos[k]) {
+      mj["tachometer_lost_edges"] = hw.tachos[k]->lost_edges();
+    }
+    if (hw.rig) {
+      const auto sync = hw.rig->sync().estimate(session.runtime().now());
+      mj["tachometer_sync_uncertainty_us"] = to_microseconds(sync.uncertainty);
+    }
     if (!completed) {
       mj["status"] = "aborted";
       mj["reason"] = run.abort_reason.value_or("device error");

@@ -19,8 +19,9 @@
 #include "core/record/record.hpp"
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/mock/mock_esc.hpp"
-#include "drivers/can/tacho/edge_source.hpp"
+#include "drivers/pps/edge.hpp"
 #include "procedures/session.hpp"
+#include "rig/host/rig_device.hpp"
 
 namespace timerig::commission {
 
@@ -30,17 +31,25 @@ inline constexpr const char* kProcedureVersion = "1.0";
 /// The CAN side of the bench: the bus, the simulated ESCs behind a mock bus (ground truth for
 /// tests), and each motor's tachometer edge input (null without one).
 struct CommissionHardware {
+  /// The rig whose inputs capture the tachometer edges (benches with a `rig:`), kept in sync for
+  /// the whole run; declared first so that the edge sources reading it go before it.
+  std::unique_ptr<rig::host::RigDevice> rig;
   std::unique_ptr<can::CanBus> bus;
   std::vector<std::unique_ptr<can::mock::MockEsc>> mock_escs;
-  std::vector<std::unique_ptr<can::tacho::EdgeSource>> tachos;
+  std::vector<std::unique_ptr<drivers::HostEdgeSource>> tachos;
   std::vector<int> blades;
   std::uint8_t local_node_id = 127;
   std::string rpm_source = "esc_telemetry";
+  /// Who stamped the tachometer edges: "rig" (the rig's input capture, through its clock sync) or
+  /// "mock_line" (a simulated capture on the canonical clock, for benches without a rig).
+  std::string tacho_capture;
 };
 
 /// Opens the bench's `can:` device (driver mock or socketcan; keys interface, node_id, bitrate)
 /// and, on a mock bus, one simulated ESC per motor from its `mock:` block. The airframe's
-/// `tacho: {first_channel: N}` puts motor k's photodiode on rig input N + k. Bad input raises
+/// `tacho: {first_channel: N}` puts motor k's photodiode on rig input N + k: on a bench with a
+/// `rig:` the rig is opened, synced, and its inputs N..N+k capture the edges; a simulated bench
+/// without one captures them on the canonical clock directly. Bad input raises
 /// ConfigError/BadInput before any motor turns.
 CommissionHardware open_hardware(Session& session, const config::Airframe& airframe);
 

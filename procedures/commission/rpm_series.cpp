@@ -1,5 +1,7 @@
 #include "procedures/commission/rpm_series.hpp"
 
+#include <algorithm>
+
 namespace timerig::commission {
 
 std::vector<RpmPoint> first_of_each_hold(const std::vector<RpmPoint>& telemetry) {
@@ -12,24 +14,37 @@ std::vector<RpmPoint> first_of_each_hold(const std::vector<RpmPoint>& telemetry)
   return out;
 }
 
-std::vector<RpmInterval> revolutions_from_edges(const std::vector<HostTime>& edges, int blades, Duration max_gap) {
+std::vector<RpmInterval> revolutions_from_edges(std::vector<drivers::HostEdge> edges, int blades, Duration max_gap) {
   std::vector<RpmInterval> out;
   if (blades < 1) {
     return out;
   }
+  // A link may deliver edge reports out of order; the capture's numbering is the true order.
+  std::stable_sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) { return x.sequence < y.sequence; });
   std::size_t start = 0;
   for (std::size_t i = 1; i < edges.size(); ++i) {
-    if (edges[i] - edges[i - 1] > max_gap || edges[i] <= edges[i - 1]) {
+    const HostTime t = edges[i].canonical;
+    const HostTime prev = edges[i - 1].canonical;
+    if (t - prev > max_gap || t <= prev || edges[i].sequence != edges[i - 1].sequence + 1) {
       start = i;  // the count restarts after a gap
       continue;
     }
     if (i - start == static_cast<std::size_t>(blades)) {
-      const double dt = to_seconds(edges[i] - edges[start]);
-      out.push_back({edges[start], edges[i], 60.0 / dt});
+      const double dt = to_seconds(t - edges[start].canonical);
+      out.push_back({edges[start].canonical, t, 60.0 / dt});
       start = i;
     }
   }
   return out;
+}
+
+std::vector<RpmInterval> revolutions_from_edges(const std::vector<HostTime>& edges, int blades, Duration max_gap) {
+  std::vector<drivers::HostEdge> numbered(edges.size());
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    numbered[i].canonical = edges[i];
+    numbered[i].sequence = i;
+  }
+  return revolutions_from_edges(std::move(numbered), blades, max_gap);
 }
 
 StepData cut_step(const std::vector<RpmPoint>& points, HostTime command, HostTime window_start, HostTime window_end,

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/time/timestamp.hpp"
+#include "drivers/pps/edge.hpp"
 #include "procedures/commission/fopdt_fit.hpp"
 
 namespace timerig::commission {
@@ -29,7 +30,11 @@ struct RpmInterval {
 std::vector<RpmPoint> first_of_each_hold(const std::vector<RpmPoint>& telemetry);
 
 /// Mean speed of each whole revolution (`blades` consecutive edge intervals), revolutions not
-/// overlapping; a gap longer than `max_gap` (the motor stopped, an edge missed) restarts the count.
+/// overlapping. The count restarts after a gap longer than `max_gap` (the motor stopped) and after
+/// a gap in the edges' sequence numbers (an edge lost on the way): a revolution counted across a
+/// lost edge would span more than one turn. Edges are taken in sequence order.
+std::vector<RpmInterval> revolutions_from_edges(std::vector<drivers::HostEdge> edges, int blades, Duration max_gap);
+/// The same for stamps known to be complete and in order.
 std::vector<RpmInterval> revolutions_from_edges(const std::vector<HostTime>& edges, int blades, Duration max_gap);
 
 /// One step's observations, times relative to `command` (seconds), from `window_start` to `window_end`.

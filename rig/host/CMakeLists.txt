@@ -4,6 +4,7 @@ add_library(timerig_rig_host STATIC
   hid_link.cpp
   rig_client.cpp
   rig_device.cpp
+  rig_edge_source.cpp
   rig_pulse_output.cpp
   rig_sync.cpp
   usb_link.cpp

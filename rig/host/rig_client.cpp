@@ -172,6 +172,7 @@ void RigClient::note_boot_counter(std::uint32_t boot_counter) {
   }
   identity_.boot_counter = boot_counter;
   ++stats_.resets_seen;
+  last_edge_seq_.reset();  // the new boot numbers its edges from the start
   spdlog::info("{}: rig reset detected (boot counter {})", link_.name(), boot_counter);
   // The rig forgot its configuration and its counter restarted: restore the one, report the other.
   for (const auto& [channel, edges] : configured_inputs_) {
@@ -247,8 +248,13 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
     case MsgType::edge_event: {
       protocol::EdgeEvent e{};
       frame.get(e);
+      // The rig numbers every edge it logs: a gap is an edge event lost on the link.
+      if (last_edge_seq_ && e.edge_seq != static_cast<std::uint16_t>(*last_edge_seq_ + 1)) {
+        stats_.edge_events_missed += static_cast<std::uint16_t>(e.edge_seq - *last_edge_seq_ - 1);
+      }
+      last_edge_seq_ = e.edge_seq;
       edges_.push_back(RigEdge{e.channel, static_cast<protocol::Edge>(e.edge), ticks_to_rig(e.stamp_ticks), e.dropped,
-                               e.edge_seq, arrival});
+                               e.edge_seq, arrival, stats_.resets_seen});
       break;
     }
     case MsgType::status: {

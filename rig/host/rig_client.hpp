@@ -38,8 +38,11 @@ struct RigEdge {
   protocol::Edge edge = protocol::Edge::rising;
   RigTime stamp;
   std::uint32_t dropped = 0;  ///< cumulative edges lost in the rig's log
-  std::uint16_t seq = 0;
+  std::uint16_t seq = 0;      ///< the rig's edge counter (all channels), wraps
   HostTime arrival;
+  /// Resets the client had seen when the edge arrived: an edge from before a reset is stamped on
+  /// a counter that no longer exists, so no current clock estimate can place it.
+  std::uint64_t resets_seen = 0;
 };
 
 struct RigPulseReport {
@@ -59,6 +62,7 @@ struct RigClientStats {
   std::uint64_t errors_from_rig = 0;
   std::uint64_t resets_seen = 0;
   std::uint64_t exchanges = 0;
+  std::uint64_t edge_events_missed = 0;  ///< gaps in the rig's edge numbering (events lost on the link)
 };
 
 class RigClient {
@@ -122,6 +126,7 @@ class RigClient {
   bool identified_ = false;
   std::uint16_t tx_seq_ = 0;
   std::optional<std::uint16_t> last_rx_seq_;
+  std::optional<std::uint16_t> last_edge_seq_;
   std::uint32_t hello_nonce_ = 0;
   std::uint32_t next_pulse_id_ = 1;
   std::map<std::uint8_t, std::uint8_t> configured_inputs_;

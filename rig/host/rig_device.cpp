@@ -68,6 +68,15 @@ std::vector<RigPulseReport> RigDevice::take_pulses(std::uint8_t channel) {
   return out;
 }
 
+std::vector<RigEdge> RigDevice::take_edges(std::uint8_t channel) {
+  for (auto& edge : client_->take_edges()) {
+    edges_by_channel_[edge.channel].push_back(edge);
+  }
+  std::vector<RigEdge> out;
+  out.swap(edges_by_channel_[channel]);
+  return out;
+}
+
 std::unique_ptr<RigDevice> open_rig(const config::Bench& bench, Runtime& runtime,
                                     std::unique_ptr<ClockSyncEstimator> estimator) {
   const config::DeviceConfig& section = bench.device("rig");
@@ -99,6 +108,26 @@ std::unique_ptr<RigDevice> open_rig(const config::Bench& bench, Runtime& runtime
   auto device =
       std::make_unique<RigDevice>(it->second(section, runtime), runtime, std::move(estimator), section.driver, lead);
   device->client().hello();
+  return device;
+}
+
+std::unique_ptr<RigDevice> open_synced_rig(const config::Bench& bench, Runtime& runtime,
+                                           std::unique_ptr<ClockSyncEstimator> estimator, const std::string& who,
+                                           SyncStart start) {
+  auto device = open_rig(bench, runtime, std::move(estimator));
+  device->sync().set_acquisition_rate(4.0);
+  device->sync().start(start.rate_hz, start.burst);
+  const HostTime deadline = runtime.now() + start.converge_within;
+  while (!device->sync().estimate(runtime.now()).converged) {
+    if (runtime.stop_requested()) {
+      throw DeviceError(who + ": stopped while waiting for the rig's clock sync to converge");
+    }
+    if (runtime.now() >= deadline) {
+      throw DeviceError(fmt::format("{}: the rig's clock sync did not converge within {:.0f} s", who,
+                                    to_seconds(start.converge_within)));
+    }
+    runtime.wait_for(milliseconds(250));
+  }
   return device;
 }
 

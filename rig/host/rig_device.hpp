@@ -58,6 +58,8 @@ class RigDevice {
   std::unique_ptr<drivers::PulseOutput> pulse_output(std::uint8_t channel, std::string name = {});
   /// Fired-pulse reports of one channel (the client's reports, sorted out per channel).
   std::vector<RigPulseReport> take_pulses(std::uint8_t channel);
+  /// Captured edges of one input channel (the client's edges, sorted out per channel).
+  std::vector<RigEdge> take_edges(std::uint8_t channel);
 
   /// The simulated rig behind the link (mock-only ground truth), or nullptr on hardware.
   [[nodiscard]] sim_port::SimRig* mock_sim_rig() { return sim_rig_.get(); }
@@ -71,11 +73,25 @@ class RigDevice {
   std::string driver_;
   Duration lead_time_;
   std::map<std::uint8_t, std::vector<RigPulseReport>> pulses_by_channel_;
+  std::map<std::uint8_t, std::vector<RigEdge>> edges_by_channel_;
 };
 
 /// Builds the rig of `bench` (its `rig:` section), says hello, and returns it ready for sync.
 /// Throws BadInput for a bad section, DeviceError when the rig does not answer.
 std::unique_ptr<RigDevice> open_rig(const config::Bench& bench, Runtime& runtime,
                                     std::unique_ptr<ClockSyncEstimator> estimator);
+
+struct SyncStart {
+  double rate_hz = 2.0;  ///< exchanges per second once converged (4 Hz while acquiring)
+  int burst = 1;
+  Duration converge_within = seconds(120);
+};
+
+/// open_rig(), then starts the rig's clock sync and lets time pass until its estimate has
+/// converged: what a procedure that stamps or fires through the rig needs before its first pulse.
+/// Throws DeviceError naming `who` when the estimate does not converge in time.
+std::unique_ptr<RigDevice> open_synced_rig(const config::Bench& bench, Runtime& runtime,
+                                           std::unique_ptr<ClockSyncEstimator> estimator, const std::string& who,
+                                           SyncStart start = {});
 
 }  // namespace timerig::rig::host

@@ -62,4 +62,14 @@ inline SessionOptions mock_session(std::uint64_t seed) {
   return o;
 }
 
+/// A CAN-only stand (no rig): tachometer edges come from a simulated capture, faults count from t = 0.
+inline SessionOptions mock_can_session(std::uint64_t seed) {
+  SessionOptions o;
+  o.bench_path = source_path("fixtures/benches/mock-can.yaml");
+  o.seed = seed;
+  o.quiet = true;
+  o.out_dir = (std::filesystem::temp_directory_path() / "timerig-commission-tests").string();
+  return o;
+}
+
 }  // namespace timerig::test

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -31,6 +32,9 @@ TEST_CASE("commission: random mock airframes recover tau within 3 % and dead tim
   constexpr int kSeeds = 8;
   int intervals = 0;
   int covered = 0;
+  double worst_tau = 0;
+  double worst_dead_ms = 0;
+  std::uint64_t lost = 0;
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     std::vector<MotorTruth> truth;
     const auto airframe = random_airframe(seed, truth);
@@ -38,6 +42,9 @@ TEST_CASE("commission: random mock airframes recover tau within 3 % and dead tim
     const auto rec = commission::run_commission(session, airframe);
     const auto j = rec.to_json();
     CHECK(j["outcome"] == "pass");
+    // The bench has a rig: the photodiode edges are the rig's input captures, through its sync.
+    CHECK(j["results"]["tachometer_capture"] == "rig");
+    CHECK(j["rig"]["serial"] == "SIM-RIG-0001");
     for (const auto& t : truth) {
       INFO("seed " << seed << " motor " << t.serial << " truth tau_up " << t.tau_up_ms << " tau_down " << t.tau_down_ms
                    << " dead " << t.dead_time_ms);
@@ -47,6 +54,11 @@ TEST_CASE("commission: random mock airframes recover tau within 3 % and dead tim
       CHECK(std::abs(m["tau_up_ms"]["value"].get<double>() / t.tau_up_ms - 1) < 0.03);
       CHECK(std::abs(m["tau_down_ms"]["value"].get<double>() / t.tau_down_ms - 1) < 0.03);
       CHECK(std::abs(m["dead_time_ms"]["value"].get<double>() - t.dead_time_ms) < 1.0);
+      CHECK(m["tachometer_sync_uncertainty_us"].get<double>() < 60.0);
+      worst_tau = std::max({worst_tau, std::abs(m["tau_up_ms"]["value"].get<double>() / t.tau_up_ms - 1),
+                            std::abs(m["tau_down_ms"]["value"].get<double>() / t.tau_down_ms - 1)});
+      worst_dead_ms = std::max(worst_dead_ms, std::abs(m["dead_time_ms"]["value"].get<double>() - t.dead_time_ms));
+      lost += m["tachometer_lost_edges"].get<std::uint64_t>();
       covered += covers(m["tau_up_ms"], t.tau_up_ms) + covers(m["tau_down_ms"], t.tau_down_ms) +
                  covers(m["dead_time_ms"], t.dead_time_ms);
       intervals += 3;
@@ -57,7 +69,9 @@ TEST_CASE("commission: random mock airframes recover tau within 3 % and dead tim
       CHECK(j["raw"]["plots"].size() == 2 * truth.size());
     }
   }
-  WARN(covered << " of " << intervals << " 95 % intervals cover the truth");
+  WARN(covered << " of " << intervals << " 95 % intervals cover the truth; worst tau error " << worst_tau * 100
+               << " %, worst dead time error " << worst_dead_ms << " ms; " << lost
+               << " tachometer edges lost on the rig link and counted around");
   CHECK(intervals >= 100);
   CHECK(covered >= 0.9 * intervals);
 }
@@ -95,13 +109,14 @@ void check_others_complete(const nlohmann::json& j, const std::vector<MotorTruth
 TEST_CASE("commission: telemetry lost mid-step aborts that motor with zero throttle, the others complete") {
   std::vector<MotorTruth> truth;
   const auto airframe = faulty_airframe("telemetry_loss_at_s: 2.0", truth);
-  Session session(mock_session(11));
+  Session session(mock_can_session(11));
   auto hw = commission::open_hardware(session, airframe);
   const auto rec = commission::run_commission(session, airframe, hw);
   const auto j = rec.to_json();
   const auto& m = motor_result(j["results"], "F-0");
   CHECK(m["status"] == "aborted");
   CHECK_THAT(m["reason"].get<std::string>(), Catch::Contains("telemetry lost"));
+  CHECK(j["results"]["tachometer_capture"] == "mock_line");  // no rig on this stand
   CHECK_THAT(j["phases"][0]["message"].get<std::string>(), Catch::Contains("zero throttle commanded"));
   // Ground truth: the ESC was commanded to zero and its motor stopped.
   CHECK(hw.mock_escs[0]->throttle() == 0.0);
@@ -116,7 +131,7 @@ TEST_CASE("commission: telemetry lost mid-step aborts that motor with zero throt
 TEST_CASE("commission: a stuck ESC is caught by its missing response and reported still spinning") {
   std::vector<MotorTruth> truth;
   const auto airframe = faulty_airframe("stuck_at_s: 2.0", truth);
-  Session session(mock_session(12));
+  Session session(mock_can_session(12));
   auto hw = commission::open_hardware(session, airframe);
   const auto j = commission::run_commission(session, airframe, hw).to_json();
   const auto& m = motor_result(j["results"], "F-0");
@@ -130,7 +145,7 @@ TEST_CASE("commission: over-current aborts the motor at the step that draws it")
   std::vector<MotorTruth> truth;
   // 600 A at rpm_max, growing with rpm cubed: 0.35 throttle draws 26 A, 0.45 draws 55 A (limit 40).
   const auto airframe = faulty_airframe("current_at_max_a: 600", truth);
-  Session session(mock_session(13));
+  Session session(mock_can_session(13));
   auto hw = commission::open_hardware(session, airframe);
   const auto j = commission::run_commission(session, airframe, hw).to_json();
   const auto& m = motor_result(j["results"], "F-0");
@@ -158,7 +173,7 @@ TEST_CASE("commission: levels outside the airframe's throttle limits are rejecte
 TEST_CASE("commission: a stop request (Ctrl-C) commands zero at once and skips the remaining motors") {
   std::vector<MotorTruth> truth;
   const auto airframe = faulty_airframe("", truth);  // no fault: the operator stops it
-  Session session(mock_session(14));
+  Session session(mock_can_session(14));
   auto hw = commission::open_hardware(session, airframe);
   session.world()->scheduler().schedule_at(SimTime::from_ns(2'000'000'000), [&] { session.runtime().request_stop(); });
   const auto j = commission::run_commission(session, airframe, hw).to_json();

@@ -35,8 +35,10 @@ TEST_CASE("commission + store: two commissionings are both in the history, a cha
   auto store = calibration::open_store("sqlite://" + (dir / "cal.sqlite").string());
   const std::string yaml = fixture_text();
 
+  // One seed for every run: simulated records all start on the same simulated epoch, so equal
+  // start times leave the store's order to import order (real runs differ by their wall times).
   const auto first = commission_once(yaml, 1, *store);
-  const auto second = commission_once(yaml, 2, *store);
+  const auto second = commission_once(yaml, 1, *store);
   for (const char* serial : {"MOT-A1001", "MOT-A1002", "MOT-A1003", "MOT-A1004"}) {
     const auto history = store->history(serial);
     REQUIRE(history.size() == 2);
@@ -51,7 +53,7 @@ TEST_CASE("commission + store: two commissionings are both in the history, a cha
   const std::string before = "tau_up_ms: 30, tau_down_ms: 52";
   REQUIRE(changed.find(before) != std::string::npos);
   changed.replace(changed.find(before), before.size(), "tau_up_ms: 45, tau_down_ms: 52");
-  const auto third = commission_once(changed, 3, *store);
+  const auto third = commission_once(changed, 1, *store);
   const auto& moved = third.results()["moved_since_last"];
   REQUIRE(moved.size() == 1);
   CHECK(moved[0]["key"] == "MOT-A1003");

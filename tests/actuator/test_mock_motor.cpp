@@ -53,8 +53,9 @@ TEST_CASE("mock ESC: follows RawCommand after its dead time, tachometer edges gi
       link.command({throttle});
       world.scheduler().run_for(milliseconds(10));
       link.poll([&](const dronecan::EscTelemetry& t) { telemetry.push_back({t.received, t.rpm}); });
-      auto e = edges.take_edges();
-      all_edges.insert(all_edges.end(), e.begin(), e.end());
+      for (const auto& e : edges.take_edges()) {
+        all_edges.push_back(e.canonical);
+      }
     }
   };
   run(0.3, seconds(1));

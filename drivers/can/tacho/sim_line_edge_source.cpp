@@ -3,17 +3,19 @@
 namespace timerig::can::tacho {
 
 SimLineEdgeSource::SimLineEdgeSource(sim::SimWorld& world, const std::string& line, Duration resolution)
-    : world_(world), line_(world.line(line)), resolution_(resolution) {
+    : world_(world), line_(world.line(line)), name_(line + " (mock capture)"), resolution_(resolution) {
   line_.subscribe([this](SimTime when, double level) {
     if (level > 0.5) {
       const std::int64_t q = resolution_.count();
-      pending_.push_back(sim::to_host(SimTime::from_ns(when.ns() / q * q)));
+      const HostTime stamp = sim::to_host(SimTime::from_ns(when.ns() / q * q));
+      pending_.push_back(
+          drivers::HostEdge{stamp, stamp, true, resolution_, drivers::Polarity::rising, ++sequence_, name_});
     }
   });
 }
 
-std::vector<HostTime> SimLineEdgeSource::take_edges() {
-  std::vector<HostTime> out;
+std::vector<drivers::HostEdge> SimLineEdgeSource::take_edges() {
+  std::vector<drivers::HostEdge> out;
   out.swap(pending_);
   line_.forget_before(world_.now());
   return out;

@@ -21,7 +21,8 @@ struct FirmwareVersion {
   uint8_t patch = 0;
 };
 
-inline constexpr uint8_t kMaxInputChannels = 4;
+// Boards have 2 to 16 capture inputs (one per motor tachometer on an octocopter bench, plus PPS).
+inline constexpr uint8_t kMaxInputChannels = 16;
 inline constexpr uint32_t kEdgeLogCapacity = 256;
 
 class FirmwareCore {

@@ -33,7 +33,7 @@ class SimLink;
 class SimRig final : public firmware::Hal {
  public:
   static constexpr std::uint8_t kOutputs = 4;
-  static constexpr std::uint8_t kInputs = 4;
+  static constexpr std::uint8_t kInputs = 16;
   static constexpr std::uint32_t kTimerHz = 1000000;
   /// Time the firmware takes from a frame's arrival to handling it (T2 is stamped at arrival).
   static constexpr Duration kTurnaround = microseconds(30);
