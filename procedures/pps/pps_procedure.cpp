@@ -15,8 +15,9 @@
 #include "drivers/pps/rfc2783_source.hpp"
 #include "drivers/pps/sim_edge_observers.hpp"
 #include "procedures/pps/min_rtt_regression.hpp"
-#include "procedures/pps/sim_rig_stand_in.hpp"
 #include "procedures/pps/sync_truth_check.hpp"
+#include "rig/host/rig_device.hpp"
+#include "rig/host/rig_edge_source.hpp"
 #include "rig/sync/make_estimator.hpp"
 
 namespace timerig::pps {
@@ -40,6 +41,8 @@ struct Acquired {
   std::size_t exchanges = 0;
   std::size_t exchanges_rejected = 0;
   std::string rig_serial;
+  std::string rig_firmware;
+  std::uint64_t rig_lost = 0;  ///< edges the rig's capture lost (log overflow, link)
   bool has_rig = false;
   bool reports_quantization = false;
 };
@@ -52,6 +55,18 @@ std::vector<Edge> rising(const std::vector<Edge>& edges) {
   return out;
 }
 
+/// The estimator the truth check judges: a project estimator by name, or this module's min-RTT one.
+std::unique_ptr<rig::ClockSyncEstimator> make_estimator(const std::string& name) {
+  if (name == "min-rtt") {
+    return std::make_unique<MinRttRegression>();
+  }
+  return rig::make_clock_sync_estimator(name);
+}
+
+/// The mock GPS on a simulated bench, seen by a mock host PPS input and, when its wire also goes to
+/// a rig input (`pps.rig_channel`), by the bench's rig through its own host driver: the rig's input
+/// capture stamps the pulses on its timer, and its clock sync runs the chosen estimator over the
+/// rig's link, so the link's asymmetry is exactly what the truth check has to find.
 Acquired acquire_simulated(Session& session, const PpsOptions& options) {
   auto& world = *session.world();
   auto& runtime = session.runtime();
@@ -66,31 +81,24 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
   a.host_name = host.name();
   a.reports_quantization = gps.reports_quantization();
 
-  std::unique_ptr<SimRigStandIn> rig;
-  std::unique_ptr<drivers::SimRigEdgeSource> capture;
-  if (params.rig_channel >= 0 && bench.has("rig") && config::is_simulated_driver(bench.device("rig").driver)) {
-    rig = std::make_unique<SimRigStandIn>(world, bench.device("rig"));
-    capture = rig->capture(params.rig_channel);
+  std::unique_ptr<rig::host::RigDevice> rig;
+  std::unique_ptr<rig::host::RigCapturedEdgeSource> capture;
+  if (params.rig_channel >= 0 && bench.has("rig")) {
+    rig = rig::host::open_rig(bench, runtime, make_estimator(options.estimator));
+    rig->sync().set_acquisition_rate(4.0);
+    rig->sync().start(1.0 / to_seconds(kStep));
+    capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*rig, static_cast<std::uint8_t>(params.rig_channel));
     a.rig_name = capture->name();
-    a.rig_serial = rig->serial();
+    a.rig_serial = rig->client().identity().serial;
+    a.rig_firmware = rig->client().identity().firmware;
     a.has_rig = true;
   }
-  const std::unique_ptr<rig::ClockSyncEstimator> estimator = options.estimator == "min-rtt"
-                                                                 ? std::make_unique<MinRttRegression>()
-                                                                 : rig::make_clock_sync_estimator(options.estimator);
 
   const HostTime end = runtime.now() + options.duration;
   while (runtime.now() < end && !runtime.stop_requested()) {
     gps.run_until(sim::to_sim(runtime.now() + seconds(2)));
-    if (rig) {
-      rig->start_exchange();
-    }
     runtime.wait_until(std::min(end, runtime.now() + kStep));
     if (rig) {
-      for (const auto& x : rig->take_exchanges()) {
-        ++a.exchanges;
-        a.exchanges_rejected += estimator->add(x) ? 0 : 1;
-      }
       for (auto& e : capture->take_edges()) {
         a.rig_edges.push_back(e);
       }
@@ -100,7 +108,7 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
     }
     for (auto& e : host.take_edges()) {
       if (rig && e.polarity == drivers::Polarity::rising) {
-        const auto est = estimator->estimate(e.canonical);
+        const auto est = rig->sync().estimate(e.canonical);
         if (est.converged) {
           a.estimates.push_back({e.canonical, est.model, est.uncertainty});
         }
@@ -109,7 +117,11 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
     }
   }
   if (rig) {
-    if (const auto est = estimator->estimate(runtime.now()); est.converged) {
+    rig->sync().stop();
+    a.exchanges = rig->sync().accepted() + rig->sync().rejected();
+    a.exchanges_rejected = rig->sync().rejected();
+    a.rig_lost = capture->lost_edges();
+    if (const auto est = rig->sync().estimate(runtime.now()); est.converged) {
       a.final_model = est.model;
     }
   }
@@ -206,8 +218,38 @@ struct SourceAnalysis {
   PulseTrainResult raw;
   std::optional<PulseTrainResult> corrected;
   std::uint64_t lost = 0;
+  std::uint64_t pulses_lost = 0;  ///< gaps in the train that the observer lost (not the source's misses)
   [[nodiscard]] const PulseTrainResult& best() const { return corrected ? *corrected : raw; }
 };
+
+/// Of the pulses the guard counts as missed, takes out those the observer itself lost: between two
+/// accepted pulses, edges whose sequence numbers never arrived (a rig's edge report lost on its
+/// link). Those pulses were sent; counting them as the source's missed pulses would blame the GPS.
+/// `stamps` are what the train was analysed from, `sequences` the observer's numbers of the same
+/// edges. Returns how many were taken out.
+std::uint64_t take_out_observer_losses(PulseTrainResult& r, const std::vector<std::int64_t>& stamps,
+                                       const std::vector<std::uint64_t>& sequences) {
+  std::map<std::int64_t, std::size_t> position;
+  for (std::size_t i = 0; i < stamps.size(); ++i) {
+    position.emplace(stamps[i], i);
+  }
+  std::uint64_t lost = 0;
+  for (std::size_t k = 1; k < r.pulses.size(); ++k) {
+    const auto& a = r.pulses[k - 1];
+    const auto& b = r.pulses[k];
+    const auto missed = static_cast<std::uint64_t>(b.index - a.index - 1);
+    if (missed == 0) {
+      continue;
+    }
+    const std::size_t pa = position.at(a.stamp_ns);
+    const std::size_t pb = position.at(b.stamp_ns);
+    const std::uint64_t numbered = sequences[pb] > sequences[pa] ? sequences[pb] - sequences[pa] - 1 : 0;
+    const std::uint64_t received = pb > pa ? pb - pa - 1 : 0;
+    lost += std::min(missed, numbered > received ? numbered - received : 0);
+  }
+  r.missed -= std::min(r.missed, lost);
+  return lost;
+}
 
 json source_json(const SourceAnalysis& s) {
   const auto& r = s.best();
@@ -221,6 +263,7 @@ json source_json(const SourceAnalysis& s) {
             {"missed_pulses", r.missed},
             {"spurious_pulses", r.spurious},
             {"lost_edges", s.lost},
+            {"pulses_lost_by_observer", s.pulses_lost},
             {"period_ns", r.period_ns},
             {"period_sigma_ns", r.period_sigma_ns},
             {"frequency_offset_ppm", r.frequency_offset_ppm},
@@ -274,6 +317,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
     return rec;
   }
   rec.provenance().rig_serial = a.rig_serial;
+  rec.provenance().rig_firmware = a.rig_firmware;
 
   std::vector<SourceAnalysis> sources;
   std::optional<TruthCheckResult> truth;
@@ -285,7 +329,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
     }
     // Host observer: each edge's reported quantization error found by arrival order.
     {
-      SourceAnalysis s{a.host_name, "host", {}, std::nullopt, a.host_lost};
+      SourceAnalysis s{a.host_name, "host", {}, std::nullopt, a.host_lost, 0};
       std::vector<std::int64_t> stamps;
       std::vector<std::int64_t> corrected;
       bool all_reported = a.reports_quantization;
@@ -301,12 +345,15 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
       sources.push_back(std::move(s));
     }
     if (a.has_rig) {
-      SourceAnalysis s{a.rig_name, "rig", {}, std::nullopt, 0};
+      SourceAnalysis s{a.rig_name, "rig", {}, std::nullopt, a.rig_lost, 0};
       std::vector<std::int64_t> stamps;
+      std::vector<std::uint64_t> sequences;
       for (const auto& e : rig_rising) {
         stamps.push_back(e.source.ns());
+        sequences.push_back(e.sequence);
       }
       s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
+      s.pulses_lost = take_out_observer_losses(s.raw, stamps, sequences);
       if (a.reports_quantization && a.final_model) {
         // A rig edge finds its report through the host time the converged estimate maps it to;
         // the estimate is good to far better than the half second between report and pulse.
@@ -316,6 +363,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
           corrected.push_back(e.source.ns() - (q ? q->count() : 0));
         }
         s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
+        take_out_observer_losses(*s.corrected, corrected, sequences);
       }
       sources.push_back(std::move(s));
     }

@@ -10,5 +10,5 @@ add_library(timerig_trigger_sync STATIC
   sim_triggered_camera.cpp
   trigger_sync_procedure.cpp
 )
-target_link_libraries(timerig_trigger_sync PUBLIC timerig_procedures PRIVATE Eigen3::Eigen PkgConfig::ARAVIS)
+target_link_libraries(timerig_trigger_sync PUBLIC timerig_procedures timerig_rig_host PRIVATE Eigen3::Eigen PkgConfig::ARAVIS)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_trigger_sync)

@@ -17,6 +17,9 @@ struct TriggerFired {
   std::uint32_t id = 0;
   HostTime fired;           ///< canonical time of the trigger edge
   Duration uncertainty{0};  ///< one sigma of `fired`
+  /// False when the device's fired report never came (lost on its link): the trigger still fired,
+  /// so it still explains a frame, but `fired` is only the requested time and no fit may use it.
+  bool reported = true;
 };
 
 struct TriggeredFrame {

@@ -6,31 +6,6 @@
 
 namespace timerig::trigger_sync {
 
-SimTriggerOutput::SimTriggerOutput(sim::SimWorld& world, int channel, Duration sync_sigma)
-    : world_(world), channel_(channel), sync_sigma_(sync_sigma), rng_(world.rng("rig.trigger.sync_error")) {}
-
-std::string SimTriggerOutput::name() const { return sim::rig_output_line(channel_); }
-
-std::uint32_t SimTriggerOutput::schedule(HostTime at, Duration width) {
-  const std::uint32_t id = next_id_++;
-  const bool late = sim::to_sim(at) < world_.now();
-  auto& wire = world_.line(sim::rig_output_line(channel_));
-  world_.scheduler().schedule_at(sim::to_sim(at), [this, &wire, id, width, late] {
-    wire.set(world_.now(), 1.0);
-    drivers::FiredPulse p;
-    p.id = id;
-    // What the rig reports: its timer's achieved edge through its sync estimate.
-    p.fired =
-        sim::to_host(world_.now()) + Duration{std::llround(rng_.normal(0.0, static_cast<double>(sync_sigma_.count())))};
-    p.uncertainty = sync_sigma_;
-    p.width = width;
-    p.late = late;
-    fired_.push_back(p);
-    world_.scheduler().schedule_after(width, [this, &wire] { wire.set(world_.now(), 0.0); });
-  });
-  return id;
-}
-
 SimCameraParams SimCameraParams::parse(const config::DeviceConfig& camera) {
   SimCameraParams p;
   p.model = camera.node.string_or("model", p.model);

@@ -1,10 +1,7 @@
 #pragma once
-// The simulated pieces of a trigger-sync bench:
-//  - SimTriggerOutput: a rig output channel as a PulseOutput. It drives sim::rig_output_line(N) at
-//    the requested canonical time and reports the fired time as a rig with a converged clock-sync
-//    estimate would: true time plus a sync error of `sync_sigma` (stands in for the rig's own
-//    RigPulseOutput on this bench);
-//  - SimTriggeredCamera: a camera in hardware-trigger mode on that wire. Its embedded clock is an
+// The simulated camera of a trigger-sync bench (the trigger itself is fired by the bench's rig,
+// through its host driver, on sim::rig_output_line(N)):
+// a camera in hardware-trigger mode on that wire. Its embedded clock is an
 //    Oscillator (`camera.mock.clock: {offset_s, drift_ppm}`); on each rising edge it latches the
 //    trigger in its clock (GenICam frame-trigger event), starts the exposure after a delay with
 //    jitter (`camera.mock.trigger: {delay_us, jitter_us, latch_jitter_us}`), numbers the frame, and
@@ -17,27 +14,9 @@
 #include "core/config/bench.hpp"
 #include "core/sim/oscillator.hpp"
 #include "core/sim/sim_world.hpp"
-#include "drivers/output/pulse_output.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
 
 namespace timerig::trigger_sync {
-
-class SimTriggerOutput final : public drivers::PulseOutput {
- public:
-  SimTriggerOutput(sim::SimWorld& world, int channel, Duration sync_sigma = microseconds(1));
-  [[nodiscard]] std::string name() const override;
-  std::uint32_t schedule(HostTime at, Duration width) override;
-  std::vector<drivers::FiredPulse> take_fired() override { return std::exchange(fired_, {}); }
-  [[nodiscard]] Duration lead_time() const override { return milliseconds(5); }
-
- private:
-  sim::SimWorld& world_;
-  int channel_;
-  Duration sync_sigma_;
-  sim::Rng rng_;
-  std::uint32_t next_id_ = 1;
-  std::vector<drivers::FiredPulse> fired_;
-};
 
 struct SimCameraParams {
   std::string model = "mock-camera";

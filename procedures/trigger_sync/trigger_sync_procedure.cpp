@@ -1,12 +1,17 @@
 #include "procedures/trigger_sync/trigger_sync_procedure.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include <fmt/format.h>
 
 #include "core/errors.hpp"
 #include "core/stats/latency_histogram.hpp"
 #include "procedures/trigger_sync/aravis_acquisition.hpp"
 #include "procedures/trigger_sync/camera_clock_fit.hpp"
 #include "procedures/trigger_sync/sim_triggered_camera.hpp"
+#include "rig/host/rig_device.hpp"
+#include "rig/sync/make_estimator.hpp"
 
 namespace timerig::trigger_sync {
 
@@ -22,31 +27,57 @@ int trigger_channel(const config::Bench& bench) {
   return static_cast<int>(trig.node.integer("channel", config::Range::between(0, 63)));
 }
 
+/// The camera's trigger line is a rig output: the bench's rig (through its own host driver and
+/// clock sync) fires each trigger at a canonical time and reports where its timer put the edge;
+/// the mock camera on that wire latches it in its own clock.
 Acquisition acquire_simulated(Session& session, const TriggerSyncOptions& options) {
   auto& world = *session.world();
   auto& runtime = session.runtime();
   const auto& bench = session.bench();
   const int channel = trigger_channel(bench);
-  SimTriggerOutput output(world, channel);
+  if (!bench.has("rig")) {
+    throw BadInput(bench.file() +
+                   ": trigger-sync fires the camera trigger from the rig; the bench has no rig: section");
+  }
+  auto rig = rig::host::open_synced_rig(bench, runtime, rig::make_clock_sync_estimator("robust"), "trigger-sync");
+  auto output = rig->pulse_output(static_cast<std::uint8_t>(channel), fmt::format("rig:out{}", channel));
   SimTriggeredCamera camera(world, SimCameraParams::parse(bench.device("camera")), channel);
   Acquisition a;
   a.camera_model = camera.params().model;
   a.backend = "mock";
+  a.rig_serial = rig->client().identity().serial;
+  a.rig_firmware = rig->client().identity().firmware;
   const Duration period = from_seconds(1.0 / options.rate_hz);
-  const HostTime first = runtime.now() + output.lead_time() + milliseconds(10);
-  for (std::size_t k = 0; k < options.triggers; ++k) {
-    output.schedule(first + period * static_cast<std::int64_t>(k), options.width);
-  }
+  const HostTime first = runtime.now() + output->lead_time() + milliseconds(10);
+  // Triggers are requested a lead time ahead, as the rig needs them; the clock model used to place
+  // each one is the newest at the time of the request.
+  std::size_t requested = 0;
+  std::map<std::uint32_t, HostTime> unreported;  // requested, fired report not back yet
   const HostTime end = first + period * static_cast<std::int64_t>(options.triggers) + options.match.max_latency;
   while (runtime.now() < end && !runtime.stop_requested()) {
-    runtime.wait_until(std::min(end, runtime.now() + milliseconds(100)));
-    for (const auto& p : output.take_fired()) {
-      a.triggers.push_back({p.id, p.fired, p.uncertainty});
+    while (requested < options.triggers &&
+           first + period * static_cast<std::int64_t>(requested) < runtime.now() + output->lead_time() * 2) {
+      const HostTime at = first + period * static_cast<std::int64_t>(requested);
+      unreported[output->schedule(at, options.width)] = at;
+      ++requested;
+    }
+    runtime.wait_until(std::min(end, runtime.now() + milliseconds(50)));
+    for (const auto& p : output->take_fired()) {
+      a.triggers.push_back({p.id, p.fired, p.uncertainty, true});
+      unreported.erase(p.id);
     }
     for (auto& f : camera.take_frames()) {
       a.frames.push_back(f);
     }
   }
+  // A report lost on the rig's link does not mean the trigger did not fire: keep the trigger, at
+  // the time it was asked for, for matching only.
+  const Duration sigma = rig->sync().estimate(runtime.now()).uncertainty;
+  for (const auto& [id, at] : unreported) {
+    a.triggers.push_back({id, at, sigma, false});
+  }
+  std::sort(a.triggers.begin(), a.triggers.end(), [](const auto& x, const auto& y) { return x.id < y.id; });
+  rig->sync().stop();
   return a;
 }
 
@@ -64,10 +95,15 @@ record::Record analyse_trigger_sync(Session& session, const Acquisition& a, cons
                                     const std::string& started_utc) {
   record::Record rec("trigger-sync", "1.0", session.provenance());
   rec.subject() = {"camera_model", a.camera_model, ""};
+  if (!a.rig_serial.empty()) {
+    rec.provenance().rig_serial = a.rig_serial;
+    rec.provenance().rig_firmware = a.rig_firmware;
+  }
   auto clock_s = [&session] { return session.elapsed_s(); };
   MatchResult m;
   std::optional<CameraClockFit> fit;
   std::vector<double> delays_ns;
+  std::vector<std::size_t> fitted;  // trigger index of each fitted pair
   rec.phase("match", clock_s, [&] { m = match_frames(a.triggers, a.frames, options.match); });
   const bool has_latch = !a.frames.empty() && a.frames.front().trigger_latch.has_value();
   rec.phase("fit", clock_s, [&] {
@@ -75,9 +111,13 @@ record::Record analyse_trigger_sync(Session& session, const Acquisition& a, cons
     for (const auto& mm : m.matches) {
       const auto& f = a.frames[mm.frame];
       const auto& t = a.triggers[mm.trigger];
+      if (!t.reported) {
+        continue;
+      }
       // With a latch, the pair is one instant (the trigger edge) in two clocks. Without it, the
       // exposure start is used, and the trigger delay is folded into the fitted offset.
       pairs.push_back({t.fired, has_latch ? *f.trigger_latch : f.exposure_start, t.uncertainty});
+      fitted.push_back(mm.trigger);
     }
     fit = fit_camera_clock(pairs);
     if (has_latch) {
@@ -98,6 +138,8 @@ record::Record analyse_trigger_sync(Session& session, const Acquisition& a, cons
   r["dropped_frames"] = m.triggers_without_frame;
   r["unmatched_frames"] = m.frames_without_trigger;
   r["resyncs"] = m.resyncs;
+  r["trigger_reports_lost"] =
+      std::count_if(a.triggers.begin(), a.triggers.end(), [](const TriggerFired& t) { return !t.reported; });
   r["calibration"] = json::array();
   rec.measure({.name = "unmatched_frames",
                .value = static_cast<double>(m.frames_without_trigger),
@@ -106,27 +148,41 @@ record::Record analyse_trigger_sync(Session& session, const Acquisition& a, cons
                .description = "frames no trigger could account for"});
   json plots = json::array();
   if (fit) {
-    r["camera_clock"] = {
-        {"offset_us", record::with_uncertainty(fit->offset_ns * 1e-3, fit->offset_sigma_ns * 1e-3)},
-        {"drift_ppm", record::with_uncertainty(fit->drift_ppm, fit->drift_sigma_ppm, "uncertainty_ppm")},
-        {"reference_host_s", fit->reference.seconds()},
-        {"residual_rms_us", fit->residual_rms_ns * 1e-3},
-        {"outliers", fit->outliers},
-        {"stamp", has_latch ? "trigger_latch" : "exposure_start"}};
+    // The fit's own sigma treats each trigger's error as independent; the rig's sync error is not
+    // (it wanders slowly, shared by neighbouring triggers), so the offset is no better than it.
+    std::vector<double> sync_sigmas_ns;
+    for (const auto& mm : m.matches) {
+      sync_sigmas_ns.push_back(static_cast<double>(a.triggers[mm.trigger].uncertainty.count()));
+    }
+    const double sync_sigma_ns = sync_sigmas_ns.empty() ? 0.0 : stats::sample_quantile(sync_sigmas_ns, 0.5);
+    const double offset_sigma_ns = std::hypot(fit->offset_sigma_ns, sync_sigma_ns);
+    // Likewise the drift: the sync error at the two ends of the run may differ by ~sqrt(2) sigma.
+    const double span_s =
+        fitted.size() < 2 ? 0.0 : to_seconds(a.triggers[fitted.back()].fired - a.triggers[fitted.front()].fired);
+    const double drift_sigma_ppm =
+        span_s > 0 ? std::hypot(fit->drift_sigma_ppm, std::sqrt(2.0) * sync_sigma_ns * 1e-9 / span_s * 1e6)
+                   : fit->drift_sigma_ppm;
+    r["camera_clock"] = {{"offset_us", record::with_uncertainty(fit->offset_ns * 1e-3, offset_sigma_ns * 1e-3)},
+                         {"fit_offset_sigma_us", fit->offset_sigma_ns * 1e-3},
+                         {"sync_uncertainty_us", sync_sigma_ns * 1e-3},
+                         {"drift_ppm", record::with_uncertainty(fit->drift_ppm, drift_sigma_ppm, "uncertainty_ppm")},
+                         {"fit_drift_sigma_ppm", fit->drift_sigma_ppm},
+                         {"reference_host_s", fit->reference.seconds()},
+                         {"residual_rms_us", fit->residual_rms_ns * 1e-3},
+                         {"outliers", fit->outliers},
+                         {"stamp", has_latch ? "trigger_latch" : "exposure_start"}};
     rec.measure({.name = "camera_clock_offset_us",
                  .value = fit->offset_ns * 1e-3,
                  .unit = "us",
-                 .uncertainty = fit->offset_sigma_ns * 1e-3,
+                 .uncertainty = offset_sigma_ns * 1e-3,
                  .description = "camera clock - canonical at the reference time"});
-    rec.measure({.name = "camera_clock_drift_ppm",
-                 .value = fit->drift_ppm,
-                 .unit = "ppm",
-                 .uncertainty = fit->drift_sigma_ppm});
+    rec.measure(
+        {.name = "camera_clock_drift_ppm", .value = fit->drift_ppm, .unit = "ppm", .uncertainty = drift_sigma_ppm});
     rec.measure({.name = "clock_fit_residual_rms_us", .value = fit->residual_rms_ns * 1e-3, .unit = "us"});
     json x = json::array();
     json y = json::array();
     for (std::size_t i = 0; i < fit->residuals_ns.size(); ++i) {
-      x.push_back(to_seconds(a.triggers[m.matches[i].trigger].fired - fit->reference));
+      x.push_back(to_seconds(a.triggers[fitted[i]].fired - fit->reference));
       y.push_back(fit->residuals_ns[i] * 1e-3);
     }
     plots.push_back({{"id", "clock_fit_residuals"},

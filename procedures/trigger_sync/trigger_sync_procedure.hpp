@@ -23,6 +23,8 @@ struct Acquisition {
   std::string backend;
   std::vector<TriggerFired> triggers;
   std::vector<TriggeredFrame> frames;
+  std::string rig_serial;  ///< the rig that fired the triggers (empty for a host-triggered camera)
+  std::string rig_firmware;
 };
 
 /// Matches, fits and measures an acquisition into a record (exposed for backends tested apart).

@@ -33,6 +33,7 @@ rig:
     offset_s: 12.5
     drift_ppm: {}
     random_walk_ppm: {}
+    timer_hz: 100000000
     link: {{latency_us: 400, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50], asymmetry_us: {}, loss_prob: 0.005}}
 pps:
   driver: mock
@@ -70,11 +71,16 @@ TEST_CASE("mock PPS with jitter, a missed and a spurious pulse: period, jitter p
   const auto& host = source(rec, "host");
   const auto& rig = source(rec, "rig");
   for (const auto* s : {&host, &rig}) {
-    // Counted, not averaged in: one of each, and 300 s minus the missed one accepted.
+    // Counted, not averaged in: one of each. The run starts just after t = 0 (once the rig has
+    // answered hello), so the pulses of 1 s .. 300 s fall in it: 300 minus the missed one are
+    // accepted (or lost on the rig's link: the rig observer says which gaps were its own).
     CHECK((*s)["missed_pulses"] == 1);
     CHECK((*s)["spurious_pulses"] == 1);
-    CHECK((*s)["pulses"] == 299 - 1);
+    CHECK((*s)["pulses"].get<int>() + (*s)["pulses_lost_by_observer"].get<int>() == 300 - 1);
   }
+  CHECK(host["pulses_lost_by_observer"] == 0);
+  // The rig's edge reports cross a link that loses 0.5 % of its messages: the numbering shows it.
+  CHECK(rig["pulses_lost_by_observer"] == rig["lost_edges"]);
   CHECK(rec["results"]["missed_pulses"] == 1);
   CHECK(rec["results"]["spurious_pulses"] == 1);
   // Host clock is true time in the sim: the period is 1 s within 3 ns (sigma ~ 0.7 ns here).

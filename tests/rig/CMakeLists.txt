@@ -32,7 +32,7 @@ timerig_add_test_suite(rig_firmware_core_tests
   LABELS rig)
 
 timerig_add_test_suite(rig_host_tests
-  SOURCES test_sim_rig.cpp test_rig_pulse_output.cpp
+  SOURCES test_sim_rig.cpp test_rig_pulse_output.cpp test_rig_edge_source.cpp
   LIBS timerig_rig_host
   LABELS rig)
 

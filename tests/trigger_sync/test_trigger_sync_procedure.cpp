@@ -4,6 +4,7 @@
 
 #include "procedures/trigger_sync/trigger_sync_procedure.hpp"
 #include "tests/pps/bench_file.hpp"
+#include "tests/support/paths.hpp"
 #include "tests/support/schema.hpp"
 
 using namespace timerig;
@@ -62,4 +63,35 @@ TEST_CASE("trigger sync: triggers faster than the sensor can take are ignored by
   CHECK(r["matched"] == r["frames"]);
   CHECK(r["matched"].get<int>() < 110);
   CHECK(r["trigger_delay_mean_us"].get<double>() == Approx(18.0).margin(0.3));
+}
+
+TEST_CASE("trigger sync through a noisy rig link: the offset error stays inside the reported uncertainty") {
+  // The demo bench's rig link: 200 us queueing jitter, 3 % RTT spikes, loss and corruption. The
+  // camera's offset against canonical time is then only as good as the rig's clock sync, and the
+  // record must say so rather than quote the fit's sub-microsecond sigma.
+  Session session(SessionOptions{.bench_path = test::source_path("fixtures/benches/mock.yaml"), .out_dir = "/tmp"});
+  trigger_sync::TriggerSyncOptions o;
+  o.triggers = 300;
+  o.rate_hz = 10;
+  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  const auto& r = rec["results"];
+  CHECK(rec["rig"]["serial"] == "SIM-RIG-0001");
+  const double t_ref = r["camera_clock"]["reference_host_s"].get<double>();
+  const double truth_offset_us = 1000e6 - 12.0 * t_ref;  // mock.yaml: camera clock {offset_s: 1000, drift_ppm: -12}
+  const double err = std::abs(r["camera_clock"]["offset_us"]["value"].get<double>() - truth_offset_us);
+  const double sigma = r["camera_clock"]["offset_us"]["uncertainty_us"].get<double>();
+  CHECK(r["camera_clock"]["sync_uncertainty_us"].get<double>() >
+        r["camera_clock"]["fit_offset_sigma_us"].get<double>());
+  CHECK(err < 3.0 * sigma);
+  CHECK(err < 50.0);
+  // Over a 30 s run the sync's slow wander limits the drift too, and its uncertainty says by how much.
+  const double drift_err = std::abs(r["camera_clock"]["drift_ppm"]["value"].get<double>() - (-12.0));
+  const double drift_sigma = r["camera_clock"]["drift_ppm"]["uncertainty_ppm"].get<double>();
+  CHECK(drift_err < 3.0 * drift_sigma);
+  CHECK(drift_err < 3.0);
+  // A fired report lost on the rig's link still explains its frame.
+  CHECK(r["unmatched_frames"] == 0);
+  CHECK(r["matched"].get<std::size_t>() + r["dropped_frames"].get<std::size_t>() == 300);
+  WARN("offset error " << err << " us (sigma " << sigma << " us), drift error " << drift_err << " ppm (sigma "
+                       << drift_sigma << " ppm), " << r["trigger_reports_lost"] << " fired reports lost");
 }

@@ -137,12 +137,12 @@ void SimRig::schedule_keepalive() {
 
 double SimRig::hw_ticks_at(SimTime t) {
   const double local_since_boot = static_cast<double>(oscillator_.local_ns(t) - boot_local_ns_);
-  return local_since_boot * (static_cast<double>(kTimerHz) * 1e-9) + static_cast<double>(count_adjust_);
+  return local_since_boot * (static_cast<double>(params_.timer_hz) * 1e-9) + static_cast<double>(count_adjust_);
 }
 
 SimTime SimRig::true_time_of_count(std::int64_t count) {
   const auto local_since_boot =
-      static_cast<std::int64_t>(std::ceil(static_cast<double>(count - count_adjust_) * 1e9 / kTimerHz));
+      static_cast<std::int64_t>(std::ceil(static_cast<double>(count - count_adjust_) * 1e9 / params_.timer_hz));
   return oscillator_.true_time(boot_local_ns_ + local_since_boot);
 }
 
@@ -164,7 +164,7 @@ double SimRig::mock_truth_offset_ns(HostTime t) {
   const double ext_last = static_cast<double>(core_->last_extended_ticks());
   const double periods = std::round((ext_last - std::floor(hw)) / kTwo32);
   const double rig_ticks = hw + periods * kTwo32;
-  return rig_ticks * (1e9 / kTimerHz) - static_cast<double>(t.ns());
+  return rig_ticks * (1e9 / params_.timer_hz) - static_cast<double>(t.ns());
 }
 
 double SimRig::mock_truth_rate_ppm(HostTime t) { return oscillator_.rate_at(sim::to_sim(t)) * 1e6; }

@@ -34,7 +34,8 @@ class SimRig final : public firmware::Hal {
  public:
   static constexpr std::uint8_t kOutputs = 4;
   static constexpr std::uint8_t kInputs = 16;
-  static constexpr std::uint32_t kTimerHz = 1000000;
+  /// The timer's rate unless the bench sets `timer_hz` (the board's TIM2 runs at 1 MHz).
+  static constexpr std::uint32_t kDefaultTimerHz = 1000000;
   /// Time the firmware takes from a frame's arrival to handling it (T2 is stamped at arrival).
   static constexpr Duration kTurnaround = microseconds(30);
   /// Time a reset keeps the rig silent.
@@ -62,7 +63,7 @@ class SimRig final : public firmware::Hal {
   // --- Hal ------------------------------------------------------------------------------------
   std::uint32_t counter() override;
   void set_counter(std::uint32_t value) override;
-  [[nodiscard]] std::uint32_t timer_hz() const override { return kTimerHz; }
+  [[nodiscard]] std::uint32_t timer_hz() const override { return params_.timer_hz; }
   [[nodiscard]] std::uint8_t counter_bits() const override { return 32; }
   [[nodiscard]] std::uint8_t output_channels() const override { return kOutputs; }
   bool arm_pulse(std::uint8_t channel, std::uint32_t at_counter, std::uint32_t width_ticks, bool active_low) override;

@@ -54,10 +54,12 @@ SimRigParams SimRigParams::parse(const config::ConfigNode& rig_section, const st
     return p;
   }
   mock->expect_map();
-  mock->expect_keys({"offset_s", "drift_ppm", "random_walk_ppm", "boot_at_s", "reset_at_s", "link"});
+  mock->expect_keys({"offset_s", "drift_ppm", "random_walk_ppm", "timer_hz", "boot_at_s", "reset_at_s", "link"});
   p.oscillator.offset_s = mock->number_or("offset_s", 0.0, config::Range::between(-1e6, 1e6));
   p.oscillator.drift_ppm = mock->number_or("drift_ppm", 0.0, config::Range::between(-1000.0, 1000.0));
   p.oscillator.random_walk_ppm = mock->number_or("random_walk_ppm", 0.0, config::Range::between(0.0, 10.0));
+  // The keepalive poll (every 10 s) must see every wrap of the 32-bit counter: at most ~400 MHz.
+  p.timer_hz = static_cast<std::uint32_t>(mock->integer_or("timer_hz", 1000000, config::Range::between(1000, 200e6)));
   p.boot_at_s = mock->number_or("boot_at_s", 0.0, config::Range::non_negative());
   if (mock->has("reset_at_s")) {
     p.reset_at_s = mock->numbers("reset_at_s", config::Range::non_negative());

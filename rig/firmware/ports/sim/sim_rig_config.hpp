@@ -8,6 +8,7 @@
 //       offset_s: 12.5          # rig time - host time at host time 0
 //       drift_ppm: 23.0         # oscillator frequency error
 //       random_walk_ppm: 0.002  # frequency noise, ppm per sqrt(s)
+//       timer_hz: 1000000       # capture/compare timer rate (stamp resolution); 1 kHz .. 200 MHz
 //       boot_at_s: 0            # the rig powers up then (silent before)
 //       reset_at_s: [300]       # resets: the counter restarts at 0, the boot counter increments
 //       link: {latency_us: 400, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50],
@@ -53,6 +54,9 @@ struct SimLinkParams {
 struct SimRigParams {
   std::string serial = "SIM-RIG-0001";
   sim::OscillatorParams oscillator;
+  /// Rate of the free-running capture/compare timer: its tick is the stamps' resolution. The
+  /// 32-bit counter wraps every 2^32 / timer_hz seconds; the firmware extends it.
+  std::uint32_t timer_hz = 1000000;
   double boot_at_s = 0.0;
   std::vector<double> reset_at_s;
   SimLinkParams link;
