@@ -63,31 +63,98 @@ std::unique_ptr<rig::ClockSyncEstimator> make_estimator(const std::string& name)
   return rig::make_clock_sync_estimator(name);
 }
 
-/// The mock GPS on a simulated bench, seen by a mock host PPS input and, when its wire also goes to
-/// a rig input (`pps.rig_channel`), by the bench's rig through its own host driver: the rig's input
-/// capture stamps the pulses on its timer, and its clock sync runs the chosen estimator over the
-/// rig's link, so the link's asymmetry is exactly what the truth check has to find.
-Acquired acquire_simulated(Session& session, const PpsOptions& options) {
-  auto& world = *session.world();
+/// The PPS as the host sees it: the bench's `pps:` source, open and (on real devices) pumped by
+/// the runtime. On a simulated bench, the mock GPS drives the wire and a mock host input stamps it.
+struct HostObserver {
+  std::shared_ptr<drivers::HostEdgeSource> source;
+  std::unique_ptr<drivers::MockGps> gps;  ///< simulated benches only
+  std::string name;
+};
+
+/// Registers a real source's poll as a pump of the runtime. The runtime keeps its pumps; once the
+/// acquisition is over the pump finds the source gone.
+template <class Source>
+void pump_with(Session& session, const std::shared_ptr<Source>& source, const char* driver) {
+  auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
+  if (real == nullptr) {
+    throw BadInput(fmt::format("pps: driver {} needs a bench with real devices (the session is simulated)", driver));
+  }
+  real->add_pump([weak = std::weak_ptr(source)](Duration max_wait) {
+    if (const auto s = weak.lock()) {
+      s->poll(std::min(max_wait, milliseconds(200)));
+    }
+  });
+}
+
+HostObserver open_host_observer(Session& session) {
+  const auto& section = session.bench().device("pps");
+  const auto& node = section.node;
+  HostObserver h;
+  if (section.driver == "mock") {
+    if (session.world() == nullptr) {
+      node.fail("driver", "rfc2783 or gpiod (the mock GPS needs a simulated bench)");
+    }
+    auto& world = *session.world();
+    const auto params = drivers::MockGpsParams::parse(node);
+    h.gps = std::make_unique<drivers::MockGps>(world, params);
+    h.source = std::make_shared<drivers::SimHostEdgeSource>(
+        world, sim::kGpsPpsLine, "host-pps (mock)",
+        drivers::SimHostStamping{Duration{std::llround(params.host_latency_ns)},
+                                 Duration{std::llround(params.host_jitter_ns)}});
+    h.name = h.source->name();
+  } else if (section.driver == "rfc2783") {
+    node.expect_keys({"driver", "device", "edges", "assert_is_rising", "rig_channel"});
+    drivers::Rfc2783Options o;
+    const auto edges = node.choice_or("edges", {"assert", "clear", "both"}, "assert");
+    o.capture_assert = edges != "clear";
+    o.capture_clear = edges != "assert";
+    o.assert_is_rising = node.boolean_or("assert_is_rising", true);
+    o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
+    const auto path = node.string("device");
+    auto source = std::make_shared<drivers::Rfc2783Source>(path, std::make_unique<drivers::TimeppsApi>(path), o);
+    pump_with(session, source, "rfc2783");
+    h.source = source;
+    h.name = path;
+  } else {
+    node.expect_keys({"driver", "chip", "line", "debounce_us", "kernel_stamps", "rig_channel"});
+    drivers::GpiodEdgeOptions o;
+    o.chip = node.string("chip");
+    o.offset = static_cast<unsigned>(node.integer("line", config::Range::between(0, 4095)));
+    o.edges = drivers::EdgeRequest::rising;
+    o.debounce = from_microseconds(node.number_or("debounce_us", 0.0, config::Range::non_negative()));
+    // Kernels before 5.7 stamp GPIO events on CLOCK_REALTIME.
+    if (node.choice_or("kernel_stamps", {"monotonic", "realtime"}, "monotonic") == "realtime") {
+      o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
+    }
+    auto source = std::make_shared<drivers::GpiodEdgeSource>(o);
+    pump_with(session, source, "gpiod");
+    h.source = source;
+    h.name = source->name();
+  }
+  return h;
+}
+
+/// Acquires the PPS for the run's duration from the host's observer and, when the PPS wire also
+/// goes to a rig input (`pps.rig_channel`) and the bench has a rig, from the rig's input capture
+/// through the rig's own host driver (sim, hid, usb, serial, qemu alike): the rig's timer stamps
+/// the pulses, and its clock sync runs the chosen estimator over the rig's link, so that link's
+/// asymmetry is what the truth check finds.
+Acquired acquire(Session& session, const PpsOptions& options) {
   auto& runtime = session.runtime();
   const auto& bench = session.bench();
-  const auto& section = bench.device("pps");
-  const auto params = drivers::MockGpsParams::parse(section.node);
-  drivers::MockGps gps(world, params);
-  drivers::SimHostEdgeSource host(
-      world, sim::kGpsPpsLine, "host-pps (mock)",
-      {Duration{std::llround(params.host_latency_ns)}, Duration{std::llround(params.host_jitter_ns)}});
+  HostObserver host = open_host_observer(session);
+  const auto rig_channel = bench.device("pps").node.integer_or("rig_channel", -1, config::Range::between(-1, 63));
   Acquired a;
-  a.host_name = host.name();
-  a.reports_quantization = gps.reports_quantization();
+  a.host_name = host.name;
+  a.reports_quantization = host.gps && host.gps->reports_quantization();
 
   std::unique_ptr<rig::host::RigDevice> rig;
   std::unique_ptr<rig::host::RigCapturedEdgeSource> capture;
-  if (params.rig_channel >= 0 && bench.has("rig")) {
+  if (rig_channel >= 0 && bench.has("rig")) {
     rig = rig::host::open_rig(bench, runtime, make_estimator(options.estimator));
     rig->sync().set_acquisition_rate(4.0);
     rig->sync().start(1.0 / to_seconds(kStep));
-    capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*rig, static_cast<std::uint8_t>(params.rig_channel));
+    capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*rig, static_cast<std::uint8_t>(rig_channel));
     a.rig_name = capture->name();
     a.rig_serial = rig->client().identity().serial;
     a.rig_firmware = rig->client().identity().firmware;
@@ -96,17 +163,21 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
 
   const HostTime end = runtime.now() + options.duration;
   while (runtime.now() < end && !runtime.stop_requested()) {
-    gps.run_until(sim::to_sim(runtime.now() + seconds(2)));
+    if (host.gps) {
+      host.gps->run_until(sim::to_sim(runtime.now() + seconds(2)));
+    }
     runtime.wait_until(std::min(end, runtime.now() + kStep));
     if (rig) {
       for (auto& e : capture->take_edges()) {
         a.rig_edges.push_back(e);
       }
     }
-    for (auto& r : gps.take_quantization_reports()) {
-      a.reports.push_back(r);
+    if (host.gps) {
+      for (auto& r : host.gps->take_quantization_reports()) {
+        a.reports.push_back(r);
+      }
     }
-    for (auto& e : host.take_edges()) {
+    for (auto& e : host.source->take_edges()) {
       if (rig && e.polarity == drivers::Polarity::rising) {
         const auto est = rig->sync().estimate(e.canonical);
         if (est.converged) {
@@ -116,6 +187,7 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
       a.host_edges.push_back(e);
     }
   }
+  a.host_lost = host.source->lost_edges();
   if (rig) {
     rig->sync().stop();
     a.exchanges = rig->sync().accepted() + rig->sync().rejected();
@@ -123,75 +195,6 @@ Acquired acquire_simulated(Session& session, const PpsOptions& options) {
     a.rig_lost = capture->lost_edges();
     if (const auto est = rig->sync().estimate(runtime.now()); est.converged) {
       a.final_model = est.model;
-    }
-  }
-  return a;
-}
-
-Acquired acquire_rfc2783(Session& session, const PpsOptions& options) {
-  const auto& section = session.bench().device("pps").node;
-  section.expect_keys({"driver", "device", "edges", "assert_is_rising"});
-  drivers::Rfc2783Options o;
-  const auto edges = section.choice_or("edges", {"assert", "clear", "both"}, "assert");
-  o.capture_assert = edges != "clear";
-  o.capture_clear = edges != "assert";
-  o.assert_is_rising = section.boolean_or("assert_is_rising", true);
-  o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
-  const auto path = section.string("device");
-  auto source = std::make_shared<drivers::Rfc2783Source>(path, std::make_unique<drivers::TimeppsApi>(path), o);
-  auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
-  if (real == nullptr) {
-    throw BadInput("pps: driver rfc2783 needs a bench with real devices (the session is simulated)");
-  }
-  // The runtime keeps its pumps; once this acquisition is over the pump finds the source gone.
-  real->add_pump([weak = std::weak_ptr(source)](Duration max_wait) {
-    if (const auto s = weak.lock()) {
-      s->poll(std::min(max_wait, milliseconds(200)));
-    }
-  });
-  Acquired a;
-  a.host_name = path;
-  const HostTime end = real->now() + options.duration;
-  while (real->now() < end && !real->stop_requested()) {
-    real->wait_until(std::min(end, real->now() + kStep));
-    for (auto& e : source->take_edges()) {
-      a.host_edges.push_back(e);
-    }
-  }
-  a.host_lost = source->lost_edges();
-  return a;
-}
-
-Acquired acquire_gpiod(Session& session, const PpsOptions& options) {
-  const auto& section = session.bench().device("pps").node;
-  section.expect_keys({"driver", "chip", "line", "debounce_us", "kernel_stamps"});
-  drivers::GpiodEdgeOptions o;
-  o.chip = section.string("chip");
-  o.offset = static_cast<unsigned>(section.integer("line", config::Range::between(0, 4095)));
-  o.edges = drivers::EdgeRequest::rising;
-  o.debounce = from_microseconds(section.number_or("debounce_us", 0.0, config::Range::non_negative()));
-  // Kernels before 5.7 stamp GPIO events on CLOCK_REALTIME.
-  if (section.choice_or("kernel_stamps", {"monotonic", "realtime"}, "monotonic") == "realtime") {
-    o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
-  }
-  auto source = std::make_shared<drivers::GpiodEdgeSource>(o);
-  auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
-  if (real == nullptr) {
-    throw BadInput("pps: driver gpiod needs a bench with real devices (the session is simulated)");
-  }
-  // The runtime keeps its pumps; once this acquisition is over the pump finds the source gone.
-  real->add_pump([weak = std::weak_ptr(source)](Duration max_wait) {
-    if (const auto s = weak.lock()) {
-      s->poll(std::min(max_wait, milliseconds(200)));
-    }
-  });
-  Acquired a;
-  a.host_name = source->name();
-  const HostTime end = real->now() + options.duration;
-  while (real->now() < end && !real->stop_requested()) {
-    real->wait_until(std::min(end, real->now() + kStep));
-    for (auto& e : source->take_edges()) {
-      a.host_edges.push_back(e);
     }
   }
   return a;
@@ -304,15 +307,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   auto clock_s = [&session] { return session.elapsed_s(); };
 
   Acquired a;
-  if (!rec.phase("acquire", clock_s, [&] {
-        if (simulated) {
-          a = acquire_simulated(session, options);
-        } else if (pps_section.driver == "gpiod") {
-          a = acquire_gpiod(session, options);
-        } else {
-          a = acquire_rfc2783(session, options);
-        }
-      })) {
+  if (!rec.phase("acquire", clock_s, [&] { a = acquire(session, options); })) {
     rec.set_times(started, session.runtime().wall_clock().utc_iso());
     return rec;
   }
