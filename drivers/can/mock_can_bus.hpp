@@ -1,13 +1,16 @@
 #pragma once
-// A simulated CAN bus on the world's scheduler. Frames (from the host or from mock nodes) take the
-// bus in the order they are sent, each for its wire time at the configured bitrate (arbitration by
-// priority is not modelled: the mocks never saturate the bus), and arrive at every other party
-// when their last bit is on the wire. The host side is the CanBus interface; mock devices attach as
+// A simulated CAN bus on the world's scheduler. Each party (the host, each mock node) queues its
+// frames in send order; whenever the bus goes idle, the head frames of all parties arbitrate and
+// the lowest identifier wins (bitwise arbitration: dominant 0s win; on equal base identifiers a
+// standard frame beats an extended one), holds the bus for its wire time at the configured
+// bitrate, and arrives at every other party when its last bit is on the wire. So a busy bus delays
+// low-priority frames, as on a real one. The host side is the CanBus interface; mock devices attach as
 // nodes and see everything the host sends. The host receives its own frames back as echoes
 // (SocketCAN's CAN_RAW_RECV_OWN_MSGS), stamped when they left the wire.
 
 #include <deque>
 #include <functional>
+#include <map>
 #include <vector>
 
 #include "core/sim/sim_world.hpp"
@@ -42,10 +45,14 @@ class MockCanBus final : public CanBus {
  private:
   static constexpr int kHost = -1;
   void transmit(int from, CanFrame frame);
+  /// Arbitration among the queued head frames when the bus is idle; starts the winner.
+  void arbitrate();
+  void deliver(int from, CanFrame frame, SimTime done);
 
   sim::SimWorld& world_;
   double bitrate_;
-  SimTime bus_free_{};
+  bool busy_ = false;
+  std::map<int, std::deque<CanFrame>> queued_;  // per party, send order
   std::vector<NodeReceiver> nodes_;
   std::vector<CanFilter> filters_;
   std::deque<CanFrame> rx_;

@@ -5,6 +5,7 @@ timerig_add_test_suite(actuator_tests
     test_commission_store.cpp
     test_dronecan.cpp
     test_fopdt_fit.cpp
+    test_mock_can_bus.cpp
     test_mock_motor.cpp
   LIBS timerig_commission
   LABELS actuator)
