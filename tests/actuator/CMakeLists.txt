@@ -2,12 +2,13 @@ timerig_add_test_suite(actuator_tests
   SOURCES
     test_commission.cpp
     test_cli_commission.cpp
+    test_commission_prompt.cpp
     test_commission_store.cpp
     test_dronecan.cpp
     test_fopdt_fit.cpp
     test_mock_can_bus.cpp
     test_mock_motor.cpp
-  LIBS timerig_commission
+  LIBS timerig_commission util
   LABELS actuator)
 # The CLI test runs the built binary.
 add_dependencies(actuator_tests timerig)
