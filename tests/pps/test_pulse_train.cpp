@@ -50,3 +50,24 @@ TEST_CASE("Allan deviation of white phase noise is sqrt(3) sigma / tau") {
   CHECK(a10.adev == Approx(std::sqrt(3.0) * 100e-9 / 10).epsilon(0.05));
   CHECK(a1.terms == 20000 - 2 - 3);
 }
+
+TEST_CASE("Allan deviation of random-walk frequency noise grows as sqrt(tau)") {
+  // An oscillator whose frequency takes a random step of sigma_w each second (what the mock rig's
+  // random_walk_ppm models): sigma_y^2(tau) = sigma_w^2 (2 tau^2 + 1) / (6 tau) for tau in seconds.
+  sim::Rng rng(9);
+  constexpr double kStep = 1e-9;
+  std::vector<std::optional<double>> phase;
+  double y = 0.0;
+  double x = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    phase.emplace_back(x);
+    y += rng.normal(0.0, kStep);
+    x += y;
+  }
+  for (const std::size_t m : {1u, 10u, 100u}) {
+    const double tau = static_cast<double>(m);
+    const double truth = kStep * std::sqrt((2 * tau * tau + 1) / (6 * tau));
+    CAPTURE(m);
+    CHECK(overlapping_adev(phase, 1.0, m).adev == Approx(truth).epsilon(m == 100 ? 0.25 : 0.1));
+  }
+}
