@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -44,8 +45,8 @@ pps:
 }
 
 nlohmann::json run(const std::string& tag, const Truth& t, Duration duration, bool apply = false,
-                   const std::string& estimator = "robust") {
-  Session session(SessionOptions{.bench_path = test::write_bench(tag, bench_yaml(t)), .out_dir = "/tmp"});
+                   const std::string& estimator = "robust", std::optional<std::uint64_t> seed = std::nullopt) {
+  Session session(SessionOptions{.bench_path = test::write_bench(tag, bench_yaml(t)), .out_dir = "/tmp", .seed = seed});
   pps::PpsOptions o;
   o.duration = duration;
   o.apply_asymmetry = apply;
@@ -115,6 +116,13 @@ TEST_CASE("the sync truth check recovers a 300 us link asymmetry within 30 us") 
   const auto& sync = rec["results"]["sync_truth"];
   CHECK(sync["residual_mean_us"].get<double>() == Approx(150.0).margin(15.0));
   CHECK(sync["corrected_residual_p99_us"].get<double>() < sync["residual_p99_us"].get<double>() - 50.0);
+  // Not one lucky seed: the sim rig's link draws differently under each.
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    CAPTURE(seed);
+    const auto r = run("asym-seed", t, seconds(600), false, "robust", seed);
+    CHECK(std::abs(r["results"]["asymmetry_us"]["value"].get<double>() - 300.0) < 30.0);
+    CHECK(r["results"]["missed_pulses"] == 1);
+  }
 }
 
 TEST_CASE("the sync truth check works with another estimator, and exposes a biased one") {
