@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <mutex>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -66,22 +67,24 @@ std::unique_ptr<drivers::PulseOutput> RigDevice::pulse_output(std::uint8_t chann
   return std::make_unique<RigPulseOutput>(*this, channel, std::move(name));
 }
 
-std::vector<RigPulseReport> RigDevice::take_pulses(std::uint8_t channel) {
-  for (auto& report : client_->take_pulses()) {
-    pulses_by_channel_[report.channel].push_back(report);
+namespace {
+/// Sorts what the client received into per-channel queues and hands out one channel's.
+template <class Item>
+std::vector<Item> take_channel(std::vector<Item> fresh, std::map<std::uint8_t, std::vector<Item>>& by_channel,
+                               std::uint8_t channel) {
+  for (auto& item : fresh) {
+    by_channel[item.channel].push_back(std::move(item));
   }
-  std::vector<RigPulseReport> out;
-  out.swap(pulses_by_channel_[channel]);
-  return out;
+  return std::exchange(by_channel[channel], {});
+}
+}  // namespace
+
+std::vector<RigPulseReport> RigDevice::take_pulses(std::uint8_t channel) {
+  return take_channel(client_->take_pulses(), pulses_by_channel_, channel);
 }
 
 std::vector<RigEdge> RigDevice::take_edges(std::uint8_t channel) {
-  for (auto& edge : client_->take_edges()) {
-    edges_by_channel_[edge.channel].push_back(edge);
-  }
-  std::vector<RigEdge> out;
-  out.swap(edges_by_channel_[channel]);
-  return out;
+  return take_channel(client_->take_edges(), edges_by_channel_, channel);
 }
 
 std::unique_ptr<RigDevice> open_rig(const config::Bench& bench, Runtime& runtime,

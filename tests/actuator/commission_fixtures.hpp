@@ -53,9 +53,11 @@ inline config::Airframe random_airframe(std::uint64_t seed, std::vector<MotorTru
   return config::Airframe::parse(config::ConfigNode::from_string(yaml, fmt::format("rand-{}.yaml", seed)));
 }
 
-inline SessionOptions mock_session(std::uint64_t seed) {
+/// A session on a simulated bench: by default the demo's (with a rig, whose input capture then
+/// stamps the tachometer edges).
+inline SessionOptions mock_session(std::uint64_t seed, const std::string& bench = "fixtures/benches/mock.yaml") {
   SessionOptions o;
-  o.bench_path = source_path("fixtures/benches/mock.yaml");
+  o.bench_path = source_path(bench);
   o.seed = seed;
   o.quiet = true;
   o.out_dir = (std::filesystem::temp_directory_path() / "timerig-commission-tests").string();
@@ -64,12 +66,7 @@ inline SessionOptions mock_session(std::uint64_t seed) {
 
 /// A CAN-only stand (no rig): tachometer edges come from a simulated capture, faults count from t = 0.
 inline SessionOptions mock_can_session(std::uint64_t seed) {
-  SessionOptions o;
-  o.bench_path = source_path("fixtures/benches/mock-can.yaml");
-  o.seed = seed;
-  o.quiet = true;
-  o.out_dir = (std::filesystem::temp_directory_path() / "timerig-commission-tests").string();
-  return o;
+  return mock_session(seed, "fixtures/benches/mock-can.yaml");
 }
 
 }  // namespace timerig::test
