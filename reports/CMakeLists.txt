@@ -2,13 +2,15 @@
 # series, an index linking several pages; and latency budgets composed from stage distributions.
 add_library(timerig_reports STATIC
   budget.cpp
+  budget_db.cpp
   budget_file.cpp
   csv_export.cpp
   grid_distribution.cpp
   html.cpp
   index_page.cpp
+  quantile_distribution.cpp
   record_report.cpp
   svg_plot.cpp
 )
-target_link_libraries(timerig_reports PUBLIC timerig_core)
+target_link_libraries(timerig_reports PUBLIC timerig_core PRIVATE timerig_calibration)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_reports)

@@ -12,6 +12,8 @@
 //     - {name: camera_detection, dist: lognormal, median_ms: 150, sigma: 0.3}
 //     - {name: planner, from: records/camera-latency.json}                 # its first histogram plot
 //     - {name: esc, from: {record: run.json, plot: latency-hist, unit: us}}
+//     - {name: camera, from: {db: sqlite://calibration.sqlite, key: acme-gs-640,
+//                             quantity: measure_to_arrival_p99_us}}        # plot:, unit: optional
 
 #include <optional>
 #include <string>
@@ -47,6 +49,23 @@ BudgetSpec parse_budget(const config::ConfigNode& root);
 /// A histogram stage from a record file (its first histogram plot, or the one named `plot_id`).
 /// `unit` is the x unit ("ns", "us", "ms", "s"); empty means: read it from the plot's x_label.
 stats::DistributionPtr stage_from_record(const std::string& path, const std::string& plot_id, const std::string& unit);
+/// The same from a record already read; `origin` names it in messages and in the distribution.
+stats::DistributionPtr stage_from_record_json(const nlohmann::json& record, const std::string& origin,
+                                              const std::string& plot_id, const std::string& unit);
+
+/// Where a stage read from the calibration DB came from, and what it is.
+struct DbStage {
+  stats::DistributionPtr distribution;
+  std::string source;  ///< the DB, key, quantity, record id, and whether a histogram or quantiles
+};
+
+/// A stage from the calibration DB at `url`: the latest stored value of `key`/`quantity` names its
+/// record, whose histogram plot (the first, or `plot_id`) is the distribution; when that record has
+/// no histogram (and no `plot_id` was asked for), an empirical distribution through the key's
+/// stored quantiles of the same quantity family (`<stem>_p50_<unit>`, `_p99_`, `_p999_`, ...).
+/// BadInput, saying what was looked for, when the key, quantity or both fallbacks are missing.
+DbStage stage_from_db(const std::string& url, const std::string& key, const std::string& quantity,
+                      const std::string& plot_id, const std::string& unit);
 
 struct StageSummary {
   std::string name;

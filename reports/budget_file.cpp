@@ -29,10 +29,39 @@ std::string unit_from_label(const std::string& label) {
   return label.substr(open + 1, close - open - 1);
 }
 
+/// The `db:` of a stage as open_store takes it: sqlite:///abs, sqlite://rel or a bare path (relative
+/// ones against the budget file's folder), or postgresql://... as given. A SQLite file must exist:
+/// opening a missing one would create an empty store and hide the typo.
+std::string resolve_db_url(const config::ConfigNode& from, const std::filesystem::path& base) {
+  const std::string db = from.string("db");
+  constexpr std::string_view kSqlite = "sqlite://";
+  if (db.find("://") != std::string::npos && db.rfind(kSqlite, 0) != 0) {
+    if (db.rfind("postgresql://", 0) != 0 && db.rfind("postgres://", 0) != 0) {
+      from.fail("db", "sqlite:///path/file.sqlite, a SQLite file path, or postgresql://user@host/db");
+    }
+    return db;
+  }
+  std::filesystem::path file = db.rfind(kSqlite, 0) == 0 ? db.substr(kSqlite.size()) : db;
+  if (file.empty()) {
+    from.fail("db", "sqlite:///path/file.sqlite, a SQLite file path, or postgresql://user@host/db");
+  }
+  if (file.is_relative()) {
+    file = base / file;
+  }
+  if (!std::filesystem::is_regular_file(file)) {
+    from.fail("db", fmt::format("an existing calibration DB (no file {})", file.string()));
+  }
+  return std::string(kSqlite) + file.string();
+}
+
 }  // namespace
 
 stats::DistributionPtr stage_from_record(const std::string& path, const std::string& plot_id, const std::string& unit) {
-  const auto record = load_record(path);
+  return stage_from_record_json(load_record(path), path, plot_id, unit);
+}
+
+stats::DistributionPtr stage_from_record_json(const nlohmann::json& record, const std::string& path,
+                                              const std::string& plot_id, const std::string& unit) {
   const auto plots = record.value("raw", nlohmann::json::object()).value("plots", nlohmann::json::array());
   for (const auto& plot : plots) {
     if (plot.value("kind", std::string{}) != "histogram") {
@@ -97,11 +126,29 @@ BudgetSpec parse_budget(const config::ConfigNode& root) {
     if (node.has("from")) {
       node.expect_keys({"name", "from"});
       const auto from = node.child("from");
+      if (from.is_map() && from.has("db")) {
+        from.expect_keys({"db", "key", "quantity", "plot", "unit"});
+        const std::string url = resolve_db_url(from, base);
+        const std::string key = from.string("key");
+        const std::string quantity = from.string("quantity");
+        const std::string plot = from.string_or("plot", "");
+        const std::string unit = from.choice_or("unit", {"ns", "us", "ms", "s"}, "");
+        try {
+          auto db_stage = stage_from_db(url, key, quantity, plot, unit);
+          stage.distribution = std::move(db_stage.distribution);
+          stage.source = std::move(db_stage.source);
+        } catch (const BadInput& e) {
+          from.fail_here(fmt::format("a calibration DB value {}/{} with a latency histogram or stored quantiles ({})",
+                                     key, quantity, e.what()));
+        }
+        spec.stages.push_back(std::move(stage));
+        continue;
+      }
       std::string file, plot, unit;
       if (from.is_scalar()) {
         file = from.as_string();
       } else {
-        from.expect_map("a record path or {record, plot, unit}");
+        from.expect_map("a record path, {record, plot, unit} or {db, key, quantity, plot, unit}");
         from.expect_keys({"record", "plot", "unit"});
         file = from.string("record");
         plot = from.string_or("plot", "");

@@ -28,6 +28,9 @@ std::int64_t realtime_minus_monotonic_ns() {
 AravisCamera::AravisCamera(const std::string& device_id, std::string model, int buffers, const HostClock& clock)
     : device_id_(device_id), model_(std::move(model)), buffers_(buffers), clock_(clock) {
   GError* error = nullptr;
+  if (device_id.rfind("Fake", 0) == 0) {
+    arv_enable_interface("Fake");  // Aravis's in-process fake camera (Fake_1) is off unless asked for
+  }
   camera_ = arv_camera_new(device_id.empty() ? nullptr : device_id.c_str(), &error);
   check(error, fmt::format("cannot open camera '{}'", device_id));
   if (camera_ == nullptr) {

@@ -46,10 +46,29 @@ std::unique_ptr<FrameSource> make_frame_source(const config::Bench& bench, Runti
                             runtime.clock());
   }
   if (section.driver == "aravis") {
-    node.expect_keys({"driver", "model", "device_id", "buffers"});
-    return make_aravis_camera(node.string_or("device_id", ""), model,
-                              static_cast<int>(node.integer_or("buffers", 8, config::Range::between(2, 64))),
-                              runtime.clock());
+    // `device:` is the trigger-sync bench's spelling of the id; `trigger`, `exposure_us` and `fps`
+    // (the free-running frame rate; under a software trigger, the rate a live adapter triggers at)
+    // set the camera up as the bench describes it.
+    node.expect_keys({"driver", "model", "device_id", "device", "buffers", "trigger", "exposure_us", "fps"});
+    if (node.has("device_id") && node.has("device")) {
+      node.fail("device", "either device_id or device, not both");
+    }
+    const std::string id = node.has("device") ? node.string("device") : node.string_or("device_id", "");
+    const std::string trigger = node.choice_or("trigger", {"free_run", "software", "line"}, "free_run");
+    auto camera = make_aravis_camera(
+        id, model, static_cast<int>(node.integer_or("buffers", 8, config::Range::between(2, 64))), runtime.clock());
+    if (node.has("exposure_us")) {
+      camera->set_exposure(from_microseconds(node.number("exposure_us", config::Range::positive())));
+    }
+    if (node.has("fps") && trigger == "free_run") {
+      camera->set_frame_rate(node.number("fps", config::Range::positive()));
+    }
+    if (node.has("trigger")) {
+      camera->set_trigger_mode(trigger == "software" ? TriggerMode::software
+                               : trigger == "line"   ? TriggerMode::line
+                                                     : TriggerMode::free_run);
+    }
+    return camera;
   }
   if (section.driver == "libcamera") {
     node.expect_keys({"driver", "model", "camera_id"});

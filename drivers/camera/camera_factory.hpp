@@ -1,6 +1,7 @@
 #pragma once
 // Builds the bench's camera from its `camera:` section: `driver: mock` (the simulated camera, whose
-// `mock:` block is its truth), `v4l2` (`device: /dev/videoN`), `aravis` (`device_id:`), `libcamera`
+// `mock:` block is its truth), `v4l2` (`device: /dev/videoN`), `aravis` (`device_id:` or
+// `device:`, optional `trigger: free_run|software|line`, `exposure_us`, `fps`), `libcamera`
 // (`camera_id:`). Every driver takes `model:`, the key of the per-model calibration.
 
 #include <memory>

@@ -37,6 +37,9 @@ nlohmann::json AdapterHealth::to_json() const {
   if (sync) {
     j["sync"] = {
         {"residual_us", sync->residual_us}, {"uncertainty_us", sync->uncertainty_us}, {"converged", sync->converged}};
+    if (sync->allowance_us) {
+      j["sync"]["allowance_us"] = *sync->allowance_us;
+    }
   }
   return j;
 }
@@ -46,7 +49,8 @@ std::string AdapterHealth::to_line() const {
   std::string line = fmt::format("{:8.1f}s {:<12} n={:<5} p50={} ms p99={} ms stale={} ms", t_s, adapter, n, ms(p50_ms),
                                  ms(p99_ms), ms(staleness_ms));
   if (sync) {
-    line += fmt::format(" sync residual={:.1f} us ±{:.1f} us{}", sync->residual_us, sync->uncertainty_us,
+    line += fmt::format(" sync residual={:.1f} us ±{:.1f} us{}{}", sync->residual_us, sync->uncertainty_us,
+                        sync->allowance_us ? fmt::format(" (path {:.0f} us)", *sync->allowance_us) : std::string(),
                         sync->converged ? "" : " (not converged)");
   }
   for (const auto& a : alarms) {
@@ -57,10 +61,11 @@ std::string AdapterHealth::to_line() const {
 
 HealthMonitor::HealthMonitor(MonitorConfig config, HostTime start) : config_(config), start_(start) {}
 
-std::size_t HealthMonitor::add_adapter(std::string name, SyncProbe sync) {
+std::size_t HealthMonitor::add_adapter(std::string name, SyncProbe sync, AdapterOptions options) {
   Adapter a;
   a.name = std::move(name);
   a.sync = std::move(sync);
+  a.options = options;
   a.seconds.emplace_back();
   adapters_.push_back(std::move(a));
   return adapters_.size() - 1;
@@ -100,13 +105,15 @@ std::vector<AdapterHealth> HealthMonitor::tick(HostTime now) {
     if (a.last_publish) {
       h.staleness_ms = to_milliseconds(now - *a.last_publish);
     }
-    if (config_.budget_p99_ms && h.p99_ms && *h.p99_ms >= config_.approach_fraction * *config_.budget_p99_ms) {
+    if (a.options.checks_budget && config_.budget_p99_ms && h.p99_ms &&
+        *h.p99_ms >= config_.approach_fraction * *config_.budget_p99_ms) {
       h.alarms.push_back(fmt::format("p99 {:.2f} ms {} the {:.2f} ms budget", *h.p99_ms,
                                      *h.p99_ms > *config_.budget_p99_ms ? "exceeds" : "approaches",
                                      *config_.budget_p99_ms));
     }
-    if ((h.staleness_ms && *h.staleness_ms > to_milliseconds(config_.stale_after)) ||
-        (!a.last_publish && now - start_ > config_.stale_after)) {
+    const Duration stale_after = a.options.stale_after.value_or(config_.stale_after);
+    if ((h.staleness_ms && *h.staleness_ms > to_milliseconds(stale_after)) ||
+        (!a.last_publish && now - start_ > stale_after)) {
       h.alarms.push_back(h.staleness_ms ? fmt::format("publisher stale for {:.0f} ms", *h.staleness_ms)
                                         : std::string("publisher has not published"));
     }
@@ -117,13 +124,17 @@ std::vector<AdapterHealth> HealthMonitor::tick(HostTime now) {
         while (a.residuals.size() > config_.residual_trend_points) {
           a.residuals.pop_front();
         }
-        const bool outside = h.sync->converged && h.sync->uncertainty_us > 0 &&
-                             std::abs(h.sync->residual_us) > config_.residual_sigmas * h.sync->uncertainty_us;
+        const double allowance = h.sync->allowance_us.value_or(0.0);
+        const bool outside =
+            h.sync->converged && h.sync->uncertainty_us > 0 &&
+            std::abs(h.sync->residual_us) > config_.residual_sigmas * h.sync->uncertainty_us + allowance;
         const auto trend = conditions::mann_kendall({a.residuals.begin(), a.residuals.end()});
         const bool growing = a.residuals.size() >= config_.residual_trend_points && trend.p_value < 0.01 && trend.s > 0;
         if (outside) {
-          h.alarms.push_back(fmt::format("sync residual {:.1f} us beyond {} sigma ({:.1f} us)", h.sync->residual_us,
-                                         config_.residual_sigmas, h.sync->uncertainty_us));
+          h.alarms.push_back(fmt::format(
+              "sync residual {:.1f} us beyond {} sigma ({:.1f} us){}", h.sync->residual_us, config_.residual_sigmas,
+              h.sync->uncertainty_us,
+              h.sync->allowance_us ? fmt::format(" + {:.1f} us path allowance", allowance) : std::string()));
         } else if (growing) {
           h.alarms.push_back(fmt::format("sync residuals growing (Mann-Kendall p = {:.2g})", trend.p_value));
         }

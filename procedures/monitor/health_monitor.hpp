@@ -41,6 +41,10 @@ struct SyncReading {
   double residual_us = 0;
   double uncertainty_us = 0;
   bool converged = false;
+  /// How far the exchange itself may put its offset sample off the truth (half its round trip in
+  /// excess of the fastest one seen): path delays the estimate cannot be blamed for. The residual
+  /// alarm allows this on top of residual_sigmas * uncertainty.
+  std::optional<double> allowance_us;
 };
 using SyncProbe = std::function<std::optional<SyncReading>()>;
 
@@ -57,12 +61,22 @@ struct AdapterHealth {
   [[nodiscard]] std::string to_line() const;
 };
 
+/// Per-adapter watchdog settings where an adapter differs from the bench-wide ones.
+struct AdapterOptions {
+  /// Compare this adapter's p99 against budget_p99_ms (a sync link's round trips are not the budget's latency).
+  bool checks_budget = true;
+  /// Staleness threshold of this adapter (a publisher slower than the default needs a longer one).
+  std::optional<Duration> stale_after;
+};
+
 class HealthMonitor {
  public:
   HealthMonitor(MonitorConfig config, HostTime start);
 
   /// Registers an adapter (optionally with its sync estimator); returns its index.
-  std::size_t add_adapter(std::string name, SyncProbe sync = nullptr);
+  std::size_t add_adapter(std::string name, SyncProbe sync = nullptr, AdapterOptions options = {});
+  /// Attaches a sync probe to an adapter added before (when the probe needs the adapter's index).
+  void set_sync_probe(std::size_t adapter, SyncProbe sync) { adapters_.at(adapter).sync = std::move(sync); }
   void observe(std::size_t adapter, HostTime published, Duration latency);
   /// The health of every adapter at `now`; call once per second.
   std::vector<AdapterHealth> tick(HostTime now);
@@ -74,6 +88,7 @@ class HealthMonitor {
   struct Adapter {
     std::string name;
     SyncProbe sync;
+    AdapterOptions options;
     std::deque<stats::LatencyHistogram> seconds;  ///< newest at the back
     std::optional<HostTime> last_publish;
     std::deque<double> residuals;

@@ -8,6 +8,7 @@
 #include "core/stats/latency_histogram.hpp"
 #include "procedures/conditions/conditions.hpp"
 #include "procedures/conditions/mock_pipeline.hpp"
+#include "procedures/live_adapters/camera_latency_feed.hpp"
 
 namespace timerig::procedures {
 
@@ -40,9 +41,98 @@ nlohmann::json histogram_plot(const stats::LatencyHistogram& h) {
 }
 }  // namespace
 
+namespace {
+
+void write_results(record::Record& rec, const stats::LatencyHistogram& total, std::uint64_t messages,
+                   const PipelineLatencyOptions& options, Duration duration) {
+  if (total.empty()) {
+    throw DeviceError("the pipeline delivered no messages");
+  }
+  rec.measure({.name = "latency_p50", .value = total.quantile_ns(0.5) * 1e-6, .unit = "ms"});
+  rec.measure({.name = "latency_p99",
+               .value = total.quantile_ns(0.99) * 1e-6,
+               .unit = "ms",
+               .limits = {.high = options.p99_limit_ms, .marginal_fraction = 0.1}});
+  rec.measure({.name = "latency_p999", .value = total.quantile_ns(0.999) * 1e-6, .unit = "ms"});
+  rec.measure({.name = "messages", .value = static_cast<double>(messages), .unit = "count"});
+  rec.results()["latency_ms"] = total.summary_json(1e6);
+  rec.results()["duration_s"] = to_seconds(duration);
+  rec.raw()["plots"] = nlohmann::json::array({histogram_plot(total)});
+  rec.raw()["histogram_ns"] = total.buckets_json();
+}
+
+/// On a bench with real devices the pipeline is the bench camera: each frame's host arrival minus
+/// its driver stamp, for the duration (real time).
+record::Record run_camera_pipeline(Session& session, const PipelineLatencyOptions& options) {
+  auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
+  if (real == nullptr || !session.bench().has("camera")) {
+    throw BadInput(session.bench().file() +
+                   ": pipeline-latency needs a simulated bench (mock pipeline) or a real camera: section");
+  }
+  record::Record rec("pipeline-latency", "1.0", session.provenance());
+  rec.subject() = {"pipeline", session.bench().name(), ""};
+  auto& rt = *real;
+  const std::string started = rt.wall_clock().utc_iso();
+  const auto clock = [&session] { return session.elapsed_s(); };
+  conditions::ConditionsScope scope(session);
+  const Duration duration = options.duration.value_or(scope.endurance() ? seconds(3600) : seconds(60));
+
+  stats::LatencyHistogram total;
+  std::uint64_t messages = 0;
+  std::unique_ptr<live::CameraLatencyFeed> camera;
+  HostTime start{}, end{};
+  rec.phase("configure", clock, [&] {
+    camera = std::make_unique<live::CameraLatencyFeed>(session.bench(), rt, [&](const live::FrameLatency& f) {
+      total.add(f.latency);
+      if (f.arrival < end) {
+        scope.observe(f.arrival, f.latency);
+      }
+      ++messages;
+    });
+    rec.subject() = {"pipeline", session.bench().name(), camera->model()};
+  });
+  if (!camera) {
+    rec.set_times(started, rt.wall_clock().utc_iso());
+    return rec;
+  }
+  start = rt.now();
+  end = start + duration;
+  rec.phase("run", clock, [&] {
+    Progress progress("pipeline-latency", to_seconds(duration), session.interactive(), session.quiet());
+    for (HostTime t = start; t < end && !rt.stop_requested();) {
+      t = std::min(t + seconds(1), end);
+      rt.wait_until(t);
+      progress.update(to_seconds(t - start), fmt::format("{} frames", messages));
+    }
+    camera->stop();
+    progress.finish(fmt::format("{} frames", messages));
+  });
+  rec.phase("analyze", clock, [&] {
+    write_results(rec, total, messages, options, duration);
+    const auto counters = camera->counters();
+    rec.results()["rate_hz"] = static_cast<double>(messages) / to_seconds(duration);
+    rec.results()["traffic_messages"] = 0;
+    rec.results()["stages"] = nlohmann::json::array(
+        {{{"name", "camera"}, {"distribution", "measured: host arrival - driver stamp of " + camera->name()}}});
+    rec.results()["source"] = "camera";
+    rec.results()["camera"] = {{"name", camera->name()},          {"model", camera->model()},
+                               {"frames", camera->frames()},      {"unstamped", camera->unstamped()},
+                               {"delivered", counters.delivered}, {"incomplete", counters.incomplete},
+                               {"failed", counters.failed}};
+    if (camera->software_trigger_hz()) {
+      rec.results()["camera"]["software_trigger_hz"] = *camera->software_trigger_hz();
+    }
+    scope.finish(rec, end);
+  });
+  rec.set_times(started, rt.wall_clock().utc_iso());
+  return rec;
+}
+
+}  // namespace
+
 record::Record run_pipeline_latency(Session& session, const PipelineLatencyOptions& options) {
   if (session.world() == nullptr) {
-    throw BadInput(session.bench().file() + ": pipeline-latency runs on a simulated bench (mock pipeline)");
+    return run_camera_pipeline(session, options);
   }
   record::Record rec("pipeline-latency", "1.0", session.provenance());
   rec.subject() = {"pipeline", session.bench().name(), ""};
@@ -84,27 +174,14 @@ record::Record run_pipeline_latency(Session& session, const PipelineLatencyOptio
     progress.finish(fmt::format("{} messages", messages));
   });
   rec.phase("analyze", clock, [&] {
-    if (total.empty()) {
-      throw DeviceError("the pipeline delivered no messages");
-    }
-    rec.measure({.name = "latency_p50", .value = total.quantile_ns(0.5) * 1e-6, .unit = "ms"});
-    rec.measure({.name = "latency_p99",
-                 .value = total.quantile_ns(0.99) * 1e-6,
-                 .unit = "ms",
-                 .limits = {.high = options.p99_limit_ms, .marginal_fraction = 0.1}});
-    rec.measure({.name = "latency_p999", .value = total.quantile_ns(0.999) * 1e-6, .unit = "ms"});
-    rec.measure({.name = "messages", .value = static_cast<double>(messages), .unit = "count"});
-    rec.results()["latency_ms"] = total.summary_json(1e6);
+    write_results(rec, total, messages, options, duration);
     rec.results()["rate_hz"] = config.rate_hz;
-    rec.results()["duration_s"] = to_seconds(duration);
     rec.results()["traffic_messages"] = pipeline.traffic_messages();
     nlohmann::json stages = nlohmann::json::array();
     for (const auto& s : config.stages) {
       stages.push_back({{"name", s.name}, {"distribution", s.latency->describe()}});
     }
     rec.results()["stages"] = stages;
-    rec.raw()["plots"] = nlohmann::json::array({histogram_plot(total)});
-    rec.raw()["histogram_ns"] = total.buckets_json();
     scope.finish(rec, end);
   });
   rec.set_times(started, rt.wall_clock().utc_iso());

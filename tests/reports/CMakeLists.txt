@@ -1,8 +1,9 @@
 timerig_add_test_suite(reports_tests
   SOURCES
     test_budget.cpp
+    test_budget_db.cpp
     test_record_report.cpp
-  LIBS timerig_reports
+  LIBS timerig_reports timerig_calibration timerig_camera_latency
   LABELS reports)
 
 # The report pages in headless Chromium: no console errors, the expected SVG plots, and a

@@ -1,0 +1,50 @@
+#include "procedures/live_adapters/rig_sync_probe.hpp"
+
+#include <cmath>
+
+namespace timerig::live {
+
+Duration exchange_offset(const rig::SyncExchange& x) { return x.t2.since_epoch() - x.t1.since_epoch() - x.rtt() / 2; }
+
+namespace {
+double excess(const monitor::SyncReading& r) { return std::abs(r.residual_us) - r.allowance_us.value_or(0.0); }
+}  // namespace
+
+RigSyncProbe::RigSyncProbe(rig::host::RigSync& sync, ExchangeSink on_exchange) {
+  sync.observe([state = state_, &sync, on_exchange](const rig::SyncExchange& x, bool /*accepted*/) {
+    ++state->exchanges;
+    if (on_exchange) {
+      on_exchange(x.t4, x.rtt());
+    }
+    const Duration rtt = x.rtt();
+    state->min_rtt = state->min_rtt ? std::min(*state->min_rtt, rtt) : rtt;
+    if (state->prediction && !state->prediction->empty) {
+      const auto& before = *state->prediction;
+      const HostTime mid = x.midpoint();
+      monitor::SyncReading r;
+      r.residual_us = to_microseconds(exchange_offset(x) - before.model.offset_at(mid));
+      // The prediction's sigma at the exchange: the estimate's own, or its model's grown to `mid`.
+      r.uncertainty_us =
+          std::max(to_microseconds(before.uncertainty), to_microseconds(before.model.uncertainty_at(mid)));
+      r.converged = before.converged;
+      r.allowance_us = to_microseconds(rtt - *state->min_rtt) / 2.0;
+      state->latest = r;
+      if (!state->worst_since_probe || excess(r) > excess(*state->worst_since_probe)) {
+        state->worst_since_probe = r;
+      }
+    }
+    // What the estimator now predicts is what the next exchange is checked against. After a
+    // reset the estimator starts empty, so the exchanges until it has a fit are not checked.
+    state->prediction = sync.estimate(x.t4);
+  });
+}
+
+monitor::SyncProbe RigSyncProbe::probe() {
+  return [state = state_]() -> std::optional<monitor::SyncReading> {
+    auto r = state->worst_since_probe;
+    state->worst_since_probe.reset();
+    return r;
+  };
+}
+
+}  // namespace timerig::live
