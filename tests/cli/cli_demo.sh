@@ -30,6 +30,26 @@ for proc in pipeline-latency budget; do
   grep -q "<td>$proc</td>" "$out/index.html" || fail "index lacks the $proc step"
 done
 
+# The demo's DB feeds a budget: fixtures/budgets/camera-from-db.yaml's first stage is the camera
+# record's histogram, named through the DB (the fixture points at out/demo; this copy at $out).
+sed "s|db: ../../out/demo/calibration.sqlite|db: $out/calibration.sqlite|" "$src/fixtures/budgets/camera-from-db.yaml" \
+  >"$out.budget.yaml"
+budget=$("$timerig" budget "$out.budget.yaml" --json --out "$out.budget") || fail "budget from the demo's DB"
+rm -rf "$out.budget" "$out.budget.yaml"
+python3 - "$budget" "$out" <<'PY' || fail "budget stage from the DB"
+import glob, json, sys
+j = json.loads(sys.argv[1])
+[cam] = [r for r in map(lambda f: json.load(open(f)), glob.glob(sys.argv[2] + "/*.json"))
+         if r["procedure"]["name"] == "camera_latency"]
+stage = j["stages"][0]
+assert stage["name"] == "camera_to_host", stage
+for word in ("calibration.sqlite", "acme-gs-640", "measure_to_arrival_p99_us", cam["record_id"]):
+    assert word in stage["source"], (word, stage["source"])
+stored_p99_ms = cam["results"]["measure_to_arrival_us"]["p99"] / 1000
+assert abs(stage["p99_ms"] - stored_p99_ms) < 0.05 * stored_p99_ms, (stage, stored_p99_ms)
+assert j["p99_ms"] < j["sum_of_p99_ms"]
+PY
+
 # Two runs under one seed produce records identical except for record_id (and the budget's file).
 "$timerig" --quiet demo --out "$out.again" >/dev/null 2>&1 || fail "second run"
 python3 - "$out" "$out.again" <<'PY' || fail "reruns differ"

@@ -9,7 +9,8 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 "$timerig" monitor --bench "$src/fixtures/benches/mock.yaml" --duration 10s --json-lines "$work/ok.jsonl" >"$work/ok.txt" ||
   fail "the mock bench without a budget should raise no alarm"
-[ "$(wc -l <"$work/ok.jsonl")" -eq 10 ] || fail "expected 10 JSON lines (1 Hz for 10 s)"
+[ "$(grep -c '"adapter":"pipeline"' "$work/ok.jsonl")" -eq 10 ] || fail "expected 10 pipeline JSON lines (1 Hz for 10 s)"
+[ "$(grep -c '"adapter":"rig-sync"' "$work/ok.jsonl")" -eq 10 ] || fail "expected 10 rig-sync JSON lines (the bench has a rig)"
 grep -q "p99=" "$work/ok.txt" || fail "no health lines"
 
 cat >"$work/stall.yaml" <<YAML

@@ -89,3 +89,43 @@ TEST_CASE("growing sync residuals and residuals beyond their uncertainty raise a
   CHECK_FALSE(has_alarm(h[44], "beyond"));  // 6 us is within 3 sigma of 5 us
   CHECK(has_alarm(h[59], "beyond"));        // 9 us is not within 3 sigma of 2 us
 }
+
+TEST_CASE("a sync residual within its path allowance is no alarm; beyond it is") {
+  MonitorConfig c;
+  HealthMonitor m(c, at_s(0));
+  SyncReading next{.residual_us = 400, .uncertainty_us = 10, .converged = true, .allowance_us = 380};
+  const auto a = m.add_adapter("rig-sync", [&] { return std::optional<SyncReading>(next); });
+  m.observe(a, at_s(0.5), milliseconds(1));
+  // 400 us off, but the exchange's own round trip could hide 380 us of it: 3 sigma + 380 = 410.
+  auto h = m.tick(at_s(1)).at(0);
+  CHECK_FALSE(has_alarm(h, "sync"));
+  REQUIRE(h.to_json()["sync"].contains("allowance_us"));
+  next.allowance_us = 300;  // 3 sigma + 300 = 330 < 400
+  m.observe(a, at_s(1.5), milliseconds(1));
+  h = m.tick(at_s(2)).at(0);
+  CHECK(has_alarm(h, "sync residual"));
+  CHECK(m.alarms_raised() == 1);
+}
+
+TEST_CASE("adapter options: no budget check and a longer staleness limit for a slow publisher") {
+  MonitorConfig c;
+  c.budget_p99_ms = 5.0;
+  c.stale_after = milliseconds(500);
+  HealthMonitor m(c, at_s(0));
+  const auto fast = m.add_adapter("camera");
+  const auto slow =
+      m.add_adapter("rig-sync", nullptr, AdapterOptions{.checks_budget = false, .stale_after = seconds(3)});
+  for (int s = 0; s < 6; ++s) {
+    m.observe(fast, at_s(s + 0.9), milliseconds(20));  // over budget
+    if (s % 2 == 0) {
+      m.observe(slow, at_s(s + 0.1), milliseconds(20));  // over budget too, every 2 s
+    }
+    const auto h = m.tick(at_s(s + 1));
+    CHECK(has_alarm(h[0], "budget"));
+    CHECK_FALSE(has_alarm(h[1], "budget"));
+    CHECK_FALSE(has_alarm(h[1], "stale"));  // 1.9 s at most since its last publish
+  }
+  // Three and a half seconds of silence pass the slow adapter's own limit.
+  const auto h = m.tick(at_s(9.7));
+  CHECK(has_alarm(h[1], "stale"));
+}

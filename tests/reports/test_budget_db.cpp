@@ -6,8 +6,10 @@
 #include <filesystem>
 
 #include "calibration/store.hpp"
+#include "core/errors.hpp"
 #include "procedures/camera_latency/camera_latency.hpp"
 #include "reports/budget.hpp"
+#include "reports/quantile_distribution.hpp"
 #include "tests/support/paths.hpp"
 
 using namespace timerig;
@@ -158,4 +160,21 @@ TEST_CASE("DB stages with a bad URL, key, quantity or plot name file, line, key 
              Catch::Contains("stages[0].from.key"));
   CHECK_THAT(error_of(db.dir, "  - {name: c, from: {db: " + url + ", key: k, quantity: q, record: x.json}}\n"),
              Catch::Contains("record"));
+}
+
+TEST_CASE("a distribution through stored quantiles passes through each of them") {
+  const auto d =
+      distribution_through_quantiles({{0.5, 6e6}, {0.99, 9e6}, {0.999, 12e6}});  // p50 6 ms, p99 9 ms, p99.9 12 ms
+  CHECK(d->quantile_ns(0.5) == Approx(6e6).epsilon(1e-3));
+  CHECK(d->quantile_ns(0.99) == Approx(9e6).epsilon(1e-3));
+  CHECK(d->quantile_ns(0.999) == Approx(12e6).epsilon(1e-3));
+  CHECK(d->lower_ns() == Approx(6e6 - 0.5 * 3e6 / 0.49).epsilon(1e-3));  // the first segment mirrored
+  CHECK(d->upper_ns() == Approx(12e6 + 3e6 / 9).epsilon(1e-3));          // the last slope to p = 1
+  CHECK(quantile_of_tag("p50") == Approx(0.5));
+  CHECK(quantile_of_tag("p999") == Approx(0.999));
+  CHECK(quantile_of_tag("p5") == Approx(0.05));
+  CHECK_FALSE(quantile_of_tag("max"));
+  CHECK_FALSE(quantile_of_tag("p"));
+  CHECK_THROWS_AS(distribution_through_quantiles({{0.5, 6e6}}), BadInput);
+  CHECK_THROWS_AS(distribution_through_quantiles({{0.5, 6e6}, {0.99, 5e6}}), BadInput);
 }

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# `timerig monitor` on the rig firmware under QEMU (fixtures/benches/qemu.yaml): the real rig's
+# clock sync as the rig-sync adapter, in host time, for 8 s: every second has a line, exchanges come
+# back (round trips > 0), and readings carry residual, uncertainty and convergence.
+#   cli_monitor_qemu.sh TIMERIG SOURCE_DIR FIRMWARE
+set -uo pipefail
+timerig=$1
+src=$2
+firmware=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+[ -f "$firmware" ] || { echo "skipped: no QEMU firmware image at $firmware"; exit 77; }
+sed "s|^  firmware: .*|  firmware: $firmware|" "$src/fixtures/benches/qemu.yaml" >"$work/qemu.yaml"
+
+"$timerig" monitor --bench "$work/qemu.yaml" --duration 8s --json-lines "$work/q.jsonl" >"$work/q.txt"
+rc=$?
+cat "$work/q.txt"
+[ $rc -le 1 ] || fail "monitor on the QEMU rig exited $rc"
+python3 - "$work/q.jsonl" <<'PY' || fail "rig-sync lines"
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+assert len(lines) == 8 and all(l["adapter"] == "rig-sync" for l in lines), lines
+assert all(l["n"] > 0 and l["p50_ms"] > 0 for l in lines), lines
+readings = [l["sync"] for l in lines if "sync" in l]
+assert len(readings) >= 5, readings
+assert all({"residual_us", "uncertainty_us", "converged", "allowance_us"} <= r.keys() for r in readings)
+PY
+echo "cli monitor qemu ok"
