@@ -5,6 +5,7 @@
 // driver stamp) and the rig's clock sync, in host time. Exit 1 when any alarm was raised.
 
 #include <fstream>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -65,13 +66,15 @@ void register_monitor(CLI::App& app, Runner& run) {
         }
         auto& rt = session->runtime();
         auto* real = dynamic_cast<RealRuntime*>(&rt);
+        // Declared before the rig: the rig's sync observers feed it until the rig is gone.
+        std::optional<monitor::HealthMonitor> health_slot;
         // The rig says hello before the clock starts, so the first second is not spent connecting.
         std::unique_ptr<rig::host::RigDevice> rig;
         if (bench.has("rig")) {
           rig = rig::host::open_rig(bench, rt, rig::make_clock_sync_estimator("robust"));
         }
         const HostTime start = rt.now();
-        monitor::HealthMonitor health(config, start);
+        auto& health = health_slot.emplace(config, start);
         std::vector<std::string> names;
         std::unique_ptr<conditions::MockLatencyPipeline> pipeline;
         std::unique_ptr<live::CameraLatencyFeed> camera;

@@ -90,7 +90,7 @@ TEST_CASE("growing sync residuals and residuals beyond their uncertainty raise a
   CHECK(has_alarm(h[59], "beyond"));        // 9 us is not within 3 sigma of 2 us
 }
 
-TEST_CASE("a sync residual within its path allowance is no alarm; beyond it is") {
+TEST_CASE("a sync residual within its path allowance is no alarm, beyond it is one") {
   MonitorConfig c;
   HealthMonitor m(c, at_s(0));
   SyncReading next{.residual_us = 400, .uncertainty_us = 10, .converged = true, .allowance_us = 380};
