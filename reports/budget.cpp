@@ -205,6 +205,11 @@ std::string budget_text(const BudgetSpec& spec, const BudgetResult& r, const std
   out += fmt::format(
       "  freshness budget {} ms: {}\n", spec.freshness_budget_ms,
       r.closes ? "closes" : fmt::format("DOES NOT CLOSE (p99 over by {:.2f} ms)", r.p99_ms - spec.freshness_budget_ms));
+  for (const auto& s : r.stages) {
+    if (s.source != "given") {
+      out += fmt::format("  {} from {}\n", s.name, s.source);
+    }
+  }
   if (baseline) {
     out += fmt::format("  baseline p99 {:.2f} ms: widened {:+.2f} % (tolerance {} %): {}\n", baseline->baseline_p99_ms,
                        baseline->widened_pct, baseline->tolerance_pct, baseline->passed ? "ok" : "FAIL");

@@ -46,7 +46,7 @@ std::string resolve_db_url(const config::ConfigNode& from, const std::filesystem
     from.fail("db", "sqlite:///path/file.sqlite, a SQLite file path, or postgresql://user@host/db");
   }
   if (file.is_relative()) {
-    file = base / file;
+    file = (base / file).lexically_normal();
   }
   if (!std::filesystem::is_regular_file(file)) {
     from.fail("db", fmt::format("an existing calibration DB (no file {})", file.string()));
