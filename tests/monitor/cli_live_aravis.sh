@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The camera adapter on a real bench: Aravis's in-process fake camera (software trigger at 20 Hz,
-# real host clock) through `timerig monitor` and `timerig pipeline-latency`, a few seconds each.
+# The camera adapter on a real bench: Aravis's in-process fake camera (`trigger: software`, real
+# host clock) through `timerig monitor` and `timerig pipeline-latency`, a few seconds each.
 # Frames are counted, the latency (host arrival - driver stamp) is positive, JSON lines are written
 # once a second, and the pipeline-latency record validates.
 #   cli_live_aravis.sh TIMERIG SOURCE_DIR
@@ -23,7 +23,8 @@ import glob, json, sys
 work, schema = sys.argv[1], sys.argv[2]
 lines = [json.loads(l) for l in open(f"{work}/m.jsonl")]
 assert len(lines) == 4 and all(l["adapter"] == "camera" for l in lines), lines
-# 20 Hz triggers over the 4 s window: the last line's window holds most of them.
+# The adapter triggers at 20 Hz; Aravis 0.8's Fake camera delivers at its own trigger frequency
+# (25 Hz) whatever the software trigger does, so frames are counted, not matched to triggers.
 assert lines[-1]["n"] >= 40, lines[-1]
 assert all(l["p50_ms"] is not None and l["p50_ms"] > 0 for l in lines), lines
 assert all(l["staleness_ms"] is not None and l["staleness_ms"] < 500 for l in lines), lines
