@@ -3,9 +3,8 @@
 set -uo pipefail
 timerig=$1
 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+# shellcheck source=../support/cli_prelude.sh
+source "$src/tests/support/cli_prelude.sh"
 
 "$timerig" monitor --bench "$src/fixtures/benches/mock.yaml" --duration 10s --json-lines "$work/ok.jsonl" >"$work/ok.txt" ||
   fail "the mock bench without a budget should raise no alarm"

@@ -7,9 +7,8 @@ set -uo pipefail
 timerig=$1
 src=$2
 firmware=$3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+# shellcheck source=../support/cli_prelude.sh
+source "$src/tests/support/cli_prelude.sh"
 [ -f "$firmware" ] || { echo "skipped: no QEMU firmware image at $firmware"; exit 77; }
 sed "s|^  firmware: .*|  firmware: $firmware|" "$src/fixtures/benches/qemu.yaml" >"$work/qemu.yaml"
 

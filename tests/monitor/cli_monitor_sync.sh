@@ -7,9 +7,8 @@
 set -uo pipefail
 timerig=$1
 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+# shellcheck source=../support/cli_prelude.sh
+source "$src/tests/support/cli_prelude.sh"
 
 bench="$src/fixtures/benches/mock.yaml"
 sed 's/reset_at_s: \[\]/reset_at_s: [25]/' "$bench" >"$work/reset.yaml"

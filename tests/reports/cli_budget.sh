@@ -6,9 +6,8 @@
 set -uo pipefail
 timerig=$1
 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+# shellcheck source=../support/cli_prelude.sh
+source "$src/tests/support/cli_prelude.sh"
 
 out=$("$timerig" budget "$src/fixtures/budgets/uav-obstacle-avoidance.yaml" --out "$work/a") || fail "UAV budget should close"
 echo "$out"
