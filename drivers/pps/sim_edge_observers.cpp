@@ -32,25 +32,4 @@ SimHostEdgeSource::SimHostEdgeSource(sim::SimWorld& world, const std::string& li
   });
 }
 
-SimRigEdgeSource::SimRigEdgeSource(sim::SimWorld& world, sim::Oscillator& rig_clock, int channel, Duration resolution)
-    : name_(sim::rig_input_line(channel)), clock_(rig_clock), resolution_(std::max(resolution, Duration{1})) {
-  world.line(name_).subscribe([this](SimTime when, double level) {
-    const bool rising = level > 0.5 && last_level_ <= 0.5;
-    const bool falling = level <= 0.5 && last_level_ > 0.5;
-    last_level_ = level;
-    if (!rising && !falling) {
-      return;
-    }
-    const std::int64_t local = clock_.local_ns(when);
-    const std::int64_t r = resolution_.count();
-    RigEdge e;
-    e.source = RigTime::from_ns(local - ((local % r) + r) % r);  // the capture register truncates
-    e.uncertainty = Duration{std::llround(static_cast<double>(r) / std::sqrt(12.0))};
-    e.polarity = rising ? Polarity::rising : Polarity::falling;
-    e.sequence = ++sequence_;
-    e.source_name = name_;
-    edges_.push_back(e);
-  });
-}
-
 }  // namespace timerig::drivers

@@ -1,17 +1,15 @@
 #pragma once
-// Observers of a wire of the simulated world, standing in for the real edge stampers:
-//  - SimHostEdgeSource: a kernel PPS/GPIO interrupt on the host, stamping canonical time late by a
-//    latency with jitter (what /dev/ppsN or a gpiod line event would deliver);
-//  - SimRigEdgeSource: an input-capture channel stamping edges on a free-running oscillator (the
-//    rig's timer), optionally quantized to the timer's resolution.
-// Both number their edges and keep nothing but what a real stamper would report.
+// An observer of a wire of the simulated world standing in for the host's edge stamper:
+// SimHostEdgeSource is a kernel PPS/GPIO interrupt on the host, stamping canonical time late by a
+// latency with jitter (what /dev/ppsN or a gpiod line event would deliver). It numbers its edges
+// and keeps nothing but what a real stamper would report. (The rig's side is the sim rig itself,
+// seen through rig::host::RigCapturedEdgeSource.)
 
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "core/sim/oscillator.hpp"
 #include "core/sim/sim_world.hpp"
 #include "drivers/pps/edge.hpp"
 
@@ -36,23 +34,6 @@ class SimHostEdgeSource final : public HostEdgeSource {
   double last_level_ = 0.0;
   std::uint64_t sequence_ = 0;
   std::vector<HostEdge> edges_;
-};
-
-class SimRigEdgeSource final : public RigEdgeSource {
- public:
-  /// `rig_clock` is the rig's timer (shared with whatever else simulates the rig).
-  SimRigEdgeSource(sim::SimWorld& world, sim::Oscillator& rig_clock, int channel, Duration resolution = Duration{1});
-  [[nodiscard]] std::string name() const override { return name_; }
-  std::vector<RigEdge> take_edges() override { return std::exchange(edges_, {}); }
-  [[nodiscard]] std::uint64_t lost_edges() const override { return 0; }
-
- private:
-  std::string name_;
-  sim::Oscillator& clock_;
-  Duration resolution_;
-  double last_level_ = 0.0;
-  std::uint64_t sequence_ = 0;
-  std::vector<RigEdge> edges_;
 };
 
 }  // namespace timerig::drivers

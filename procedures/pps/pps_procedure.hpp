@@ -1,6 +1,7 @@
 #pragma once
 // `timerig pps`: characterizes the PPS edges every observer on the bench sees (the host's /dev/pps
-// or its simulated stand-in, and the rig's input capture when the PPS is wired to it), measures the
+// or a gpiod line, or their simulated stand-in, and the bench rig's input capture when the PPS is
+// wired to it, through the rig's own host driver and clock sync), measures the
 // rig oscillator against GPS (frequency offset and Allan deviation), and runs the sync truth check
 // (ping-pong estimator against the PPS-derived true offset, revealing the link asymmetry).
 
