@@ -88,7 +88,7 @@ void HidLink::do_close() {
 
 std::unique_ptr<Link> open_hid_link(const config::DeviceConfig& section, Runtime& runtime) {
   const auto& node = section.node;
-  node.expect_keys({"driver", "path", "vid", "pid", "serial", "lead_time_ms"});
+  node.expect_keys({"driver", "path", "vid", "pid", "serial", "lead_time_ms", "converge_us"});
   if (node.has("path")) {
     return std::make_unique<HidLink>(node.string("path"), runtime.clock());
   }

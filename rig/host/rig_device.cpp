@@ -91,12 +91,16 @@ std::unique_ptr<RigDevice> open_rig(const config::Bench& bench, Runtime& runtime
                                     std::unique_ptr<ClockSyncEstimator> estimator) {
   const config::DeviceConfig& section = bench.device("rig");
   const Duration lead = from_milliseconds(section.node.number_or("lead_time_ms", 100.0, config::Range::positive()));
+  if (section.node.has("converge_us")) {
+    estimator->set_convergence_threshold(
+        from_microseconds(section.node.number("converge_us", config::Range::positive())));
+  }
   if (section.driver == "sim") {
     sim::SimWorld* world = runtime.world();
     if (world == nullptr) {
       section.node.fail("driver", "a driver of real hardware: the sim rig needs a simulated bench");
     }
-    auto params = sim_port::SimRigParams::parse(section.node, {"lead_time_ms"});
+    auto params = sim_port::SimRigParams::parse(section.node, {"lead_time_ms", "converge_us"});
     const bool boots_now = params.boot_at_s <= runtime.now().seconds() + 1e-3;
     auto rig = std::make_shared<sim_port::SimRig>(*world, std::move(params));
     auto device = std::make_unique<RigDevice>(rig->make_link(), runtime, std::move(estimator), "sim", lead);

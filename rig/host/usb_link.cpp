@@ -79,7 +79,7 @@ void UsbLink::do_close() {
 
 std::unique_ptr<Link> open_usb_link(const config::DeviceConfig& section, Runtime& runtime) {
   const auto& node = section.node;
-  node.expect_keys({"driver", "vid", "pid", "interface", "ep_out", "ep_in", "lead_time_ms"});
+  node.expect_keys({"driver", "vid", "pid", "interface", "ep_out", "ep_in", "lead_time_ms", "converge_us"});
   UsbLinkOptions options;
   options.vid = static_cast<std::uint16_t>(node.integer("vid", config::Range::between(0, 0xFFFF)));
   options.pid = static_cast<std::uint16_t>(node.integer("pid", config::Range::between(0, 0xFFFF)));

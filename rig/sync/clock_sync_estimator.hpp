@@ -52,6 +52,11 @@ class ClockSyncEstimator {
   [[nodiscard]] virtual SyncEstimate estimate(HostTime at) const = 0;
   /// Forgets everything, as after a rig reset.
   virtual void reset() = 0;
+  /// What "converged" means on this link: published as converged once the one-sigma uncertainty
+  /// is at most `sigma`. A bench over a slow link (a UART bridge, an emulator) can never reach
+  /// the default, made for the rig's USB link. Estimators whose convergence is not an uncertainty
+  /// gate (the baselines) keep their own rule.
+  virtual void set_convergence_threshold(Duration /*sigma*/) {}
 };
 
 }  // namespace timerig::rig

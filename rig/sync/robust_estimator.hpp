@@ -74,6 +74,7 @@ class RobustEstimator final : public ClockSyncEstimator {
   bool add(const SyncExchange& exchange) override;
   [[nodiscard]] SyncEstimate estimate(HostTime at) const override;
   void reset() override;
+  void set_convergence_threshold(Duration sigma) override { config_.converge_sigma = sigma; }
 
   /// Diagnostics.
   [[nodiscard]] std::size_t steps_detected() const { return steps_; }

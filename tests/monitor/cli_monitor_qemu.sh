@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `timerig monitor` on the rig firmware under QEMU (fixtures/benches/qemu.yaml): the real rig's
 # clock sync as the rig-sync adapter, in host time, for 8 s: every second has a line, exchanges come
-# back (round trips > 0), and readings carry residual, uncertainty and convergence.
+# back (round trips > 0), readings carry residual, uncertainty and convergence, and the sync
+# converges at the bench's declared converge_us.
 #   cli_monitor_qemu.sh TIMERIG SOURCE_DIR FIRMWARE
 set -uo pipefail
 timerig=$1
@@ -24,5 +25,7 @@ assert all(l["n"] > 0 and l["p50_ms"] > 0 for l in lines), lines
 readings = [l["sync"] for l in lines if "sync" in l]
 assert len(readings) >= 5, readings
 assert all({"residual_us", "uncertainty_us", "converged", "allowance_us"} <= r.keys() for r in readings)
+# qemu.yaml declares converge_us: 1000, which the emulated link's sync reaches within seconds.
+assert any(r["converged"] for r in readings), readings
 PY
 echo "cli monitor qemu ok"

@@ -95,3 +95,35 @@ TEST_CASE("the rig factory names unknown drivers and bad keys with file, line an
     REQUIRE_THAT(e.what(), Catch::Contains("simulated bench"));
   }
 }
+
+TEST_CASE("the rig section's converge_us says what converged means on a slow link") {
+  // A UART-like link: a millisecond of queueing jitter. The robust estimator's default 30 us gate is
+  // out of reach there (an honest sigma stays far above it); the bench can declare a wider one.
+  const std::string rig = "  driver: sim\n  mock: {drift_ppm: 12, link: {latency_us: 2000, jitter_us: 1000}}\n";
+  auto converged_after_60s = [&](const std::string& extra) {
+    sim::SimWorld world(8);
+    SimRuntime runtime(world);
+    auto device = host::open_rig(testing::sim_bench(rig + extra), runtime, make_clock_sync_estimator("robust"));
+    device->sync().start(4.0);
+    runtime.wait_for(seconds(60));
+    const auto est = device->sync().estimate(runtime.now());
+    REQUIRE_FALSE(est.empty);
+    return std::make_pair(est.converged, to_microseconds(est.uncertainty));
+  };
+  const auto [by_default, sigma_us] = converged_after_60s("");
+  CHECK_FALSE(by_default);
+  CHECK(sigma_us > 30.0);
+  const auto [declared, declared_sigma_us] = converged_after_60s("  converge_us: 400\n");
+  CHECK(declared);
+  CHECK(declared_sigma_us <= 400.0);
+
+  sim::SimWorld world(3);
+  SimRuntime runtime(world);
+  try {
+    (void)host::open_rig(testing::sim_bench("  driver: sim\n  converge_us: 0\n"), runtime,
+                         make_clock_sync_estimator("robust"));
+    FAIL("a zero convergence gate was accepted");
+  } catch (const config::ConfigError& e) {
+    REQUIRE_THAT(e.what(), Catch::Contains("rig.converge_us"));
+  }
+}
