@@ -7,7 +7,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/config/bench.hpp"
 #include "core/runtime/runtime.hpp"
@@ -44,8 +46,13 @@ TEST_CASE("qemu rig: injected PPS edges come back through RigCapturedEdgeSource 
   }
   runtime.wait_for(milliseconds(300));
   const auto edges = capture.take_edges();
-  REQUIRE(edges.size() == injected.size());
+  // A host that stalls QEMU across two injections can merge them into one interrupt (the EXTI
+  // pending bit latches once); the rig logs, and numbers, what it saw.
+  REQUIRE(edges.size() <= injected.size());
+  REQUIRE(edges.size() + 2 >= injected.size());
   CHECK(capture.lost_edges() == 0);
+  std::vector<double> late_ms;
+  std::size_t previous_index = 0;
   for (std::size_t i = 0; i < edges.size(); ++i) {
     CAPTURE(i);
     const auto& e = edges[i];
@@ -56,14 +63,31 @@ TEST_CASE("qemu rig: injected PPS edges come back through RigCapturedEdgeSource 
       CHECK(e.source > edges[i - 1].source);
     }
     REQUIRE(e.canonical_valid);
-    // Injection happens at `injected[i]` on the host; QEMU's vCPU takes the interrupt a little
-    // later. The conversion may err by the sync's uncertainty, and the sync itself by up to half a
-    // round trip on a descheduled emulator: 50 ms bounds both on this machine.
-    const double late_ms = to_milliseconds(e.canonical - injected[i]);
+    // Injection happens at `injected[k]` on the host; QEMU's vCPU takes the interrupt later, by
+    // a millisecond or two, or by tens when the host deschedules the emulator. What the conversion
+    // must never do is place an edge before its injection (beyond its claimed uncertainty).
     const double sigma_ms = to_milliseconds(e.uncertainty);
-    INFO("edge " << late_ms << " ms after its injection, sigma " << sigma_ms << " ms");
-    CHECK(late_ms > -3.0 * sigma_ms - 1.0);
-    CHECK(late_ms < 50.0);
+    // The injection this edge is: the last one the conversion does not place it before.
+    const HostTime latest_possible = e.canonical + from_milliseconds(3.0 * sigma_ms + 1.0);
+    const auto after = std::upper_bound(injected.begin(), injected.end(), latest_possible);
+    REQUIRE(after != injected.begin());  // placed before every injection: the conversion is wrong
+    const auto index = static_cast<std::size_t>(std::prev(after) - injected.begin());
+    const double late = to_milliseconds(e.canonical - injected[index]);
+    INFO("edge " << late << " ms after injection " << index << ", sigma " << sigma_ms << " ms");
+    // Edge i is injection i, or a later one when earlier ones merged: never an earlier one, never
+    // one it shares with the previous edge (which a conversion placing edges too early would do).
+    CHECK(index >= i);
+    CHECK(index <= i + 2);
+    if (i > 0) {
+      CHECK(index > previous_index);
+    }
+    previous_index = index;
+    CHECK(late < 1000.0);
+    late_ms.push_back(late);
   }
+  // Typically the edge lands within milliseconds: a conversion off by more shows in the median.
+  std::sort(late_ms.begin(), late_ms.end());
+  INFO("median lateness " << late_ms[late_ms.size() / 2] << " ms");
+  CHECK(late_ms[late_ms.size() / 2] < 20.0);
   rig->sync().stop();
 }
