@@ -25,7 +25,6 @@ namespace {
 // The rig exchanges once a second once converged (4 Hz before, as `timerig sync` does), so its
 // adapter goes stale only after several missed replies.
 constexpr double kSyncRateHz = 1.0;
-constexpr double kSyncAcquisitionRateHz = 4.0;
 constexpr Duration kSyncStaleAfter = seconds(3);
 }  // namespace
 
@@ -104,7 +103,7 @@ void register_monitor(CLI::App& app, Runner& run) {
               rig->sync(), [&health, index](HostTime t4, Duration rtt) { health.observe(index, t4, rtt); });
           health.set_sync_probe(index, sync_probe->probe());
           names.emplace_back("rig-sync");
-          rig->sync().set_acquisition_rate(kSyncAcquisitionRateHz);
+          rig->sync().set_acquisition_rate(rig::host::kAcquisitionRateHz);
           rig->sync().start(kSyncRateHz);
         }
         if (names.empty()) {

@@ -23,7 +23,7 @@ struct SyncCliOptions {
   std::string duration = "600s";
   double rate_hz = 1.0;
   int burst = 1;
-  double acquisition_rate_hz = 4.0;
+  double acquisition_rate_hz = rig::host::kAcquisitionRateHz;
   std::string estimator = "robust";
   std::string json_lines;
   std::string exchanges_csv;

@@ -32,7 +32,6 @@ class CanonicalEdgeSource final : public HostEdgeSource {
     return out;
   }
   [[nodiscard]] std::uint64_t lost_edges() const override { return source_->lost_edges() + unplaced_; }
-  [[nodiscard]] EdgeSource<SourceDomain>& source() { return *source_; }
 
  private:
   std::unique_ptr<EdgeSource<SourceDomain>> source_;

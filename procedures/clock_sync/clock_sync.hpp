@@ -14,6 +14,7 @@
 
 #include "core/record/record.hpp"
 #include "procedures/session.hpp"
+#include "rig/host/rig_sync.hpp"
 #include "rig/sync/clock_sync_estimator.hpp"
 
 namespace timerig::procedures {
@@ -44,7 +45,7 @@ struct SyncOptions {
   double rate_hz = 1.0;
   int burst = 1;
   /// Exchange rate while not converged (start, after a reset); 0 keeps `rate_hz` throughout.
-  double acquisition_rate_hz = 4.0;
+  double acquisition_rate_hz = rig::host::kAcquisitionRateHz;
   std::string estimator = "robust";
   /// Errors are judged against this band: |estimate - truth| <= band_sigmas * uncertainty.
   double band_sigmas = 3.0;

@@ -152,7 +152,7 @@ Acquired acquire(Session& session, const PpsOptions& options) {
   std::unique_ptr<rig::host::RigCapturedEdgeSource> capture;
   if (rig_channel >= 0 && bench.has("rig")) {
     rig = rig::host::open_rig(bench, runtime, make_estimator(options.estimator));
-    rig->sync().set_acquisition_rate(4.0);
+    rig->sync().set_acquisition_rate(rig::host::kAcquisitionRateHz);
     rig->sync().start(1.0 / to_seconds(kStep));
     capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*rig, static_cast<std::uint8_t>(rig_channel));
     a.rig_name = capture->name();

@@ -129,7 +129,7 @@ std::unique_ptr<RigDevice> open_synced_rig(const config::Bench& bench, Runtime& 
                                            std::unique_ptr<ClockSyncEstimator> estimator, const std::string& who,
                                            SyncStart start) {
   auto device = open_rig(bench, runtime, std::move(estimator));
-  device->sync().set_acquisition_rate(4.0);
+  device->sync().set_acquisition_rate(kAcquisitionRateHz);
   device->sync().start(start.rate_hz, start.burst);
   const HostTime deadline = runtime.now() + start.converge_within;
   while (!device->sync().estimate(runtime.now()).converged) {

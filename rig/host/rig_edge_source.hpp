@@ -37,7 +37,6 @@ class RigCapturedEdgeSource final : public drivers::RigEdgeSource {
   [[nodiscard]] std::uint64_t lost_edges() const override { return lost_ + link_lost_; }
   /// Edges handed out without a canonical stamp (no estimate yet, or stamped before a reset).
   [[nodiscard]] std::uint64_t unconverted_edges() const { return unconverted_; }
-  [[nodiscard]] std::uint8_t channel() const { return channel_; }
 
  private:
   /// The edge's sequence number: the rig's (unwrapped), so that gaps show lost edges.

@@ -14,6 +14,10 @@
 
 namespace timerig::rig::host {
 
+/// The exchange rate while the estimate is not converged, unless a caller asks for another:
+/// fast enough that convergence takes seconds (chrony's iburst), slow enough for any link.
+inline constexpr double kAcquisitionRateHz = 4.0;
+
 class RigSync {
  public:
   /// Called for every exchange with whether the estimator accepted it.
