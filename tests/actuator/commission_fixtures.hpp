@@ -11,6 +11,7 @@
 #include "core/sim/rng.hpp"
 #include "procedures/session.hpp"
 #include "tests/support/paths.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace timerig::test {
 
@@ -60,7 +61,7 @@ inline SessionOptions mock_session(std::uint64_t seed, const std::string& bench 
   o.bench_path = source_path(bench);
   o.seed = seed;
   o.quiet = true;
-  o.out_dir = (std::filesystem::temp_directory_path() / "timerig-commission-tests").string();
+  o.out_dir = scratch_dir("commission").string();
   return o;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include <fmt/format.h>
+#include "tests/support/scratch_dir.hpp"
 
 namespace timerig::test {
 
@@ -26,9 +27,7 @@ struct MockCameraSpec {
 };
 
 inline std::string write_camera_bench(const std::string& tag, const MockCameraSpec& s) {
-  const auto dir = std::filesystem::temp_directory_path() / "timerig-camera-tests";
-  std::filesystem::create_directories(dir);
-  const auto path = dir / (tag + "-" + std::to_string(::getpid()) + ".yaml");
+  const auto path = scratch_dir("camera-" + tag) / "bench.yaml";
   std::ofstream out(path);
   out << fmt::format(R"(bench: camera-test
 seed: 11

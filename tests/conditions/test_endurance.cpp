@@ -6,6 +6,7 @@
 #include "procedures/conditions/endurance.hpp"
 #include "procedures/pipeline_latency/pipeline_latency.hpp"
 #include "tests/support/schema.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 
@@ -13,8 +14,7 @@ namespace {
 /// A mocked bench whose pipeline has a slowly leaking stage (or not): the ground truth the
 /// endurance analysis never sees.
 std::string write_bench(const std::string& tag, double leak_us_per_min, const std::string& extra = "") {
-  const auto dir = std::filesystem::temp_directory_path() / "timerig-endurance-tests";
-  std::filesystem::create_directories(dir);
+  const auto dir = test::scratch_dir("endurance-" + tag);
   const auto path = dir / (tag + ".yaml");
   std::ofstream out(path);
   out << "bench: endurance-" << tag << "\nseed: 11\nrig: {driver: sim, serial: SIM-E}\n"

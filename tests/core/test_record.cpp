@@ -6,6 +6,7 @@
 #include "core/errors.hpp"
 #include "core/record/record.hpp"
 #include "tests/support/schema.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 using namespace timerig::record;
@@ -60,8 +61,7 @@ TEST_CASE("records are written and re-read") {
   Record r = sample_record();
   r.measure({.name = "drift", .value = 23.1, .unit = "ppm", .uncertainty = 0.05});
   r.results()["drift_ppm"] = with_uncertainty(23.1, 0.05, "uncertainty_ppm");
-  const auto dir = std::filesystem::temp_directory_path() / "timerig-record-test";
-  std::filesystem::remove_all(dir);
+  const auto dir = test::scratch_dir("record-test");
   const std::string path = r.write(dir.string());
   std::ifstream in(path);
   const auto j = nlohmann::json::parse(in);

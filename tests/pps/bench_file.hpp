@@ -6,13 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include "tests/support/scratch_dir.hpp"
 
 namespace timerig::test {
 
 inline std::string write_bench(const std::string& tag, const std::string& yaml) {
-  const auto dir = std::filesystem::temp_directory_path() / "timerig-pps-tests";
-  std::filesystem::create_directories(dir);
-  const auto path = dir / (tag + "-" + std::to_string(::getpid()) + ".yaml");
+  const auto path = scratch_dir("pps-" + tag) / "bench.yaml";
   std::ofstream(path) << yaml;
   return path.string();
 }

@@ -9,6 +9,7 @@
 #include "reports/budget.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/schema.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 using namespace timerig::reports;
@@ -134,8 +135,7 @@ TEST_CASE("the p99 is a CI gate against a baseline budget record") {
   p.software_version = "test";
   auto rec = budget_record(base_spec, base, p, std::nullopt);
   rec.set_times("2026-01-01T00:00:00.000Z", "2026-01-01T00:00:00.000Z");
-  const auto dir = std::filesystem::temp_directory_path() / "timerig-budget-gate";
-  std::filesystem::remove_all(dir);
+  const auto dir = test::scratch_dir("budget-gate");
   const auto path = rec.write(dir.string());
   CHECK(test::validate_record_json(rec.to_json(), "budget") == 0);
 

@@ -11,6 +11,7 @@
 #include "reports/budget.hpp"
 #include "reports/quantile_distribution.hpp"
 #include "tests/support/paths.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 using namespace timerig::reports;
@@ -28,9 +29,7 @@ struct CameraDb {
 const CameraDb& camera_db() {
   static const CameraDb db = [] {
     CameraDb d;
-    d.dir = std::filesystem::temp_directory_path() / "timerig-budget-db";
-    std::filesystem::remove_all(d.dir);
-    std::filesystem::create_directories(d.dir);
+    d.dir = test::scratch_dir("budget-db");
     Session session(SessionOptions{.bench_path = test::source_path("fixtures/benches/mock.yaml"),
                                    .out_dir = d.dir.string(),
                                    .seed = 11,

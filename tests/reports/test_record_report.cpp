@@ -9,6 +9,7 @@
 #include "reports/record_report.hpp"
 #include "reports/svg_plot.hpp"
 #include "tests/support/paths.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 using namespace timerig::reports;
@@ -58,8 +59,7 @@ TEST_CASE("the CSV beside the page holds every plotted point") {
   CHECK_THAT(csv, Catch::Contains("offset-vs-truth,estimate,0,0,"));
   CHECK(csv_field("a,b\"c") == "\"a,b\"\"c\"");
 
-  const auto dir = std::filesystem::temp_directory_path() / "timerig-report-test";
-  std::filesystem::remove_all(dir);
+  const auto dir = test::scratch_dir("report-test");
   const auto files = write_record_report(j, dir.string(), "plot-kinds-0f6e3a1c");
   CHECK(std::filesystem::exists(files.html));
   CHECK(std::filesystem::file_size(files.csv) == csv.size());

@@ -23,6 +23,7 @@
 #include "rig/host/hid_link.hpp"
 #include "tests/rig/fake_hal.hpp"
 #include "tests/support/umockdev_ioctl_thread.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 using namespace timerig::rig;
@@ -92,8 +93,8 @@ TEST_CASE("HID link: frames of our protocol go out as reports and the rig's repl
   const std::vector<std::vector<std::uint8_t>> requests = {
       testing::request(Hello{0x1234}, 0), testing::request(TimesyncRequest{5000000000}, 1),
       testing::request(ConfigureInput{1, kEdgesBoth}, 2), testing::request(StatusRequest{}, 3)};
-  std::ofstream script(std::filesystem::temp_directory_path() / "timerig-hid.script");
-  const auto script_path = (std::filesystem::temp_directory_path() / "timerig-hid.script").string();
+  const auto script_path = (test::scratch_dir("hid") / "hid.script").string();
+  std::ofstream script(script_path);
   std::vector<std::vector<Frame>> expected;
   for (const auto& req : requests) {
     script << "w 0 " << script_escape(report(req, true)) << "\n";

@@ -9,14 +9,13 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/support/paths.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace timerig::test {
 
 /// Returns the validator's exit code (0 = valid). The record is written to a temporary file.
 inline int validate_record_json(const nlohmann::json& record, const std::string& tag) {
-  const auto dir = std::filesystem::temp_directory_path() / "timerig-schema-tests";
-  std::filesystem::create_directories(dir);
-  const auto path = dir / (tag + "-" + std::to_string(::getpid()) + ".json");
+  const auto path = scratch_dir("schema-" + tag) / "record.json";
   {
     std::ofstream out(path);
     out << record.dump(2);
