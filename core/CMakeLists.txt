@@ -5,6 +5,7 @@ add_library(timerig_core STATIC
   config/config_node.cpp
   progress/progress.cpp
   record/record.cpp
+  runtime/io_pumps.cpp
   runtime/runtime.cpp
   sim/event_scheduler.cpp
   sim/oscillator.cpp

@@ -53,12 +53,8 @@ void RealRuntime::pass_time_until(HostTime t, bool stop_early) {
     }
     const Duration remaining = t - now;
     const Duration slice = std::min<Duration>(remaining, milliseconds(5));
-    if (pumps_.empty()) {
+    if (!pumps_.run(slice)) {
       std::this_thread::sleep_for(slice);
-      continue;
-    }
-    for (auto& pump : pumps_) {
-      pump(slice / static_cast<std::int64_t>(pumps_.size()));
     }
   }
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/runtime/io_pumps.hpp"
 #include "core/sim/sim_world.hpp"
 #include "core/time/clock.hpp"
 
@@ -83,21 +84,22 @@ class SimRuntime final : public Runtime {
 
 class RealRuntime final : public Runtime {
  public:
-  /// A device's I/O pump: handles whatever is ready, waiting at most `max_wait`.
-  using Pump = std::function<void(Duration max_wait)>;
+  using Pump = IoPumps::Pump;
+  using PumpRegistration = IoPumps::Registration;
 
   [[nodiscard]] const HostClock& clock() const override { return clock_; }
   [[nodiscard]] const WallClock& wall_clock() const override { return wall_; }
   void wait_until(HostTime t) override;
   void wait_until_even_if_stopped(HostTime t) override;
   [[nodiscard]] bool simulated() const override { return false; }
-  void add_pump(Pump pump) { pumps_.push_back(std::move(pump)); }
+  /// Registers a device's I/O pump for as long as the returned registration lives.
+  [[nodiscard]] PumpRegistration add_pump(Pump pump) { return pumps_.add(std::move(pump)); }
 
  private:
   void pass_time_until(HostTime t, bool stop_early);
   MonotonicHostClock clock_;
   SystemWallClock wall_;
-  std::vector<Pump> pumps_;
+  IoPumps pumps_;
 };
 
 }  // namespace timerig

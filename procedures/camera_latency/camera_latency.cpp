@@ -132,6 +132,7 @@ class Run {
   Options options_;
   sim::Rng rng_;
   record::Record record_;
+  RealRuntime::PumpRegistration camera_pump_;  // the real camera's I/O while this run lasts
 
   std::vector<Frame> early_;  // pixels kept until the LED is located
   std::vector<FrameInfo> frames_;
@@ -444,7 +445,7 @@ record::Record Run::execute() {
   const std::string started = rt_.wall_clock().utc_iso();
   const auto clock_s = [this] { return session_.elapsed_s(); };
   if (auto* real = dynamic_cast<RealRuntime*>(&rt_)) {
-    real->add_pump([this](Duration max_wait) { camera_.pump(max_wait); });
+    camera_pump_ = real->add_pump([this](Duration max_wait) { camera_.pump(max_wait); });
   }
   bool ok = record_.phase("frame_clock", clock_s, [this] { phase_frame_clock(); }) &&
             record_.phase("locate", clock_s, [this] { phase_locate(); }) && record_.phase("flashes", clock_s, [this] {

@@ -111,7 +111,7 @@ CommissionHardware open_hardware(Session& session, const config::Airframe& airfr
     }
     auto bus = std::make_unique<can::SocketCanBus>(can_dev.node.string_or("interface", "can0"), real->clock());
     auto* raw = bus.get();
-    real->add_pump([raw](Duration max_wait) { raw->pump(max_wait); });
+    hw.bus_pump = real->add_pump([raw](Duration max_wait) { raw->pump(max_wait); });
     hw.bus = std::move(bus);
   } else {
     can_dev.node.fail("driver", "mock or socketcan");

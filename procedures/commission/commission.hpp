@@ -35,6 +35,8 @@ struct CommissionHardware {
   /// the whole run; declared first so that the edge sources reading it go before it.
   std::unique_ptr<rig::host::RigDevice> rig;
   std::unique_ptr<can::CanBus> bus;
+  /// A real bus's I/O, pumped by the runtime while the bus is open (declared after it: goes first).
+  RealRuntime::PumpRegistration bus_pump;
   std::vector<std::unique_ptr<can::mock::MockEsc>> mock_escs;
   std::vector<std::unique_ptr<drivers::HostEdgeSource>> tachos;
   std::vector<int> blades;

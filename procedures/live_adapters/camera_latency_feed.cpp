@@ -22,9 +22,8 @@ CameraLatencyFeed::CameraLatencyFeed(const config::Bench& bench, RealRuntime& ru
   }
   camera_->start();
   next_trigger_ = runtime.now();
-  // The pump outlives this object inside the runtime: it checks the shared state before touching it.
-  runtime.add_pump([this, weak = std::weak_ptr<State>(state_)](Duration max_wait) {
-    if (const auto state = weak.lock(); state && state->running) {
+  pump_ = runtime.add_pump([this](Duration max_wait) {
+    if (running_) {
       pump(max_wait);
     }
   });
@@ -39,8 +38,8 @@ CameraLatencyFeed::~CameraLatencyFeed() {
 }
 
 void CameraLatencyFeed::stop() {
-  if (state_->running) {
-    state_->running = false;
+  if (running_) {
+    running_ = false;
     camera_->stop();
   }
 }
@@ -55,12 +54,12 @@ void CameraLatencyFeed::pump(Duration max_wait) {
   }
   camera_->pump(max_wait);
   for (auto& frame : camera_->take_frames()) {
-    ++state_->frames;
+    ++frames_;
     FrameLatency f;
     f.frame_id = frame.id;
     f.arrival = frame.arrival;
     if (!frame.driver_stamp) {
-      ++state_->unstamped;
+      ++unstamped_;
       continue;
     }
     f.latency = frame.arrival - *frame.driver_stamp;

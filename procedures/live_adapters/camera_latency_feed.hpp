@@ -38,18 +38,13 @@ class CameraLatencyFeed {
 
   [[nodiscard]] std::string name() const { return camera_->name(); }
   [[nodiscard]] std::string model() const { return camera_->model(); }
-  [[nodiscard]] std::uint64_t frames() const { return state_->frames; }
+  [[nodiscard]] std::uint64_t frames() const { return frames_; }
   /// Frames without a driver stamp: they count for staleness only, never in the latency.
-  [[nodiscard]] std::uint64_t unstamped() const { return state_->unstamped; }
+  [[nodiscard]] std::uint64_t unstamped() const { return unstamped_; }
   [[nodiscard]] drivers::camera::FrameCounters counters() const { return camera_->counters(); }
   [[nodiscard]] std::optional<double> software_trigger_hz() const { return trigger_hz_; }
 
  private:
-  struct State {
-    bool running = true;
-    std::uint64_t frames = 0;
-    std::uint64_t unstamped = 0;
-  };
   void pump(Duration max_wait);
 
   RealRuntime& runtime_;
@@ -57,7 +52,10 @@ class CameraLatencyFeed {
   Sink sink_;
   std::optional<double> trigger_hz_;
   HostTime next_trigger_;
-  std::shared_ptr<State> state_ = std::make_shared<State>();
+  bool running_ = true;
+  std::uint64_t frames_ = 0;
+  std::uint64_t unstamped_ = 0;
+  RealRuntime::PumpRegistration pump_;  // declared last: removed before anything it touches
 };
 
 }  // namespace timerig::live

@@ -69,21 +69,18 @@ struct HostObserver {
   std::shared_ptr<drivers::HostEdgeSource> source;
   std::unique_ptr<drivers::MockGps> gps;  ///< simulated benches only
   std::string name;
+  /// The real source's poll, pumped by the runtime while this observer lives.
+  RealRuntime::PumpRegistration pump;
 };
 
-/// Registers a real source's poll as a pump of the runtime. The runtime keeps its pumps; once the
-/// acquisition is over the pump finds the source gone.
+/// Registers a real source's poll as a pump of the runtime.
 template <class Source>
-void pump_with(Session& session, const std::shared_ptr<Source>& source, const char* driver) {
+RealRuntime::PumpRegistration pump_with(Session& session, const std::shared_ptr<Source>& source, const char* driver) {
   auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
   if (real == nullptr) {
     throw BadInput(fmt::format("pps: driver {} needs a bench with real devices (the session is simulated)", driver));
   }
-  real->add_pump([weak = std::weak_ptr(source)](Duration max_wait) {
-    if (const auto s = weak.lock()) {
-      s->poll(std::min(max_wait, milliseconds(200)));
-    }
-  });
+  return real->add_pump([raw = source.get()](Duration max_wait) { raw->poll(std::min(max_wait, milliseconds(200))); });
 }
 
 HostObserver open_host_observer(Session& session) {
@@ -112,7 +109,7 @@ HostObserver open_host_observer(Session& session) {
     o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
     const auto path = node.string("device");
     auto source = std::make_shared<drivers::Rfc2783Source>(path, std::make_unique<drivers::TimeppsApi>(path), o);
-    pump_with(session, source, "rfc2783");
+    h.pump = pump_with(session, source, "rfc2783");
     h.source = source;
     h.name = path;
   } else {
@@ -127,7 +124,7 @@ HostObserver open_host_observer(Session& session) {
       o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
     }
     auto source = std::make_shared<drivers::GpiodEdgeSource>(o);
-    pump_with(session, source, "gpiod");
+    h.pump = pump_with(session, source, "gpiod");
     h.source = source;
     h.name = source->name();
   }

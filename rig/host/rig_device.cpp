@@ -40,20 +40,14 @@ RigDevice::RigDevice(std::unique_ptr<Link> link, Runtime& runtime, std::unique_p
                      std::string driver, Duration lead_time)
     : link_(std::move(link)), driver_(std::move(driver)), lead_time_(lead_time) {
   if (auto* real = dynamic_cast<RealRuntime*>(&runtime)) {
-    // The runtime keeps its pumps after this device is gone: the pump holds the link weakly.
-    pump_target_ = std::make_shared<Link*>(link_.get());
-    real->add_pump([weak = std::weak_ptr<Link*>(pump_target_)](Duration max_wait) {
-      if (const auto target = weak.lock()) {
-        (*target)->poll(max_wait);
-      }
-    });
+    pump_ = real->add_pump([link = link_.get()](Duration max_wait) { link->poll(max_wait); });
   }
   client_ = std::make_unique<RigClient>(*link_, runtime);
   sync_ = std::make_unique<RigSync>(*client_, std::move(estimator));
 }
 
 RigDevice::~RigDevice() {
-  pump_target_.reset();
+  pump_.reset();
   sync_.reset();
   client_.reset();
   link_.reset();

@@ -70,7 +70,7 @@ class RigDevice {
  private:
   std::shared_ptr<sim_port::SimRig> sim_rig_;  // destroyed after the link that points into it
   std::unique_ptr<Link> link_;
-  std::shared_ptr<Link*> pump_target_;  // what the real runtime's pump polls, while this device lives
+  RealRuntime::PumpRegistration pump_;  // the real runtime polls the link while this device lives
   std::unique_ptr<RigClient> client_;
   std::unique_ptr<RigSync> sync_;
   std::string driver_;

@@ -25,15 +25,18 @@ RigSync::RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimato
     ++resets_;
   });
   if (auto* real = dynamic_cast<RealRuntime*>(&client_.runtime())) {
-    real->add_pump([this, alive = std::weak_ptr<bool>(alive_)](Duration /*max_wait*/) {
-      if (!alive.expired() && running_ && !(client_.runtime().now() < next_due_)) {
+    pump_ = real->add_pump([this](Duration /*max_wait*/) {
+      if (running_ && !(client_.runtime().now() < next_due_)) {
         tick();
       }
     });
   }
 }
 
-RigSync::~RigSync() { *alive_ = false; }
+RigSync::~RigSync() {
+  pump_.reset();
+  *alive_ = false;
+}
 
 void RigSync::start(double rate_hz, int burst, Duration burst_gap) {
   period_ = from_seconds(1.0 / rate_hz);

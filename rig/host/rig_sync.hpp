@@ -62,9 +62,10 @@ class RigSync {
   std::uint64_t accepted_ = 0;
   std::uint64_t rejected_ = 0;
   std::uint64_t resets_ = 0;
-  // Shared with scheduled events and pumps that may outlive this object.
+  // Shared with scheduled events and client callbacks that may outlive this object.
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
-  std::uint64_t epoch_ = 0;  // bumps on start/stop so stale scheduled ticks do nothing
+  std::uint64_t epoch_ = 0;             // bumps on start/stop so stale scheduled ticks do nothing
+  RealRuntime::PumpRegistration pump_;  // due ticks on a real runtime, while this object lives
 };
 
 }  // namespace timerig::rig::host

@@ -5,6 +5,7 @@ timerig_add_test_suite(core_tests
     test_clock_model.cpp
     test_distribution.cpp
     test_event_scheduler.cpp
+    test_io_pumps.cpp
     test_latency_histogram.cpp
     test_oscillator.cpp
     test_record.cpp
