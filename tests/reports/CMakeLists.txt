@@ -25,3 +25,13 @@ add_executable(bench_budget ${CMAKE_SOURCE_DIR}/tests/benchmarks/bench_budget.cp
 target_link_libraries(bench_budget PRIVATE timerig_reports)
 add_custom_target(run_bench_budget COMMAND bench_budget DEPENDS bench_budget)
 add_dependencies(bench run_bench_budget)
+
+# The same DB stage on PostgreSQL: the calibration suite's throw-away server (its ctest fixture),
+# skipped (77) with the reason when the server binaries are absent.
+timerig_add_test_suite(reports_postgres_tests
+  SOURCES test_budget_db_postgres.cpp
+  LIBS timerig_reports timerig_calibration timerig_camera_latency SQLite::SQLite3 PostgreSQL::PostgreSQL
+  LABELS reports
+  PROPERTIES FIXTURES_REQUIRED calibration_postgres SKIP_RETURN_CODE 77)
+target_compile_definitions(reports_postgres_tests PRIVATE TIMERIG_TEST_POSTGRES
+                                                          TIMERIG_PG_STATE_DIR="${CMAKE_BINARY_DIR}/tests/calibration/postgres")
