@@ -8,7 +8,8 @@ add_library(timerig_trigger_sync STATIC
   camera_clock_fit.cpp
   frame_matching.cpp
   sim_triggered_camera.cpp
+  trigger_line.cpp
   trigger_sync_procedure.cpp
 )
-target_link_libraries(timerig_trigger_sync PUBLIC timerig_procedures timerig_rig_host PRIVATE Eigen3::Eigen PkgConfig::ARAVIS)
+target_link_libraries(timerig_trigger_sync PUBLIC timerig_procedures timerig_rig_host PRIVATE timerig_gpio Eigen3::Eigen PkgConfig::ARAVIS)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_trigger_sync)

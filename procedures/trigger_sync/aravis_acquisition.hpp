@@ -1,9 +1,12 @@
 #pragma once
-// Trigger-sync acquisition through Aravis: `camera: {driver: aravis, device: Fake_1, trigger: software}`.
-// The host fires the trigger (software trigger: the host clock is read on either side of the
-// register write, the midpoint is the fired time, half the span its uncertainty), frames are popped
-// from the stream and stamped on arrival. Aravis' in-process fake camera ("Fake" interface, device
-// Fake_1) serves this in CI. No trigger latch is read, so the delay stays folded into the offset.
+// Trigger-sync acquisition through Aravis: `camera: {driver: aravis, device: ..., trigger: T}`.
+// T = software: the host fires the trigger by a register write (the host clock is read on either
+// side of it, the midpoint is the fired time, half the span its uncertainty).
+// T = line0..line3: the camera's FrameStart follows the rising edge of that input, which the
+// bench's `trigger:` line drives (a rig output through its clock sync, or a host GPIO line).
+// Frames are popped from the stream and stamped on arrival. Aravis' in-process fake camera
+// ("Fake" interface, device Fake_1) serves this in CI. No trigger latch is read, so the delay
+// stays folded into the offset.
 
 #include "core/config/bench.hpp"
 #include "core/runtime/runtime.hpp"
@@ -11,6 +14,6 @@
 
 namespace timerig::trigger_sync {
 
-Acquisition acquire_aravis(Runtime& runtime, const config::DeviceConfig& camera, const TriggerSyncOptions& options);
+Acquisition acquire_aravis(Runtime& runtime, const config::Bench& bench, const TriggerSyncOptions& options);
 
 }  // namespace timerig::trigger_sync

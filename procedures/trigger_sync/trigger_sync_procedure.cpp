@@ -10,8 +10,7 @@
 #include "procedures/trigger_sync/aravis_acquisition.hpp"
 #include "procedures/trigger_sync/camera_clock_fit.hpp"
 #include "procedures/trigger_sync/sim_triggered_camera.hpp"
-#include "rig/host/rig_device.hpp"
-#include "rig/sync/make_estimator.hpp"
+#include "procedures/trigger_sync/trigger_line.hpp"
 
 namespace timerig::trigger_sync {
 
@@ -19,65 +18,24 @@ namespace {
 
 using nlohmann::json;
 
-int trigger_channel(const config::Bench& bench) {
-  const auto& trig = bench.device("trigger");
-  if (trig.driver != "rig") {
-    trig.node.fail("driver", "rig (the camera trigger is fired by a rig output channel)");
-  }
-  return static_cast<int>(trig.node.integer("channel", config::Range::between(0, 63)));
-}
-
 /// The camera's trigger line is a rig output: the bench's rig (through its own host driver and
 /// clock sync) fires each trigger at a canonical time and reports where its timer put the edge;
 /// the mock camera on that wire latches it in its own clock.
 Acquisition acquire_simulated(Session& session, const TriggerSyncOptions& options) {
   auto& world = *session.world();
-  auto& runtime = session.runtime();
   const auto& bench = session.bench();
-  const int channel = trigger_channel(bench);
-  if (!bench.has("rig")) {
-    throw BadInput(bench.file() +
-                   ": trigger-sync fires the camera trigger from the rig; the bench has no rig: section");
-  }
-  auto rig = rig::host::open_synced_rig(bench, runtime, rig::make_clock_sync_estimator("robust"), "trigger-sync");
-  auto output = rig->pulse_output(static_cast<std::uint8_t>(channel), fmt::format("rig:out{}", channel));
+  TriggerLine line(bench, session.runtime());
+  const auto channel = static_cast<int>(bench.device("trigger").node.integer("channel"));
   SimTriggeredCamera camera(world, SimCameraParams::parse(bench.device("camera")), channel);
   Acquisition a;
   a.camera_model = camera.params().model;
   a.backend = "mock";
-  a.rig_serial = rig->client().identity().serial;
-  a.rig_firmware = rig->client().identity().firmware;
-  const Duration period = from_seconds(1.0 / options.rate_hz);
-  const HostTime first = runtime.now() + output->lead_time() + milliseconds(10);
-  // Triggers are requested a lead time ahead, as the rig needs them; the clock model used to place
-  // each one is the newest at the time of the request.
-  std::size_t requested = 0;
-  std::map<std::uint32_t, HostTime> unreported;  // requested, fired report not back yet
-  const HostTime end = first + period * static_cast<std::int64_t>(options.triggers) + options.match.max_latency;
-  while (runtime.now() < end && !runtime.stop_requested()) {
-    while (requested < options.triggers &&
-           first + period * static_cast<std::int64_t>(requested) < runtime.now() + output->lead_time() * 2) {
-      const HostTime at = first + period * static_cast<std::int64_t>(requested);
-      unreported[output->schedule(at, options.width)] = at;
-      ++requested;
-    }
-    runtime.wait_until(std::min(end, runtime.now() + milliseconds(50)));
-    for (const auto& p : output->take_fired()) {
-      a.triggers.push_back({p.id, p.fired, p.uncertainty, true});
-      unreported.erase(p.id);
-    }
+  line.name_rig_in(a);
+  a.triggers = line.fire(options, [&] {
     for (auto& f : camera.take_frames()) {
       a.frames.push_back(f);
     }
-  }
-  // A report lost on the rig's link does not mean the trigger did not fire: keep the trigger, at
-  // the time it was asked for, for matching only.
-  const Duration sigma = rig->sync().estimate(runtime.now()).uncertainty;
-  for (const auto& [id, at] : unreported) {
-    a.triggers.push_back({id, at, sigma, false});
-  }
-  std::sort(a.triggers.begin(), a.triggers.end(), [](const auto& x, const auto& y) { return x.id < y.id; });
-  rig->sync().stop();
+  });
   return a;
 }
 
@@ -252,7 +210,7 @@ record::Record run_trigger_sync(Session& session, const TriggerSyncOptions& opti
     auto o = options;
     o.match.id_modulus = 65536;  // GigE Vision block ids: 16 bits, 0 skipped on wrap
     o.match.id_skips_zero = true;
-    acquisition = acquire_aravis(session.runtime(), camera, o);
+    acquisition = acquire_aravis(session.runtime(), session.bench(), o);
     return analyse_trigger_sync(session, acquisition, o, started);
   }
   if (camera.driver != "mock" || session.world() == nullptr) {

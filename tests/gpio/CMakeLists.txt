@@ -5,11 +5,12 @@ pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper)
 if(UMOCKDEV_FOUND AND UMOCKDEV_WRAPPER)
   add_executable(gpio_umockdev_tests test_gpiod_umockdev.cpp)
-  target_link_libraries(gpio_umockdev_tests PRIVATE Catch2::Catch2 timerig_gpio PkgConfig::UMOCKDEV)
+  target_link_libraries(gpio_umockdev_tests PRIVATE Catch2::Catch2 timerig_gpio timerig_trigger_sync PkgConfig::UMOCKDEV)
   foreach(name
       "gpiod edges: kernel stamps, both polarities, debounce lockout"
       "gpiod edges: stamps of a CLOCK_REALTIME kernel are moved onto the canonical clock"
       "gpiod output: a host-driven trigger pulse sets the line high then low at the scheduled times"
+      "trigger line: a bench's gpiod trigger drives each camera trigger pulse on the host line"
       "gpiod: a line the chip does not have is a device error")
     add_test(NAME "gpio_umockdev: ${name}" COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:gpio_umockdev_tests> "${name}")
     set_tests_properties("gpio_umockdev: ${name}" PROPERTIES LABELS gpio SKIP_RETURN_CODE 77 TIMEOUT 60)

@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "drivers/gpio/gpiod_edge_source.hpp"
 #include "drivers/gpio/gpiod_line_output.hpp"
+#include "procedures/trigger_sync/trigger_line.hpp"
 #include "tests/gpio/gpio_chip_emulation.hpp"
 
 using namespace timerig;
@@ -95,6 +96,46 @@ TEST_CASE("gpiod output: a host-driven trigger pulse sets the line high then low
   CHECK(fired[0].fired == HostTime::from_ns(1000) + milliseconds(10) + microseconds(30));
   CHECK(fired[0].width == milliseconds(5));
   CHECK_FALSE(fired[0].late);
+}
+
+TEST_CASE("trigger line: a bench's gpiod trigger drives each camera trigger pulse on the host line") {
+  test::GpioChipEmulation chip;
+  const auto bench = config::Bench::parse(
+      config::ConfigNode::from_string("bench: host-trigger\ncamera: {driver: aravis, device: Fake_1, trigger: line0}\n"
+                                      "trigger: {driver: gpiod, chip: gpiochip0, line: 6, set_latency_us: 80}\n",
+                                      "host-trigger.yaml"));
+  RealRuntime runtime;
+  trigger_sync::TriggerLine line(bench, runtime);
+  CHECK(chip.handle_offset == 6);
+  CHECK(line.name() == "gpiochip0:6");
+  trigger_sync::TriggerSyncOptions options;
+  options.triggers = 5;
+  options.rate_hz = 50;
+  options.width = milliseconds(2);
+  int collected = 0;
+  const HostTime started = runtime.now();
+  const auto triggers = line.fire(options, [&] { ++collected; });
+  CHECK(collected > 0);
+  CHECK(chip.values_set() == std::vector<int>{1, 0, 1, 0, 1, 0, 1, 0, 1, 0});
+  REQUIRE(triggers.size() == 5);
+  for (std::size_t i = 0; i < triggers.size(); ++i) {
+    CAPTURE(i);
+    CHECK(triggers[i].reported);
+    CHECK(triggers[i].uncertainty == microseconds(80));
+    CHECK(started < triggers[i].fired);
+    if (i > 0) {
+      CHECK(triggers[i - 1].fired < triggers[i].fired);
+    }
+  }
+  // Each pulse fired at its own time, 20 ms apart as punctually as the host's scheduling allows
+  // (a loaded host wakes late; the stamps say when the line really moved): never a late burst,
+  // which would also have overlapped the 2 ms pulses on the line above.
+  CHECK(to_seconds(triggers.back().fired - triggers.front().fired) * 1e3 > 60.0);
+  // A gpiod line is a real device: a simulated bench cannot have one.
+  sim::SimWorld world(1);
+  SimRuntime sim_runtime(world);
+  CHECK_THROWS_WITH(trigger_sync::TriggerLine(bench, sim_runtime),
+                    Catch::Contains("host-trigger.yaml:3") && Catch::Contains("gpiod line needs real devices"));
 }
 
 TEST_CASE("gpiod: a line the chip does not have is a device error") {
