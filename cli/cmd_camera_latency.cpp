@@ -30,7 +30,7 @@ void register_camera_latency(CLI::App& app, Runner& run) {
       const auto j = record.to_json();
       if (j.contains("error")) {
         fmt::print(stderr, "error: {}\n", j["error"].get<std::string>());
-      } else if (!session->quiet()) {
+      } else if (!session->quiet() && !record.partial()) {
         fmt::print(
             "shutter {}, exposure {:.1f} us, line time {:.3f} us, stamp->t_measure {:.1f} us, "
             "t_measure->arrival p50 {:.1f} us p99 {:.1f} us\n",

@@ -113,14 +113,14 @@ void register_monitor(CLI::App& app, Runner& run) {
         }
         const bool quiet = verbosity().quiet;
         if (!quiet) {
-          fmt::print("monitoring {} for {} s ({}): {}{}\n", bench.name(), to_seconds(duration),
+          fmt::print("monitoring {} for {:g} s ({}): {}{}\n", bench.name(), to_seconds(duration),
                      rt.simulated() ? "simulated time" : "host time", fmt::join(names, ", "),
                      rig ? "" : "; no sync estimator on this bench");
         }
         for (HostTime t = start + seconds(1); t <= start + duration && !rt.stop_requested(); t += seconds(1)) {
           rt.wait_until(t);
-          if (rig && !rig->link().is_open()) {
-            throw DeviceError(rig->link().name() + ": link lost: " + rig->link().lost_reason(), true);
+          if (rig) {
+            rig->ensure_connected();
           }
           for (const auto& h : health.tick(t)) {
             if (!quiet) {

@@ -208,9 +208,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
       const auto total = static_cast<std::int64_t>(std::ceil(to_seconds(options.duration) - 1e-6));
       for (std::int64_t k = 1; k <= total && !runtime.stop_requested(); ++k) {
         runtime.wait_until(start + timerig::seconds(k));
-        if (!rig->link().is_open()) {
-          throw DeviceError(rig->link().name() + ": link lost: " + rig->link().lost_reason(), true);
-        }
+        rig->ensure_connected();
         const HostTime now = runtime.now();
         const rig::SyncEstimate e = rig->sync().estimate(now);
         SyncSecond s;

@@ -454,9 +454,18 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
       results["motors"].push_back(mj);
       continue;
     }
+    if (hw.rig && !hw.rig->link().is_open()) {
+      mj["status"] = "skipped";
+      mj["reason"] = "the rig (the tachometer's capture) was lost before this motor: " + hw.rig->link().lost_reason();
+      results["motors"].push_back(mj);
+      continue;
+    }
     MotorRun run;
     const bool completed = rec.phase(fmt::format("motor {} ({})", motor.position, motor.serial), clock_s, [&] {
       run = ctl.run_motor(k, plan);
+      if (hw.rig) {
+        hw.rig->ensure_connected();  // the tachometer's edges stopped with it
+      }
       if (run.abort_reason) {
         throw DeviceError(
             fmt::format("motor {} ({}): {}; zero throttle commanded", motor.position, motor.serial, *run.abort_reason),

@@ -136,12 +136,11 @@ HostObserver open_host_observer(Session& session) {
 /// through the rig's own host driver (sim, hid, usb, serial, qemu alike): the rig's timer stamps
 /// the pulses, and its clock sync runs the chosen estimator over the rig's link, so that link's
 /// asymmetry is what the truth check finds.
-Acquired acquire(Session& session, const PpsOptions& options) {
+void acquire(Session& session, const PpsOptions& options, Acquired& a) {
   auto& runtime = session.runtime();
   const auto& bench = session.bench();
   HostObserver host = open_host_observer(session);
   const auto rig_channel = bench.device("pps").node.integer_or("rig_channel", -1, config::Range::between(-1, 63));
-  Acquired a;
   a.host_name = host.name;
   a.reports_quantization = host.gps && host.gps->reports_quantization();
 
@@ -159,42 +158,54 @@ Acquired acquire(Session& session, const PpsOptions& options) {
   }
 
   const HostTime end = runtime.now() + options.duration;
-  while (runtime.now() < end && !runtime.stop_requested()) {
-    if (host.gps) {
-      host.gps->run_until(sim::to_sim(runtime.now() + seconds(2)));
-    }
-    runtime.wait_until(std::min(end, runtime.now() + kStep));
+  // The counts and the final model are kept however the acquisition ends: a device lost mid-run
+  // leaves its edges so far for the analysis, and the record says it is partial.
+  const auto finish = [&] {
+    a.host_lost = host.source->lost_edges();
     if (rig) {
-      for (auto& e : capture->take_edges()) {
-        a.rig_edges.push_back(e);
+      rig->sync().stop();
+      a.exchanges = rig->sync().accepted() + rig->sync().rejected();
+      a.exchanges_rejected = rig->sync().rejected();
+      a.rig_lost = capture->lost_edges();
+      if (const auto est = rig->sync().estimate(runtime.now()); est.converged) {
+        a.final_model = est.model;
       }
     }
-    if (host.gps) {
-      for (auto& r : host.gps->take_quantization_reports()) {
-        a.reports.push_back(r);
+  };
+  try {
+    while (runtime.now() < end && !runtime.stop_requested()) {
+      if (host.gps) {
+        host.gps->run_until(sim::to_sim(runtime.now() + seconds(2)));
       }
-    }
-    for (auto& e : host.source->take_edges()) {
-      if (rig && e.polarity == drivers::Polarity::rising) {
-        const auto est = rig->sync().estimate(e.canonical);
-        if (est.converged) {
-          a.estimates.push_back({e.canonical, est.model, est.uncertainty});
+      runtime.wait_until(std::min(end, runtime.now() + kStep));
+      if (rig) {
+        for (auto& e : capture->take_edges()) {
+          a.rig_edges.push_back(e);
         }
       }
-      a.host_edges.push_back(e);
+      if (host.gps) {
+        for (auto& r : host.gps->take_quantization_reports()) {
+          a.reports.push_back(r);
+        }
+      }
+      for (auto& e : host.source->take_edges()) {
+        if (rig && e.polarity == drivers::Polarity::rising) {
+          const auto est = rig->sync().estimate(e.canonical);
+          if (est.converged) {
+            a.estimates.push_back({e.canonical, est.model, est.uncertainty});
+          }
+        }
+        a.host_edges.push_back(e);
+      }
+      if (rig) {
+        rig->ensure_connected();  // after taking what arrived before it went
+      }
     }
+  } catch (const DeviceError&) {
+    finish();
+    throw;
   }
-  a.host_lost = host.source->lost_edges();
-  if (rig) {
-    rig->sync().stop();
-    a.exchanges = rig->sync().accepted() + rig->sync().rejected();
-    a.exchanges_rejected = rig->sync().rejected();
-    a.rig_lost = capture->lost_edges();
-    if (const auto est = rig->sync().estimate(runtime.now()); est.converged) {
-      a.final_model = est.model;
-    }
-  }
-  return a;
+  finish();
 }
 
 json histogram_plot(const std::string& id, const std::string& title, const stats::LatencyHistogram& h) {
@@ -304,7 +315,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   auto clock_s = [&session] { return session.elapsed_s(); };
 
   Acquired a;
-  if (!rec.phase("acquire", clock_s, [&] { a = acquire(session, options); })) {
+  if (!rec.phase("acquire", clock_s, [&] { acquire(session, options, a); }) && !rec.partial()) {
     rec.set_times(started, session.runtime().wall_clock().utc_iso());
     return rec;
   }
@@ -314,50 +325,60 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   std::vector<SourceAnalysis> sources;
   std::optional<TruthCheckResult> truth;
   rec.phase("analyse", clock_s, [&] {
-    const auto host_rising = rising(a.host_edges);
-    const auto rig_rising = rising(a.rig_edges);
-    if (a.has_rig) {
-      truth = run_truth_check(a.estimates, rig_rising);
-    }
-    // Host observer: each edge's reported quantization error found by arrival order.
-    {
-      SourceAnalysis s{a.host_name, "host", {}, std::nullopt, a.host_lost, 0};
-      std::vector<std::int64_t> stamps;
-      std::vector<std::int64_t> corrected;
-      bool all_reported = a.reports_quantization;
-      for (const auto& e : host_rising) {
-        stamps.push_back(e.canonical.ns());
-        const auto q = qerr_for(a.reports, e.canonical);
-        corrected.push_back(e.canonical.ns() - (q ? q->count() : 0));
+    try {
+      const auto host_rising = rising(a.host_edges);
+      const auto rig_rising = rising(a.rig_edges);
+      if (a.has_rig) {
+        truth = run_truth_check(a.estimates, rig_rising);
       }
-      s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
-      if (all_reported) {
-        s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
-      }
-      sources.push_back(std::move(s));
-    }
-    if (a.has_rig) {
-      SourceAnalysis s{a.rig_name, "rig", {}, std::nullopt, a.rig_lost, 0};
-      std::vector<std::int64_t> stamps;
-      std::vector<std::uint64_t> sequences;
-      for (const auto& e : rig_rising) {
-        stamps.push_back(e.source.ns());
-        sequences.push_back(e.sequence);
-      }
-      s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
-      s.pulses_lost = take_out_observer_losses(s.raw, stamps, sequences);
-      if (a.reports_quantization && a.final_model) {
-        // A rig edge finds its report through the host time the converged estimate maps it to;
-        // the estimate is good to far better than the half second between report and pulse.
+      // Host observer: each edge's reported quantization error found by arrival order.
+      {
+        SourceAnalysis s{a.host_name, "host", {}, std::nullopt, a.host_lost, 0};
+        std::vector<std::int64_t> stamps;
         std::vector<std::int64_t> corrected;
-        for (const auto& e : rig_rising) {
-          const auto q = qerr_for(a.reports, a.final_model->invert(e.source));
-          corrected.push_back(e.source.ns() - (q ? q->count() : 0));
+        bool all_reported = a.reports_quantization;
+        for (const auto& e : host_rising) {
+          stamps.push_back(e.canonical.ns());
+          const auto q = qerr_for(a.reports, e.canonical);
+          corrected.push_back(e.canonical.ns() - (q ? q->count() : 0));
         }
-        s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
-        take_out_observer_losses(*s.corrected, corrected, sequences);
+        s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
+        if (all_reported) {
+          s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
+        }
+        sources.push_back(std::move(s));
       }
-      sources.push_back(std::move(s));
+      if (a.has_rig) {
+        SourceAnalysis s{a.rig_name, "rig", {}, std::nullopt, a.rig_lost, 0};
+        std::vector<std::int64_t> stamps;
+        std::vector<std::uint64_t> sequences;
+        for (const auto& e : rig_rising) {
+          stamps.push_back(e.source.ns());
+          sequences.push_back(e.sequence);
+        }
+        s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
+        s.pulses_lost = take_out_observer_losses(s.raw, stamps, sequences);
+        if (a.reports_quantization && a.final_model) {
+          // A rig edge finds its report through the host time the converged estimate maps it to;
+          // the estimate is good to far better than the half second between report and pulse.
+          std::vector<std::int64_t> corrected;
+          for (const auto& e : rig_rising) {
+            const auto q = qerr_for(a.reports, a.final_model->invert(e.source));
+            corrected.push_back(e.source.ns() - (q ? q->count() : 0));
+          }
+          s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
+          take_out_observer_losses(*s.corrected, corrected, sequences);
+        }
+        sources.push_back(std::move(s));
+      }
+    } catch (const BadInput& e) {
+      if (!rec.partial()) {
+        throw;
+      }
+      // The device went before there was enough to analyse: the partial record says what came.
+      rec.note(std::string("nothing analysed: ") + e.what());
+      sources.clear();
+      truth.reset();
     }
   });
   if (sources.empty()) {

@@ -133,30 +133,33 @@ void acquire_on_line(Runtime& runtime, const config::Bench& bench, TriggeredStre
     }
   });
   stream.start();
-  a.triggers = line.fire(options, [&] {
+  line.fire(options, a.triggers, [&] {
     a.frames.insert(a.frames.end(), arrived.begin(), arrived.end());
     arrived.clear();
   });
   stream.stop();
-  a.frames.insert(a.frames.end(), arrived.begin(), arrived.end());
 }
 
 }  // namespace
 
-Acquisition acquire_aravis(Runtime& runtime, const config::Bench& bench, const TriggerSyncOptions& options) {
+void acquire_aravis(Runtime& runtime, const config::Bench& bench, const TriggerSyncOptions& options, Acquisition& a) {
   const auto& camera = bench.device("camera");
   camera.node.expect_keys({"driver", "model", "device", "trigger", "exposure_us"});
   const auto trigger = camera.node.choice_or("trigger", {"software", "line0", "line1", "line2", "line3"}, "software");
   const std::string source = trigger == "software" ? "Software" : "Line" + trigger.substr(4);
-  TriggeredStream stream(camera, source);
-  Acquisition a;
   a.camera_model = camera.node.string_or("model", camera.node.string("device"));
   a.backend = "aravis:" + camera.node.string("device") + ":" + trigger;
+  TriggeredStream stream(camera, source);
   if (trigger == "software") {
     acquire_software(runtime, stream, options, a);
   } else {
     acquire_on_line(runtime, bench, stream, options, a);
   }
+}
+
+Acquisition acquire_aravis(Runtime& runtime, const config::Bench& bench, const TriggerSyncOptions& options) {
+  Acquisition a;
+  acquire_aravis(runtime, bench, options, a);
   return a;
 }
 

@@ -14,6 +14,9 @@
 
 namespace timerig::trigger_sync {
 
+/// Fills `acquisition` as frames and triggers come: a device lost mid-run leaves what came before.
+void acquire_aravis(Runtime& runtime, const config::Bench& bench, const TriggerSyncOptions& options,
+                    Acquisition& acquisition);
 Acquisition acquire_aravis(Runtime& runtime, const config::Bench& bench, const TriggerSyncOptions& options);
 
 }  // namespace timerig::trigger_sync

@@ -73,42 +73,51 @@ void TriggerLine::name_rig_in(Acquisition& acquisition) const {
   }
 }
 
-std::vector<TriggerFired> TriggerLine::fire(const TriggerSyncOptions& options, const std::function<void()>& collect) {
-  std::vector<TriggerFired> triggers;
+void TriggerLine::fire(const TriggerSyncOptions& options, std::vector<TriggerFired>& triggers,
+                       const std::function<void()>& collect) {
   const Duration period = from_seconds(1.0 / options.rate_hz);
   const Duration lead = output_->lead_time();
   const HostTime first = runtime_.now() + lead + milliseconds(10);
   const HostTime end = first + period * static_cast<std::int64_t>(options.triggers) + options.match.max_latency;
   std::size_t requested = 0;
   std::map<std::uint32_t, HostTime> unreported;  // requested, fired report not back yet
-  while (runtime_.now() < end && !runtime_.stop_requested()) {
-    while (requested < options.triggers &&
-           !(runtime_.now() + lead * 2 < first + period * static_cast<std::int64_t>(requested))) {
-      const HostTime at = first + period * static_cast<std::int64_t>(requested);
-      unreported[output_->schedule(at, options.width)] = at;
-      ++requested;
+  // A report lost on the rig's link (or never sent, the device gone) does not mean the trigger
+  // did not fire: it stays, at the time it was asked for, for matching only.
+  const auto keep_unreported = [&] {
+    const Duration sigma = rig_ ? rig_->sync().estimate(runtime_.now()).uncertainty : Duration{0};
+    for (const auto& [id, at] : unreported) {
+      triggers.push_back({id, at, sigma, false});
     }
-    // Wake for the next request in time: an output with a short lead (a host line: 1 ms) would
-    // otherwise be handed several triggers at once, already late, after a long wait. (That
-    // instant is in the future: everything due by now + 2 leads was requested above.)
-    HostTime wake = std::min(end, runtime_.now() + milliseconds(50));
-    if (requested < options.triggers) {
-      wake = std::min(wake, first + period * static_cast<std::int64_t>(requested) - lead * 2);
+    std::sort(triggers.begin(), triggers.end(), [](const auto& x, const auto& y) { return x.id < y.id; });
+  };
+  try {
+    while (runtime_.now() < end && !runtime_.stop_requested()) {
+      while (requested < options.triggers &&
+             !(runtime_.now() + lead * 2 < first + period * static_cast<std::int64_t>(requested))) {
+        const HostTime at = first + period * static_cast<std::int64_t>(requested);
+        unreported[output_->schedule(at, options.width)] = at;
+        ++requested;
+      }
+      // Wake for the next request in time: an output with a short lead (a host line: 1 ms) would
+      // otherwise be handed several triggers at once, already late, after a long wait. (That
+      // instant is in the future: everything due by now + 2 leads was requested above.)
+      HostTime wake = std::min(end, runtime_.now() + milliseconds(50));
+      if (requested < options.triggers) {
+        wake = std::min(wake, first + period * static_cast<std::int64_t>(requested) - lead * 2);
+      }
+      runtime_.wait_until(wake);
+      for (const auto& p : output_->take_fired()) {
+        triggers.push_back({p.id, p.fired, p.uncertainty, true});
+        unreported.erase(p.id);
+      }
+      collect();
     }
-    runtime_.wait_until(wake);
-    for (const auto& p : output_->take_fired()) {
-      triggers.push_back({p.id, p.fired, p.uncertainty, true});
-      unreported.erase(p.id);
-    }
+  } catch (const DeviceError&) {
     collect();
+    keep_unreported();
+    throw;
   }
-  // A report lost on the rig's link does not mean the trigger did not fire.
-  const Duration sigma = rig_ ? rig_->sync().estimate(runtime_.now()).uncertainty : Duration{0};
-  for (const auto& [id, at] : unreported) {
-    triggers.push_back({id, at, sigma, false});
-  }
-  std::sort(triggers.begin(), triggers.end(), [](const auto& x, const auto& y) { return x.id < y.id; });
-  return triggers;
+  keep_unreported();
 }
 
 }  // namespace timerig::trigger_sync

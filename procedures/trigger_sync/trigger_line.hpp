@@ -37,10 +37,12 @@ class TriggerLine {
   TriggerLine& operator=(const TriggerLine&) = delete;
 
   /// Fires `options.triggers` pulses at `options.rate_hz`, each requested a lead time ahead (with
-  /// the newest clock model at the time of the request); calls `collect` between waits so that the
-  /// caller takes its frames as they come. A trigger whose fired report was lost on the link is
-  /// kept, at its requested time, for matching only.
-  std::vector<TriggerFired> fire(const TriggerSyncOptions& options, const std::function<void()>& collect);
+  /// the newest clock model at the time of the request), into `triggers` in id order; calls
+  /// `collect` between waits so that the caller takes its frames as they come. A trigger whose
+  /// fired report was lost on the link is kept, at its requested time, for matching only. When
+  /// the device is lost mid-run, `triggers` holds what was fired up to then and the error goes on.
+  void fire(const TriggerSyncOptions& options, std::vector<TriggerFired>& triggers,
+            const std::function<void()>& collect);
 
   [[nodiscard]] std::string name() const { return output_->name(); }
   /// Names the rig that fired the triggers in the acquisition (nothing for a host GPIO line).

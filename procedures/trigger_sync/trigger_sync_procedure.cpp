@@ -21,23 +21,25 @@ using nlohmann::json;
 /// The camera's trigger line is a rig output: the bench's rig (through its own host driver and
 /// clock sync) fires each trigger at a canonical time and reports where its timer put the edge;
 /// the mock camera on that wire latches it in its own clock.
-Acquisition acquire_simulated(Session& session, const TriggerSyncOptions& options) {
+void acquire_simulated(Session& session, const TriggerSyncOptions& options, Acquisition& a) {
   auto& world = *session.world();
   const auto& bench = session.bench();
-  TriggerLine line(bench, session.runtime());
-  const auto channel = static_cast<int>(bench.device("trigger").node.integer("channel"));
-  SimTriggeredCamera camera(world, SimCameraParams::parse(bench.device("camera")), channel);
-  Acquisition a;
-  a.camera_model = camera.params().model;
+  const auto params = SimCameraParams::parse(bench.device("camera"));
+  a.camera_model = params.model;
   a.backend = "mock";
+  TriggerLine line(bench, session.runtime());
   line.name_rig_in(a);
-  a.triggers = line.fire(options, [&] {
+  const auto channel = static_cast<int>(bench.device("trigger").node.integer("channel"));
+  SimTriggeredCamera camera(world, params, channel);
+  line.fire(options, a.triggers, [&] {
     for (auto& f : camera.take_frames()) {
       a.frames.push_back(f);
     }
   });
-  return a;
 }
+
+/// The record every run starts from, whatever happens to its devices later.
+record::Record new_record(Session& session) { return {"trigger-sync", "1.0", session.provenance()}; }
 
 json summary_us(const std::vector<double>& values_ns) {
   stats::LatencyHistogram h;
@@ -47,11 +49,9 @@ json summary_us(const std::vector<double>& values_ns) {
   return h.summary_json(1e3);
 }
 
-}  // namespace
-
-record::Record analyse_trigger_sync(Session& session, const Acquisition& a, const TriggerSyncOptions& options,
-                                    const std::string& started_utc) {
-  record::Record rec("trigger-sync", "1.0", session.provenance());
+/// `acquired`: whether the acquisition ran to its end (a lost device ends it early).
+void analyse_into(record::Record& rec, Session& session, const Acquisition& a, const TriggerSyncOptions& options,
+                  const std::string& started_utc, bool acquired) {
   rec.subject() = {"camera_model", a.camera_model, ""};
   if (!a.rig_serial.empty()) {
     rec.provenance().rig_serial = a.rig_serial;
@@ -76,6 +76,9 @@ record::Record analyse_trigger_sync(Session& session, const Acquisition& a, cons
       // exposure start is used, and the trigger delay is folded into the fitted offset.
       pairs.push_back({t.fired, has_latch ? *f.trigger_latch : f.exposure_start, t.uncertainty});
       fitted.push_back(mm.trigger);
+    }
+    if (pairs.size() < 3 && !acquired) {
+      return;  // the acquisition ended early, before three triggers were matched: nothing to fit
     }
     fit = fit_camera_clock(pairs);
     if (has_latch) {
@@ -191,11 +194,19 @@ record::Record analyse_trigger_sync(Session& session, const Acquisition& a, cons
                      {"x_label", "delay (us)"},
                      {"y_label", "frames"},
                      {"series", json::array({{{"label", a.camera_model}, {"x", hx}, {"y", hy}, {"style", "bars"}}})}});
-  } else {
+  } else if (!a.frames.empty() && !has_latch) {
     rec.note("the camera reports no trigger latch: the trigger delay is folded into the clock offset");
   }
   rec.raw()["plots"] = plots;
   rec.set_times(started_utc, session.runtime().wall_clock().utc_iso());
+}
+
+}  // namespace
+
+record::Record analyse_trigger_sync(Session& session, const Acquisition& a, const TriggerSyncOptions& options,
+                                    const std::string& started_utc) {
+  auto rec = new_record(session);
+  analyse_into(rec, session, a, options, started_utc, /*acquired=*/true);
   return rec;
 }
 
@@ -205,19 +216,28 @@ record::Record run_trigger_sync(Session& session, const TriggerSyncOptions& opti
   }
   const std::string started = session.runtime().wall_clock().utc_iso();
   const auto& camera = session.bench().device("camera");
-  Acquisition acquisition;
+  auto o = options;
   if (camera.driver == "aravis") {
-    auto o = options;
     o.match.id_modulus = 65536;  // GigE Vision block ids: 16 bits, 0 skipped on wrap
     o.match.id_skips_zero = true;
-    acquisition = acquire_aravis(session.runtime(), session.bench(), o);
-    return analyse_trigger_sync(session, acquisition, o, started);
-  }
-  if (camera.driver != "mock" || session.world() == nullptr) {
+  } else if (camera.driver != "mock" || session.world() == nullptr) {
     camera.node.fail("driver", "mock (on a simulated bench) or aravis");
   }
-  acquisition = acquire_simulated(session, options);
-  return analyse_trigger_sync(session, acquisition, options, started);
+  // A device lost mid-run aborts the acquisition; what came before it is still matched and fitted,
+  // and the record says it is partial.
+  auto rec = new_record(session);
+  Acquisition acquisition;
+  const bool acquired = rec.phase(
+      "acquire", [&session] { return session.elapsed_s(); },
+      [&] {
+        if (camera.driver == "aravis") {
+          acquire_aravis(session.runtime(), session.bench(), o, acquisition);
+        } else {
+          acquire_simulated(session, o, acquisition);
+        }
+      });
+  analyse_into(rec, session, acquisition, o, started, acquired);
+  return rec;
 }
 
 }  // namespace timerig::trigger_sync

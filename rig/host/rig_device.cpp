@@ -46,6 +46,12 @@ RigDevice::RigDevice(std::unique_ptr<Link> link, Runtime& runtime, std::unique_p
   sync_ = std::make_unique<RigSync>(*client_, std::move(estimator));
 }
 
+void RigDevice::ensure_connected() const {
+  if (!link_->is_open()) {
+    throw DeviceError(link_->name() + ": link lost: " + link_->lost_reason(), /*lost=*/true);
+  }
+}
+
 RigDevice::~RigDevice() {
   pump_.reset();
   sync_.reset();
@@ -127,6 +133,7 @@ std::unique_ptr<RigDevice> open_synced_rig(const config::Bench& bench, Runtime& 
   device->sync().start(start.rate_hz, start.burst);
   const HostTime deadline = runtime.now() + start.converge_within;
   while (!device->sync().estimate(runtime.now()).converged) {
+    device->ensure_connected();
     if (runtime.stop_requested()) {
       throw DeviceError(who + ": stopped while waiting for the rig's clock sync to converge");
     }

@@ -53,6 +53,8 @@ class RigDevice {
   [[nodiscard]] RigClient& client() { return *client_; }
   [[nodiscard]] RigSync& sync() { return *sync_; }
   [[nodiscard]] Link& link() { return *link_; }
+  /// Throws a lost-device error (which procedures turn into a partial record) once the link is gone.
+  void ensure_connected() const;
   [[nodiscard]] const std::string& driver() const { return driver_; }
   [[nodiscard]] Duration lead_time() const { return lead_time_; }
 

@@ -114,7 +114,8 @@ TEST_CASE("trigger line: a bench's gpiod trigger drives each camera trigger puls
   options.width = milliseconds(2);
   int collected = 0;
   const HostTime started = runtime.now();
-  const auto triggers = line.fire(options, [&] { ++collected; });
+  std::vector<trigger_sync::TriggerFired> triggers;
+  line.fire(options, triggers, [&] { ++collected; });
   CHECK(collected > 0);
   CHECK(chip.values_set() == std::vector<int>{1, 0, 1, 0, 1, 0, 1, 0, 1, 0});
   REQUIRE(triggers.size() == 5);

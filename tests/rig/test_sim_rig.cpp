@@ -61,7 +61,7 @@ const char* kQuiet =
 TEST_CASE("sim rig YAML: every key is read, and mistakes name file, line and key") {
   const auto p = params_of(
       "  driver: sim\n  serial: SIM-9\n  mock:\n    offset_s: -3\n    drift_ppm: 50\n    random_walk_ppm: 0.01\n"
-      "    boot_at_s: 2\n    reset_at_s: [10, 20]\n"
+      "    boot_at_s: 2\n    reset_at_s: [10, 20]\n    unplug_at_s: 30\n"
       "    link: {latency_us: 100, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50], asymmetry_us: 30,"
       " loss_prob: 0.01, corrupt_prob: 0.02}\n");
   REQUIRE(p.serial == "SIM-9");
@@ -70,6 +70,8 @@ TEST_CASE("sim rig YAML: every key is read, and mistakes name file, line and key
   REQUIRE(p.oscillator.random_walk_ppm == 0.01);
   REQUIRE(p.boot_at_s == 2);
   REQUIRE(p.reset_at_s == std::vector<double>{10, 20});
+  REQUIRE(p.unplug_at_s == 30);
+  REQUIRE_FALSE(params_of("  driver: sim\n").unplug_at_s);
   REQUIRE(p.link.spike_max_ms == 50);
   REQUIRE(p.link.asymmetry_us == 30);
   REQUIRE(p.link.corrupt_prob == 0.02);
@@ -84,6 +86,8 @@ TEST_CASE("sim rig YAML: every key is read, and mistakes name file, line and key
   REQUIRE_THAT(err, Catch::Contains("rig.mock.reset_at_s[0]"));
   err = config_error("  driver: sim\n  mock:\n    link: {latency_us: 10, asymmetry_us: -20}\n");
   REQUIRE_THAT(err, Catch::Contains("rig.mock.link.asymmetry_us"));
+  err = config_error("  driver: sim\n  mock:\n    unplug_at_s: -1\n");
+  REQUIRE_THAT(err, Catch::Contains("rig.mock.unplug_at_s") && Catch::Contains("-1"));
   err = config_error("  driver: sim\n  mock:\n    drift_ppm: fast\n");
   REQUIRE_THAT(err, Catch::Contains("rig.mock.drift_ppm") && Catch::Contains("fast"));
 }

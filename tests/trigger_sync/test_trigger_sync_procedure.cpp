@@ -95,3 +95,49 @@ TEST_CASE("trigger sync through a noisy rig link: the offset error stays inside 
   WARN("offset error " << err << " us (sigma " << sigma << " us), drift error " << drift_err << " ppm (sigma "
                        << drift_sigma << " ppm), " << r["trigger_reports_lost"] << " fired reports lost");
 }
+
+TEST_CASE("trigger sync: a rig unplugged mid-run ends the run with a partial record of what came before") {
+  std::string bench = kBench;
+  const std::string rig_line = "rig: {driver: sim, serial: SIM-RIG-TS}";
+  bench.replace(bench.find(rig_line), rig_line.size(),
+                "rig: {driver: sim, serial: SIM-RIG-TS, mock: {unplug_at_s: 20}}");
+  Session session(SessionOptions{.bench_path = test::write_bench("trigger-unplug", bench), .out_dir = "/tmp"});
+  trigger_sync::TriggerSyncOptions o;
+  o.triggers = 600;  // 30 s of triggers: the rig goes part way through
+  o.rate_hz = 20;
+  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  CHECK(rec["outcome"] == "aborted");
+  CHECK(rec["partial"] == true);
+  REQUIRE(rec["phases"].size() >= 1);
+  CHECK(rec["phases"][0]["name"] == "acquire");
+  CHECK(rec["phases"][0]["status"] == "aborted");
+  CHECK_THAT(rec["phases"][0]["message"].get<std::string>(), Catch::Contains("unplugged at 20 s"));
+  CHECK(rec["phases"][0]["ended_s"].get<double>() == Approx(20.0).margin(0.1));
+  // What was fired before the rig went is still matched and fitted against the truth.
+  const auto& r = rec["results"];
+  const auto triggers = r["triggers"].get<std::size_t>();
+  CHECK(triggers > 50);
+  CHECK(triggers < 600);
+  CHECK(r["matched"].get<std::size_t>() > 40);
+  CHECK(r["unmatched_frames"] == 0);
+  const double t_ref = r["camera_clock"]["reference_host_s"].get<double>();
+  CHECK(std::abs(r["camera_clock"]["offset_us"]["value"].get<double>() - (1000e6 - 12.0 * t_ref)) < 10.0);
+  CHECK(test::validate_record_json(rec, "trigger-sync-unplugged") == 0);
+}
+
+TEST_CASE("trigger sync: a rig unplugged before its clock converged gives a partial record with nothing to fit") {
+  std::string bench = kBench;
+  const std::string rig_line = "rig: {driver: sim, serial: SIM-RIG-TS}";
+  bench.replace(bench.find(rig_line), rig_line.size(),
+                "rig: {driver: sim, serial: SIM-RIG-TS, mock: {unplug_at_s: 0.5}}");
+  Session session(SessionOptions{.bench_path = test::write_bench("trigger-unplug-early", bench), .out_dir = "/tmp"});
+  trigger_sync::TriggerSyncOptions o;
+  o.triggers = 100;
+  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  CHECK(rec["outcome"] == "aborted");
+  CHECK(rec["partial"] == true);
+  CHECK(rec["subject"]["model"] == "acme-gs-640");
+  CHECK(rec["results"]["triggers"] == 0);
+  CHECK_FALSE(rec["results"].contains("camera_clock"));
+  CHECK(test::validate_record_json(rec, "trigger-sync-unplugged-early") == 0);
+}

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <random>
 
+#include <fmt/format.h>
+
 #include "core/sim/wiring.hpp"
 #include "rig/protocol/messages.hpp"
 
@@ -28,6 +30,13 @@ SimRig::SimRig(sim::SimWorld& world, SimRigParams params)
   world_.scheduler().schedule_at(SimTime::from_epoch(from_seconds(params_.boot_at_s)), [this] { boot(); });
   for (const double at : params_.reset_at_s) {
     world_.scheduler().schedule_at(SimTime::from_epoch(from_seconds(at)), [this] { reset(); });
+  }
+  if (params_.unplug_at_s) {
+    world_.scheduler().schedule_at(SimTime::from_epoch(from_seconds(*params_.unplug_at_s)), [this] {
+      if (host_end_ != nullptr) {
+        host_end_->unplug(*params_.unplug_at_s);
+      }
+    });
   }
 }
 
@@ -58,6 +67,8 @@ void SimLink::do_write(std::span<const std::uint8_t> bytes) {
     rig_->host_write(std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
   }
 }
+
+void SimLink::unplug(double at_s) { mark_lost(fmt::format("the rig was unplugged at {:g} s (simulated)", at_s)); }
 
 void SimLink::do_close() {
   if (rig_ != nullptr && rig_->host_end_ == this) {

@@ -125,6 +125,7 @@ class SimLink final : public host::Link {
  private:
   friend class SimRig;
   void arrive(HostTime when, std::span<const std::uint8_t> bytes) { deliver(when, bytes); }
+  void unplug(double at_s);
   SimRig* rig_;
 };
 

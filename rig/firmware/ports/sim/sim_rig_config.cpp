@@ -54,7 +54,8 @@ SimRigParams SimRigParams::parse(const config::ConfigNode& rig_section, const st
     return p;
   }
   mock->expect_map();
-  mock->expect_keys({"offset_s", "drift_ppm", "random_walk_ppm", "timer_hz", "boot_at_s", "reset_at_s", "link"});
+  mock->expect_keys(
+      {"offset_s", "drift_ppm", "random_walk_ppm", "timer_hz", "boot_at_s", "reset_at_s", "unplug_at_s", "link"});
   p.oscillator.offset_s = mock->number_or("offset_s", 0.0, config::Range::between(-1e6, 1e6));
   p.oscillator.drift_ppm = mock->number_or("drift_ppm", 0.0, config::Range::between(-1000.0, 1000.0));
   p.oscillator.random_walk_ppm = mock->number_or("random_walk_ppm", 0.0, config::Range::between(0.0, 10.0));
@@ -73,6 +74,9 @@ SimRigParams SimRigParams::parse(const config::ConfigNode& rig_section, const st
             .fail_here("a reset time >= boot_at_s (" + std::to_string(p.boot_at_s) + ")");
       }
     }
+  }
+  if (mock->has("unplug_at_s")) {
+    p.unplug_at_s = mock->number("unplug_at_s", config::Range::non_negative());
   }
   if (const auto link = mock->optional_child("link")) {
     p.link = parse_link(*link);

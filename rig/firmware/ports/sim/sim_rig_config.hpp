@@ -11,6 +11,7 @@
 //       timer_hz: 1000000       # capture/compare timer rate (stamp resolution); 1 kHz .. 200 MHz
 //       boot_at_s: 0            # the rig powers up then (silent before)
 //       reset_at_s: [300]       # resets: the counter restarts at 0, the boot counter increments
+//       unplug_at_s: 42         # the link goes away for good then (a cable pulled mid-run)
 //       link: {latency_us: 400, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50],
 //              asymmetry_us: 0, loss_prob: 0.005, corrupt_prob: 0.002,
 //              spike_burst: {at_s: 200, duration_s: 60, spike_prob: 0.3}}   # optional
@@ -59,6 +60,7 @@ struct SimRigParams {
   std::uint32_t timer_hz = 1000000;
   double boot_at_s = 0.0;
   std::vector<double> reset_at_s;
+  std::optional<double> unplug_at_s;
   SimLinkParams link;
 
   /// Reads the whole `rig:` section (driver, serial, mock, ...). `extra_keys` are keys of the
