@@ -60,6 +60,13 @@ void check_partial(const json& rec, const std::string& phase) {
   CHECK(test::validate_record_json(rec, "unplugged-" + rec["procedure"]["name"].get<std::string>()) == 0);
 }
 
+json pps_unplugged_at(double at_s) {
+  Session session(session_options(at_s));
+  pps::PpsOptions o;
+  o.duration = seconds(60);
+  return pps::run_pps(session, o).to_json();
+}
+
 }  // namespace
 
 TEST_CASE("rig unplugged: clock sync keeps the seconds before it") {
@@ -73,20 +80,19 @@ TEST_CASE("rig unplugged: clock sync keeps the seconds before it") {
 }
 
 TEST_CASE("rig unplugged: PPS analyses the pulses before it and flags the record") {
-  Session session(session_options(25));
-  pps::PpsOptions o;
-  o.duration = seconds(60);
-  const auto rec = pps::run_pps(session, o).to_json();
+  const auto rec = pps_unplugged_at(25);
   check_partial(rec, "acquire");
-  // About 24 host pulses before the rig went, analysed as usual.
-  CHECK(rec["results"].dump().find("missed_pulses") != std::string::npos);
+  // The host's pulses before the rig went (the mock GPS pulses once a second), analysed as usual.
+  const auto& host = rec["results"]["sources"][0];
+  CHECK(host["clock"] == "host");
+  CHECK(host["pulses"].get<int>() >= 23);
+  CHECK(host["pulses"].get<int>() <= 26);
+  CHECK(host["period_ns"].get<double>() == Approx(1e9).epsilon(1e-6));
+  CHECK(rec["results"]["missed_pulses"] == 0);
 }
 
 TEST_CASE("rig unplugged: PPS with nothing to analyse yet still gives its partial record") {
-  Session session(session_options(0.5));
-  pps::PpsOptions o;
-  o.duration = seconds(60);
-  const auto rec = pps::run_pps(session, o).to_json();
+  const auto rec = pps_unplugged_at(0.5);
   check_partial(rec, "acquire");
   CHECK_THAT(rec["notes"].dump(), Catch::Contains("nothing analysed"));
 }

@@ -25,6 +25,15 @@ camera:
     clock: {offset_s: 1000.0, drift_ppm: -12.0}
     trigger: {delay_us: 18, jitter_us: 0.5, latch_jitter_us: 0.1}
 )";
+
+/// The test bench whose rig is unplugged at `at_s` simulated seconds.
+std::string bench_unplugging_at(const std::string& at_s) {
+  std::string bench = kBench;
+  const std::string rig_line = "rig: {driver: sim, serial: SIM-RIG-TS}";
+  bench.replace(bench.find(rig_line), rig_line.size(),
+                "rig: {driver: sim, serial: SIM-RIG-TS, mock: {unplug_at_s: " + at_s + "}}");
+  return bench;
+}
 }  // namespace
 
 TEST_CASE("trigger sync on the mock camera: clock offset within 10 us, drift within 0.5 ppm, delay and drops") {
@@ -97,11 +106,8 @@ TEST_CASE("trigger sync through a noisy rig link: the offset error stays inside 
 }
 
 TEST_CASE("trigger sync: a rig unplugged mid-run ends the run with a partial record of what came before") {
-  std::string bench = kBench;
-  const std::string rig_line = "rig: {driver: sim, serial: SIM-RIG-TS}";
-  bench.replace(bench.find(rig_line), rig_line.size(),
-                "rig: {driver: sim, serial: SIM-RIG-TS, mock: {unplug_at_s: 20}}");
-  Session session(SessionOptions{.bench_path = test::write_bench("trigger-unplug", bench), .out_dir = "/tmp"});
+  Session session(
+      SessionOptions{.bench_path = test::write_bench("trigger-unplug", bench_unplugging_at("20")), .out_dir = "/tmp"});
   trigger_sync::TriggerSyncOptions o;
   o.triggers = 600;  // 30 s of triggers: the rig goes part way through
   o.rate_hz = 20;
@@ -126,11 +132,8 @@ TEST_CASE("trigger sync: a rig unplugged mid-run ends the run with a partial rec
 }
 
 TEST_CASE("trigger sync: a rig unplugged before its clock converged gives a partial record with nothing to fit") {
-  std::string bench = kBench;
-  const std::string rig_line = "rig: {driver: sim, serial: SIM-RIG-TS}";
-  bench.replace(bench.find(rig_line), rig_line.size(),
-                "rig: {driver: sim, serial: SIM-RIG-TS, mock: {unplug_at_s: 0.5}}");
-  Session session(SessionOptions{.bench_path = test::write_bench("trigger-unplug-early", bench), .out_dir = "/tmp"});
+  Session session(SessionOptions{.bench_path = test::write_bench("trigger-unplug-early", bench_unplugging_at("0.5")),
+                                 .out_dir = "/tmp"});
   trigger_sync::TriggerSyncOptions o;
   o.triggers = 100;
   const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
