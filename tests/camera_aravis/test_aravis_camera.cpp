@@ -6,6 +6,7 @@
 
 #include <arv.h>
 
+#include "core/errors.hpp"
 #include "core/time/clock.hpp"
 #include "drivers/camera/aravis_camera.hpp"
 
@@ -148,4 +149,22 @@ TEST_CASE("aravis: in Line0 trigger mode the Fake camera exposes at its trigger 
   // period sits near 20 ms but not exactly on it; free running would give 100 ms.
   CHECK(period_ms >= 18.0);
   CHECK(period_ms < 40.0);
+}
+
+TEST_CASE("aravis: a camera that stops answering (control-lost) is a lost device, not a silent stall") {
+  arv_enable_interface("Fake");
+  MonotonicHostClock clock;
+  AravisCamera cam("Fake_1", "", 4, clock);
+  cam.start();
+  cam.pump(milliseconds(200));
+  (void)cam.take_frames();
+  // What Aravis emits from its heartbeat when a GigE camera is unplugged or powered off.
+  g_signal_emit_by_name(arv_camera_get_device(cam.native()), "control-lost");
+  try {
+    cam.pump(milliseconds(50));
+    FAIL("a pump after control-lost must throw");
+  } catch (const DeviceError& e) {
+    CHECK(e.lost());
+    CHECK_THAT(std::string(e.what()), Catch::Contains("Fake_1") && Catch::Contains("stopped answering"));
+  }
 }
