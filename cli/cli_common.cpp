@@ -84,16 +84,13 @@ std::string write_record_files(const record::Record& record, const std::string& 
   const std::string path = record.write(out_dir);
   const std::filesystem::path p(path);
   const std::string dir = p.parent_path().empty() ? std::string(".") : p.parent_path().string();
-  const auto json = record.to_json();
-  const auto report = reports::write_record_report(json, dir, p.stem().string());
+  const auto report = reports::write_record_report(record.to_json(), dir, p.stem().string());
   if (!quiet) {
     fmt::print("record: {}\nreport: {}\n", path, report.html);
   }
   // Said even when quiet: a record that ended early must not pass for a complete one.
-  for (const auto& note : json["notes"]) {
-    if (const auto text = note.get<std::string>(); text.rfind("partial: ", 0) == 0) {
-      fmt::print(stderr, "{}\n", text);
-    }
+  for (const auto& why : record.partial_reasons()) {
+    fmt::print(stderr, "partial: {}\n", why);
   }
   return path;
 }

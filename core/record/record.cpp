@@ -87,7 +87,7 @@ Outcome Record::measure(Measurement m) {
 }
 
 void Record::mark_partial(const std::string& why) {
-  partial_ = true;
+  partial_reasons_.push_back(why);
   notes_.push_back("partial: " + why);
 }
 
@@ -155,7 +155,7 @@ nlohmann::json Record::to_json() const {
   j["started_utc"] = started_utc_;
   j["ended_utc"] = ended_utc_;
   j["outcome"] = to_string(outcome());
-  j["partial"] = partial_;
+  j["partial"] = partial();
   if (!error_.empty()) {
     j["error"] = error_;
   }

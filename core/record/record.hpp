@@ -99,7 +99,9 @@ class Record {
   bool phase(const std::string& name, const std::function<double()>& clock_s, const std::function<void()>& body);
 
   [[nodiscard]] RecordOutcome outcome() const;
-  [[nodiscard]] bool partial() const { return partial_; }
+  [[nodiscard]] bool partial() const { return !partial_reasons_.empty(); }
+  /// Why the record is partial, one line per mark_partial() (also among its notes).
+  [[nodiscard]] const std::vector<std::string>& partial_reasons() const { return partial_reasons_; }
   [[nodiscard]] const std::vector<Measurement>& measurements() const { return measurements_; }
   [[nodiscard]] nlohmann::json to_json() const;
   /// Writes `<dir>/<procedure>-<id8>.json` (or `path` when it ends in .json); returns the path.
@@ -118,7 +120,7 @@ class Record {
   std::string ended_utc_;
   std::string error_;
   bool aborted_ = false;
-  bool partial_ = false;
+  std::vector<std::string> partial_reasons_;
   nlohmann::json results_ = nlohmann::json::object();
   nlohmann::json raw_ = nlohmann::json::object();
 };

@@ -303,6 +303,59 @@ std::optional<Duration> qerr_for(const std::vector<drivers::QuantizationReport>&
 
 }  // namespace
 
+/// Each observer's pulse train (quantization-corrected where the receiver reports its error) and,
+/// with a rig, the sync truth check. Throws BadInput when there are too few pulses to analyse.
+std::vector<SourceAnalysis> analyse_sources(const Acquired& a, const PpsOptions& options,
+                                            std::optional<TruthCheckResult>& truth) {
+  std::vector<SourceAnalysis> sources;
+  const auto host_rising = rising(a.host_edges);
+  const auto rig_rising = rising(a.rig_edges);
+  if (a.has_rig) {
+    truth = run_truth_check(a.estimates, rig_rising);
+  }
+  // Host observer: each edge's reported quantization error found by arrival order.
+  {
+    SourceAnalysis s{a.host_name, "host", {}, std::nullopt, a.host_lost, 0};
+    std::vector<std::int64_t> stamps;
+    std::vector<std::int64_t> corrected;
+    bool all_reported = a.reports_quantization;
+    for (const auto& e : host_rising) {
+      stamps.push_back(e.canonical.ns());
+      const auto q = qerr_for(a.reports, e.canonical);
+      corrected.push_back(e.canonical.ns() - (q ? q->count() : 0));
+    }
+    s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
+    if (all_reported) {
+      s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
+    }
+    sources.push_back(std::move(s));
+  }
+  if (a.has_rig) {
+    SourceAnalysis s{a.rig_name, "rig", {}, std::nullopt, a.rig_lost, 0};
+    std::vector<std::int64_t> stamps;
+    std::vector<std::uint64_t> sequences;
+    for (const auto& e : rig_rising) {
+      stamps.push_back(e.source.ns());
+      sequences.push_back(e.sequence);
+    }
+    s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
+    s.pulses_lost = take_out_observer_losses(s.raw, stamps, sequences);
+    if (a.reports_quantization && a.final_model) {
+      // A rig edge finds its report through the host time the converged estimate maps it to;
+      // the estimate is good to far better than the half second between report and pulse.
+      std::vector<std::int64_t> corrected;
+      for (const auto& e : rig_rising) {
+        const auto q = qerr_for(a.reports, a.final_model->invert(e.source));
+        corrected.push_back(e.source.ns() - (q ? q->count() : 0));
+      }
+      s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
+      take_out_observer_losses(*s.corrected, corrected, sequences);
+    }
+    sources.push_back(std::move(s));
+  }
+  return sources;
+}
+
 record::Record run_pps(Session& session, const PpsOptions& options) {
   record::Record rec("pps", "1.0", session.provenance());
   const auto& pps_section = session.bench().device("pps");
@@ -326,58 +379,13 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   std::optional<TruthCheckResult> truth;
   rec.phase("analyse", clock_s, [&] {
     try {
-      const auto host_rising = rising(a.host_edges);
-      const auto rig_rising = rising(a.rig_edges);
-      if (a.has_rig) {
-        truth = run_truth_check(a.estimates, rig_rising);
-      }
-      // Host observer: each edge's reported quantization error found by arrival order.
-      {
-        SourceAnalysis s{a.host_name, "host", {}, std::nullopt, a.host_lost, 0};
-        std::vector<std::int64_t> stamps;
-        std::vector<std::int64_t> corrected;
-        bool all_reported = a.reports_quantization;
-        for (const auto& e : host_rising) {
-          stamps.push_back(e.canonical.ns());
-          const auto q = qerr_for(a.reports, e.canonical);
-          corrected.push_back(e.canonical.ns() - (q ? q->count() : 0));
-        }
-        s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
-        if (all_reported) {
-          s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
-        }
-        sources.push_back(std::move(s));
-      }
-      if (a.has_rig) {
-        SourceAnalysis s{a.rig_name, "rig", {}, std::nullopt, a.rig_lost, 0};
-        std::vector<std::int64_t> stamps;
-        std::vector<std::uint64_t> sequences;
-        for (const auto& e : rig_rising) {
-          stamps.push_back(e.source.ns());
-          sequences.push_back(e.sequence);
-        }
-        s.raw = analyse_pulse_train(stamps, options.guard, options.adev_taus_s);
-        s.pulses_lost = take_out_observer_losses(s.raw, stamps, sequences);
-        if (a.reports_quantization && a.final_model) {
-          // A rig edge finds its report through the host time the converged estimate maps it to;
-          // the estimate is good to far better than the half second between report and pulse.
-          std::vector<std::int64_t> corrected;
-          for (const auto& e : rig_rising) {
-            const auto q = qerr_for(a.reports, a.final_model->invert(e.source));
-            corrected.push_back(e.source.ns() - (q ? q->count() : 0));
-          }
-          s.corrected = analyse_pulse_train(corrected, options.guard, options.adev_taus_s);
-          take_out_observer_losses(*s.corrected, corrected, sequences);
-        }
-        sources.push_back(std::move(s));
-      }
+      sources = analyse_sources(a, options, truth);
     } catch (const BadInput& e) {
       if (!rec.partial()) {
         throw;
       }
       // The device went before there was enough to analyse: the partial record says what came.
       rec.note(std::string("nothing analysed: ") + e.what());
-      sources.clear();
       truth.reset();
     }
   });

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "rig/host/rig_section_keys.hpp"
+
 namespace timerig::rig::host {
 
 namespace {
@@ -88,7 +90,7 @@ void HidLink::do_close() {
 
 std::unique_ptr<Link> open_hid_link(const config::DeviceConfig& section, Runtime& runtime) {
   const auto& node = section.node;
-  node.expect_keys({"driver", "path", "vid", "pid", "serial", "lead_time_ms", "converge_us"});
+  node.expect_keys(rig_section_keys({"driver", "path", "vid", "pid", "serial"}));
   if (node.has("path")) {
     return std::make_unique<HidLink>(node.string("path"), runtime.clock());
   }

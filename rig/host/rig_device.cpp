@@ -9,6 +9,7 @@
 #include "rig/firmware/ports/sim/sim_rig.hpp"
 #include "rig/host/hid_link.hpp"
 #include "rig/host/rig_pulse_output.hpp"
+#include "rig/host/rig_section_keys.hpp"
 #include "rig/host/usb_link.hpp"
 
 namespace timerig::rig::host {
@@ -100,7 +101,7 @@ std::unique_ptr<RigDevice> open_rig(const config::Bench& bench, Runtime& runtime
     if (world == nullptr) {
       section.node.fail("driver", "a driver of real hardware: the sim rig needs a simulated bench");
     }
-    auto params = sim_port::SimRigParams::parse(section.node, {"lead_time_ms", "converge_us"});
+    auto params = sim_port::SimRigParams::parse(section.node, kAnyDriverRigKeys);
     const bool boots_now = params.boot_at_s <= runtime.now().seconds() + 1e-3;
     auto rig = std::make_shared<sim_port::SimRig>(*world, std::move(params));
     auto device = std::make_unique<RigDevice>(rig->make_link(), runtime, std::move(estimator), "sim", lead);

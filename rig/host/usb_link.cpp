@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "rig/host/rig_section_keys.hpp"
+
 namespace timerig::rig::host {
 
 UsbLink::UsbLink(const UsbLinkOptions& options, const HostClock& clock) : options_(options), clock_(clock) {
@@ -79,7 +81,7 @@ void UsbLink::do_close() {
 
 std::unique_ptr<Link> open_usb_link(const config::DeviceConfig& section, Runtime& runtime) {
   const auto& node = section.node;
-  node.expect_keys({"driver", "vid", "pid", "interface", "ep_out", "ep_in", "lead_time_ms", "converge_us"});
+  node.expect_keys(rig_section_keys({"driver", "vid", "pid", "interface", "ep_out", "ep_in"}));
   UsbLinkOptions options;
   options.vid = static_cast<std::uint16_t>(node.integer("vid", config::Range::between(0, 0xFFFF)));
   options.pid = static_cast<std::uint16_t>(node.integer("pid", config::Range::between(0, 0xFFFF)));

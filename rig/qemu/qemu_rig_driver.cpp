@@ -9,6 +9,7 @@
 
 #include "core/config/bench.hpp"
 #include "rig/host/rig_device.hpp"
+#include "rig/host/rig_section_keys.hpp"
 #include "rig/qemu/qemu_link.hpp"
 #include "rig/qemu/serial_link.hpp"
 
@@ -16,7 +17,7 @@ namespace timerig::rig::host {
 namespace {
 
 std::unique_ptr<Link> open_qemu_link(const config::DeviceConfig& section, Runtime& runtime) {
-  section.node.expect_keys({"driver", "firmware", "qemu", "lead_time_ms", "converge_us"});
+  section.node.expect_keys(rig_section_keys({"driver", "firmware", "qemu"}));
   QemuOptions options;
   options.firmware = resolve_firmware_path(section.node, section.node.string("firmware"));
   options.qemu = section.node.string_or("qemu", options.qemu);
@@ -24,7 +25,7 @@ std::unique_ptr<Link> open_qemu_link(const config::DeviceConfig& section, Runtim
 }
 
 std::unique_ptr<Link> open_serial_link(const config::DeviceConfig& section, Runtime& runtime) {
-  section.node.expect_keys({"driver", "path", "baud", "lead_time_ms", "converge_us"});
+  section.node.expect_keys(rig_section_keys({"driver", "path", "baud"}));
   const auto baud = static_cast<std::uint32_t>(section.node.integer_or("baud", 460'800, config::Range::positive()));
   return std::make_unique<SerialLink>(section.node.string("path"), baud, runtime.clock());
 }

@@ -16,6 +16,18 @@
 using namespace timerig;
 using namespace timerig::rig;
 
+namespace {
+/// The configuration error of opening a rig section, or "" when it opens.
+std::string open_rig_error(const std::string& rig_section, Runtime& runtime) {
+  try {
+    (void)host::open_rig(testing::sim_bench(rig_section), runtime, make_clock_sync_estimator("robust"));
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
 TEST_CASE("a rig pulse output fires at the requested canonical time and reports it") {
   sim::SimWorld world(11);
   SimRuntime runtime(world);
@@ -72,28 +84,12 @@ TEST_CASE("a rig pulse output refuses to schedule before the clock is synchronis
 TEST_CASE("the rig factory names unknown drivers and bad keys with file, line and key") {
   sim::SimWorld world(3);
   SimRuntime runtime(world);
-  try {
-    (void)host::open_rig(testing::sim_bench("  driver: carrier-pigeon\n"), runtime,
-                         make_clock_sync_estimator("robust"));
-    FAIL("an unknown driver was accepted");
-  } catch (const config::ConfigError& e) {
-    REQUIRE_THAT(e.what(), Catch::Contains("test-bench.yaml:3") && Catch::Contains("rig.driver") &&
-                               Catch::Contains("sim") && Catch::Contains("hid") && Catch::Contains("usb"));
-  }
-  try {
-    (void)host::open_rig(testing::sim_bench("  driver: sim\n  lead_time_ms: -4\n"), runtime,
-                         make_clock_sync_estimator("robust"));
-    FAIL("a negative lead time was accepted");
-  } catch (const config::ConfigError& e) {
-    REQUIRE_THAT(e.what(), Catch::Contains("rig.lead_time_ms"));
-  }
+  REQUIRE_THAT(open_rig_error("  driver: carrier-pigeon\n", runtime),
+               Catch::Contains("test-bench.yaml:3") && Catch::Contains("rig.driver") && Catch::Contains("sim") &&
+                   Catch::Contains("hid") && Catch::Contains("usb"));
+  REQUIRE_THAT(open_rig_error("  driver: sim\n  lead_time_ms: -4\n", runtime), Catch::Contains("rig.lead_time_ms"));
   RealRuntime real;
-  try {
-    (void)host::open_rig(testing::sim_bench("  driver: sim\n"), real, make_clock_sync_estimator("robust"));
-    FAIL("a sim rig opened on real hardware");
-  } catch (const config::ConfigError& e) {
-    REQUIRE_THAT(e.what(), Catch::Contains("simulated bench"));
-  }
+  REQUIRE_THAT(open_rig_error("  driver: sim\n", real), Catch::Contains("simulated bench"));
 }
 
 TEST_CASE("the rig section's converge_us says what converged means on a slow link") {
@@ -119,11 +115,5 @@ TEST_CASE("the rig section's converge_us says what converged means on a slow lin
 
   sim::SimWorld world(3);
   SimRuntime runtime(world);
-  try {
-    (void)host::open_rig(testing::sim_bench("  driver: sim\n  converge_us: 0\n"), runtime,
-                         make_clock_sync_estimator("robust"));
-    FAIL("a zero convergence gate was accepted");
-  } catch (const config::ConfigError& e) {
-    REQUIRE_THAT(e.what(), Catch::Contains("rig.converge_us"));
-  }
+  REQUIRE_THAT(open_rig_error("  driver: sim\n  converge_us: 0\n", runtime), Catch::Contains("rig.converge_us"));
 }

@@ -22,8 +22,8 @@
 #include "rig/firmware/core/firmware_core.hpp"
 #include "rig/host/hid_link.hpp"
 #include "tests/rig/fake_hal.hpp"
-#include "tests/support/umockdev_ioctl_thread.hpp"
 #include "tests/support/scratch_dir.hpp"
+#include "tests/support/umockdev_ioctl_thread.hpp"
 
 using namespace timerig;
 using namespace timerig::rig;
