@@ -174,17 +174,21 @@ TEST_CASE("qemu firmware: 50 injected edges are all logged with monotonic stamps
   QemuFirmware fw;
   REQUIRE(fw.wait_message<Identify>().has_value());
   configure_input(fw, 0, static_cast<std::uint8_t>(Edge::rising));
-  // 16 ms per pulse: a loaded host can stall QEMU for several milliseconds, and two rising edges
-  // the emulated CPU did not get to in between are one interrupt.
+  // Each pulse ends only once the rig has reported its edge (or 2 s went by): two rising edges the
+  // emulated CPU did not get to in between are one EXTI interrupt, and a loaded host can stall QEMU
+  // for longer than any fixed pause. An edge the firmware loses still shows: its wait times out
+  // and the count comes up short.
   std::vector<HostTime> injected;
+  std::vector<EdgeEvent> edges;
   for (int i = 0; i < 50; ++i) {
     injected.push_back(fw.clock().now());
     fw.machine().set_gpio_input(kPpsGpio, true);
-    pause(fw, milliseconds(8));
+    if (auto e = fw.wait_message<EdgeEvent>(seconds(2))) edges.push_back(*e);
+    pause(fw, milliseconds(4));
     fw.machine().set_gpio_input(kPpsGpio, false);
-    pause(fw, milliseconds(8));
+    pause(fw, milliseconds(4));
   }
-  const auto edges = fw.drain<EdgeEvent>();
+  for (const auto& late : fw.drain<EdgeEvent>()) edges.push_back(late);
   REQUIRE(edges.size() == 50);
   for (std::size_t i = 0; i < edges.size(); ++i) {
     CHECK(edges[i].channel == 0);
@@ -200,11 +204,13 @@ TEST_CASE("qemu firmware: 50 injected edges are all logged with monotonic stamps
   INFO("rig span " << rig_span_ms << " ms, host span " << host_span_ms << " ms");
   CHECK(std::abs(rig_span_ms - host_span_ms) < 0.05 * host_span_ms + 10.0);
   // With both edges enabled, a pulse gives its rising and its falling edge, in that order.
+  // (The falling edge waits for the rising one's report: both would share one pending interrupt.)
   configure_input(fw, 0, kEdgesBoth);
+  std::vector<EdgeEvent> both;
   fw.machine().set_gpio_input(kPpsGpio, true);
-  pause(fw, milliseconds(5));
+  if (auto e = fw.wait_message<EdgeEvent>(seconds(2))) both.push_back(*e);
   fw.machine().set_gpio_input(kPpsGpio, false);
-  const auto both = fw.drain<EdgeEvent>();
+  for (const auto& e : fw.drain<EdgeEvent>()) both.push_back(e);
   REQUIRE(both.size() == 2);
   CHECK(both[0].edge == static_cast<std::uint8_t>(Edge::rising));
   CHECK(both[1].edge == static_cast<std::uint8_t>(Edge::falling));
