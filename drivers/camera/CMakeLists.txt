@@ -8,6 +8,7 @@ add_library(timerig_camera STATIC
   v4l2_camera.cpp
   v4l2_stamps.cpp
   aravis_camera.cpp
+  aravis_control_lost.cpp
   libcamera_camera.cpp
 )
 target_link_libraries(timerig_camera PUBLIC timerig_core timerig_led opencv_core opencv_imgproc

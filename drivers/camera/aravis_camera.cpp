@@ -19,9 +19,6 @@ void check(GError* error, const std::string& what) {
   }
 }
 
-/// ArvDevice's "control-lost": emitted when the camera stops answering its heartbeat.
-void on_control_lost(ArvDevice* /*device*/, gpointer flag) { static_cast<std::atomic<bool>*>(flag)->store(true); }
-
 std::int64_t realtime_minus_monotonic_ns() {
   // Aravis stamps with g_get_real_time(); this offset moves such a stamp onto CLOCK_MONOTONIC.
   return g_get_real_time() * 1000 - g_get_monotonic_time() * 1000;
@@ -40,8 +37,7 @@ AravisCamera::AravisCamera(const std::string& device_id, std::string model, int 
     throw DeviceError(fmt::format("aravis: no camera '{}'", device_id));
   }
   gige_ = arv_camera_is_gv_device(camera_) != 0;
-  control_lost_handler_ =
-      g_signal_connect(arv_camera_get_device(camera_), "control-lost", G_CALLBACK(on_control_lost), &control_lost_);
+  control_lost_ = std::make_unique<AravisControlLostWatch>(arv_camera_get_device(camera_), device_id_);
   if (model_.empty() || model_ == "aravis") {
     const char* name = arv_camera_get_model_name(camera_, &error);
     check(error, "model name");
@@ -59,9 +55,7 @@ AravisCamera::~AravisCamera() {
   }
   queue_.clear();
   destroy_stream();
-  if (control_lost_handler_ != 0) {
-    g_signal_handler_disconnect(arv_camera_get_device(camera_), control_lost_handler_);
-  }
+  control_lost_.reset();
   g_clear_object(&camera_);
 }
 
@@ -107,11 +101,7 @@ void AravisCamera::stop() {
 }
 
 void AravisCamera::pump(Duration max_wait) {
-  if (control_lost_) {
-    // A lost device: the procedure ends with what it has, its record flagged partial.
-    throw DeviceError(fmt::format("aravis: {}: the camera stopped answering (unplugged or powered off)", device_id_),
-                      /*lost=*/true);
-  }
+  control_lost_->throw_if_lost();  // the procedure ends with what it has, its record flagged partial
   if (stream_ == nullptr) {
     return;
   }

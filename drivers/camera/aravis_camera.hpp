@@ -9,13 +9,13 @@
 // Buffers whose status is MISSING_PACKETS are delivered flagged `incomplete`; other failures count
 // in `failed`. GigE Vision 1.x block ids are 16 bits (65535 -> 1) and are unwrapped.
 
-#include <atomic>
 #include <deque>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "core/time/clock.hpp"
+#include "drivers/camera/aravis_control_lost.hpp"
 #include "drivers/camera/frame_id_unwrapper.hpp"
 #include "drivers/camera/frame_source.hpp"
 
@@ -65,9 +65,7 @@ class AravisCamera final : public FrameSource {
   ArvStream* stream_ = nullptr;
   bool gige_ = false;
   bool running_ = false;
-  // Set from Aravis' heartbeat thread when the camera stops answering (unplugged, powered off).
-  std::atomic<bool> control_lost_{false};
-  unsigned long control_lost_handler_ = 0;
+  std::unique_ptr<AravisControlLostWatch> control_lost_;
   std::string trigger_line_ = "Line0";
   FrameIdUnwrapper gige_ids_{1, 65535};
   std::deque<Frame> queue_;
