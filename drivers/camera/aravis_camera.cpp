@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "drivers/camera/aravis_stamps.hpp"
 #include "drivers/camera/backends.hpp"
 
 namespace timerig::drivers::camera {
@@ -19,10 +20,6 @@ void check(GError* error, const std::string& what) {
   }
 }
 
-std::int64_t realtime_minus_monotonic_ns() {
-  // Aravis stamps with g_get_real_time(); this offset moves such a stamp onto CLOCK_MONOTONIC.
-  return g_get_real_time() * 1000 - g_get_monotonic_time() * 1000;
-}
 }  // namespace
 
 AravisCamera::AravisCamera(const std::string& device_id, std::string model, int buffers, const HostClock& clock)
@@ -130,9 +127,8 @@ void AravisCamera::pump(Duration max_wait) {
     frame.size = size;
     frame.incomplete = status == ARV_BUFFER_STATUS_MISSING_PACKETS;
     frame.arrival = arrival;
-    const guint64 system_ns = arv_buffer_get_system_timestamp(buffer);
-    if (system_ns != 0) {
-      frame.driver_stamp = HostTime::from_ns(static_cast<std::int64_t>(system_ns) - realtime_minus_monotonic_ns());
+    if (const auto received = aravis_system_stamp_to_host(arv_buffer_get_system_timestamp(buffer))) {
+      frame.driver_stamp = *received;
       frame.stamp_meaning = StampMeaning::unknown;
     }
     const guint64 device_ns = arv_buffer_get_timestamp(buffer);

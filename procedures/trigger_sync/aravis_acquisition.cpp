@@ -1,5 +1,6 @@
 #include "procedures/trigger_sync/aravis_acquisition.hpp"
 
+#include <algorithm>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -10,11 +11,28 @@ namespace timerig::trigger_sync {
 
 namespace {
 
-/// The host fires each trigger by writing the camera's TriggerSoftware register.
+/// How long the camera is watched, started and not yet triggered, for frames it should not send.
+Duration untriggered_window(const TriggerSyncOptions& options) {
+  return std::max(2 * options.match.max_latency, milliseconds(250));
+}
+
+/// The host fires each trigger by writing the camera's TriggerSoftware register. Every frame the
+/// stream delivers is kept: one a trigger did not cause must show as unmatched, not be skipped.
 void acquire_software(Runtime& runtime, TriggeredStream& stream, const TriggerSyncOptions& options, Acquisition& a) {
   const Duration period = from_seconds(1.0 / options.rate_hz);
-  HostTime next = runtime.now() + milliseconds(20);
   stream.start();
+  a.untriggered_frames = 0;
+  for (const HostTime quiet_until = runtime.now() + untriggered_window(options); runtime.now() < quiet_until;) {
+    if (stream.pop(quiet_until - runtime.now(), runtime)) {
+      ++*a.untriggered_frames;
+    }
+  }
+  const auto take_queued = [&] {
+    while (auto frame = stream.pop(Duration::zero(), runtime)) {
+      a.frames.push_back(*frame);
+    }
+  };
+  HostTime next = runtime.now() + milliseconds(20);
   for (std::size_t k = 0; k < options.triggers && !runtime.stop_requested(); ++k) {
     runtime.wait_until(next);
     next += period;
@@ -22,11 +40,19 @@ void acquire_software(Runtime& runtime, TriggeredStream& stream, const TriggerSy
     stream.software_trigger();
     const HostTime after = runtime.now();
     a.triggers.push_back({static_cast<std::uint32_t>(k + 1), before + (after - before) / 2, (after - before) / 2});
-    // One trigger, at most one frame; a late frame is popped with the next trigger.
-    if (auto frame = stream.pop(options.match.max_latency, runtime)) {
+    // Waits for this trigger's frame at most until the next trigger is due; a later one comes
+    // with the next trigger's.
+    const Duration wait = std::min(options.match.max_latency, std::max(Duration::zero(), next - runtime.now()));
+    if (auto frame = stream.pop(wait, runtime)) {
       a.frames.push_back(*frame);
     }
+    take_queued();
   }
+  // The last trigger's frame, if late.
+  if (auto frame = stream.pop(options.match.max_latency, runtime)) {
+    a.frames.push_back(*frame);
+  }
+  take_queued();
   stream.stop();
 }
 
@@ -48,6 +74,9 @@ void acquire_on_line(Runtime& runtime, const config::Bench& bench, TriggeredStre
     }
   });
   stream.start();
+  runtime.wait_for(untriggered_window(options));
+  a.untriggered_frames = arrived.size();
+  arrived.clear();
   line.fire(options, a.triggers, [&] {
     a.frames.insert(a.frames.end(), arrived.begin(), arrived.end());
     arrived.clear();

@@ -4,9 +4,11 @@
 // side of it, the midpoint is the fired time, half the span its uncertainty).
 // T = line0..line3: the camera's FrameStart follows the rising edge of that input, which the
 // bench's `trigger:` line drives (a rig output through its clock sync, or a host GPIO line).
-// Frames are popped from the stream and stamped on arrival. Aravis' in-process fake camera
-// ("Fake" interface, device Fake_1) serves this in CI. No trigger latch is read, so the delay
-// stays folded into the offset.
+// Frames are stamped with their receipt (Aravis' system timestamp of the leader packet, on the
+// canonical clock). Before the first trigger the started camera is watched for a quarter second:
+// frames it sends then are `untriggered_frames`, a camera free-running despite its trigger mode
+// (Aravis' in-process "Fake" camera does; its fake GigE Vision camera on loopback, which CI
+// serves, obeys). No trigger latch is read, so the delay stays folded into the offset.
 
 #include "core/config/bench.hpp"
 #include "core/runtime/runtime.hpp"

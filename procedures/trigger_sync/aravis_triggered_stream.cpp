@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "core/errors.hpp"
+#include "drivers/camera/aravis_stamps.hpp"
 
 namespace timerig::trigger_sync {
 
@@ -75,7 +76,10 @@ std::optional<TriggeredFrame> TriggeredStream::pop(Duration timeout, const Runti
   if (buffer == nullptr) {
     return std::nullopt;
   }
-  const HostTime arrival = runtime.now();
+  // Received when its leader packet came, not when this pop got to it: a frame popped a trigger
+  // late must not look a trigger late.
+  const HostTime arrival =
+      drivers::camera::aravis_system_stamp_to_host(arv_buffer_get_system_timestamp(buffer)).value_or(runtime.now());
   std::optional<TriggeredFrame> frame;
   if (arv_buffer_get_status(buffer) == ARV_BUFFER_STATUS_SUCCESS) {
     frame = TriggeredFrame{arv_buffer_get_frame_id(buffer),

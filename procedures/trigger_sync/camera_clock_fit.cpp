@@ -31,7 +31,9 @@ CameraClockFit fit_camera_clock(const std::vector<StampPair>& pairs, double outl
   fit.outlier.assign(n, false);
   Eigen::Vector2d beta = Eigen::Vector2d::Zero();
   double sigma = 0.0;
-  for (int pass = 0; pass < 3; ++pass) {
+  // Refit until the outlier set settles (a few passes; the bound only guards against cycling), so
+  // that the fit, its sigma and the outlier count all describe the same inliers.
+  for (int pass = 0; pass < 10; ++pass) {
     std::vector<Eigen::Index> keep;
     for (std::size_t i = 0; i < n; ++i) {
       if (!fit.outlier[i]) {

@@ -16,15 +16,20 @@ std::uint64_t id_step(std::uint64_t from, std::uint64_t to, const MatchOptions& 
 }
 
 namespace {
+/// Whether `t` can have caused `f`: the frame came after the trigger (within the trigger's own
+/// uncertainty: a software trigger's frame can be received before the register write returned,
+/// i.e. before the midpoint of that write) and not later than the longest plausible latency.
+bool could_follow(const TriggerFired& t, const TriggeredFrame& f) { return t.fired - t.uncertainty <= f.arrival; }
+
 bool plausible(const TriggerFired& t, const TriggeredFrame& f, const MatchOptions& o) {
-  return t.fired <= f.arrival && f.arrival - t.fired <= o.max_latency;
+  return could_follow(t, f) && f.arrival - t.fired <= o.max_latency;
 }
 
 /// The latest trigger (at or after `from`) that could have produced `frame`.
 std::optional<std::size_t> anchor(const std::vector<TriggerFired>& triggers, std::size_t from,
                                   const TriggeredFrame& frame, const MatchOptions& o) {
   std::optional<std::size_t> best;
-  for (std::size_t i = from; i < triggers.size() && triggers[i].fired <= frame.arrival; ++i) {
+  for (std::size_t i = from; i < triggers.size() && could_follow(triggers[i], frame); ++i) {
     if (plausible(triggers[i], frame, o)) {
       best = i;
     }

@@ -107,6 +107,21 @@ void analyse_into(record::Record& rec, Session& session, const Acquisition& a, c
                .unit = "frames",
                .limits = {.high = 0.0},
                .description = "frames no trigger could account for"});
+  if (a.untriggered_frames) {
+    r["untriggered_frames"] = *a.untriggered_frames;
+    rec.measure(
+        {.name = "untriggered_frames",
+         .value = static_cast<double>(*a.untriggered_frames),
+         .unit = "frames",
+         .limits = {.high = 0.0},
+         .description = "frames delivered before any trigger (a camera free-running despite its trigger mode)"});
+    if (*a.untriggered_frames > 0) {
+      rec.note(
+          fmt::format("the camera delivered {} frame(s) before the first trigger: it is not obeying its "
+                      "trigger mode, so frames cannot be attributed to triggers",
+                      *a.untriggered_frames));
+    }
+  }
   json plots = json::array();
   if (fit) {
     // The fit's own sigma treats each trigger's error as independent; the rig's sync error is not

@@ -4,6 +4,10 @@
 // to canonical time (offset + drift, residuals and outliers); the trigger -> exposure-start delay
 // and its jitter are measured from the camera's own latch of the trigger edge.
 
+#include <optional>
+#include <string>
+#include <vector>
+
 #include "core/record/record.hpp"
 #include "procedures/session.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
@@ -23,6 +27,9 @@ struct Acquisition {
   std::string backend;
   std::vector<TriggerFired> triggers;
   std::vector<TriggeredFrame> frames;
+  /// Frames that came while the camera waited, before the first trigger: a camera that ignores its
+  /// trigger mode (free-running) delivers them, and then no frame can be trusted to be a trigger's.
+  std::optional<std::size_t> untriggered_frames;
   std::string rig_serial;  ///< the rig that fired the triggers (empty for a host-triggered camera)
   std::string rig_firmware;
 };

@@ -1,10 +1,12 @@
 // The Aravis backend for real: Aravis's fake GigE Vision camera serving the real protocol on
-// loopback (one per network namespace: the ctest entries hold a RESOURCE_LOCK), and the in-process
-// Fake interface with software trigger.
+// loopback (one per network namespace: the ctest entries hold a RESOURCE_LOCK), also with software
+// trigger, and the in-process Fake interface (which free-runs whatever its trigger mode).
 
 #include <catch2/catch.hpp>
 
 #include <arv.h>
+
+#include <algorithm>
 
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
@@ -88,23 +90,26 @@ TEST_CASE("aravis: 120 frames from the fake GigE Vision camera on loopback, ids 
   g_object_unref(fake);
 }
 
-TEST_CASE("aravis: the in-process Fake camera exposes once per software trigger, zero-copy") {
-  arv_enable_interface("Fake");
+TEST_CASE("aravis: the fake GigE Vision camera exposes once per software trigger, zero-copy") {
+  // The GigE fake honours TriggerMode (the in-process "Fake" interface free-runs whatever it is
+  // set to). It looks for a pending trigger on a 1/trigger_frequency grid (25 Hz by default), so a
+  // frame comes up to 40 ms after its trigger; the next trigger waits for it.
+  ArvGvFakeCamera* fake = arv_gv_fake_camera_new("127.0.0.1", "TIMERIG03");
+  REQUIRE(fake != nullptr);
+  REQUIRE(arv_gv_fake_camera_is_running(fake));
   MonotonicHostClock clock;
-  AravisCamera cam("Fake_1", "", 4, clock);
-  cam.set_trigger_mode(TriggerMode::software);
-  cam.start();
-  // Aravis's fake delivers one frame as acquisition starts, then waits for triggers; a free-running
-  // camera would deliver a dozen in this time.
-  cam.pump(milliseconds(500));
-  std::vector<Frame> frames = cam.take_frames();
-  CHECK(frames.size() <= 1);
-  for (int i = 0; i < 5; ++i) {
-    cam.software_trigger();
-    const HostTime deadline = clock.now() + seconds(5);
-    std::size_t before = frames.size();
-    while (frames.size() == before && clock.now() < deadline) {
+  std::vector<Frame> frames;
+  std::vector<std::int64_t> triggered_realtime_ns;
+  {
+    AravisCamera cam("127.0.0.1", "", 4, clock);
+    cam.set_trigger_mode(TriggerMode::software);
+    cam.start();
+    // Untriggered, it sends nothing (a free-running camera would send a dozen frames here).
+    for (const HostTime quiet = clock.now() + milliseconds(500); clock.now() < quiet;) {
       cam.pump(milliseconds(50));
+    }
+    CHECK(cam.take_frames().empty());
+    const auto take = [&] {
       for (auto& f : cam.take_frames()) {
         if (!frames.empty()) {
           f.owner.reset();  // hand the buffer back; the first frame keeps one of the four
@@ -112,22 +117,47 @@ TEST_CASE("aravis: the in-process Fake camera exposes once per software trigger,
         }
         frames.push_back(std::move(f));
       }
+    };
+    for (int i = 0; i < 5; ++i) {
+      triggered_realtime_ns.push_back(g_get_real_time() * 1000);
+      cam.software_trigger();
+      const HostTime deadline = clock.now() + seconds(1);
+      const std::size_t before = frames.size();
+      while (frames.size() == before && clock.now() < deadline) {
+        cam.pump(milliseconds(50));
+        take();
+      }
     }
+    cam.pump(milliseconds(300));
+    take();
+    cam.stop();
+    // At most one frame per trigger, each exposed after its trigger (the fake stamps with the
+    // host's realtime clock) and before the next one. A loaded host can lose a frame's packets on
+    // loopback (a failed buffer, not a frame), so not every trigger need have one.
+    INFO("failed buffers " << cam.counters().failed);
+    REQUIRE(frames.size() >= 3);
+    CHECK(frames.size() <= 5);
+    std::vector<int> frames_in_interval(triggered_realtime_ns.size(), 0);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      CAPTURE(i);
+      if (i > 0) {
+        CHECK(frames[i].id > frames[i - 1].id);
+      }
+      REQUIRE(frames[i].camera_stamp.has_value());
+      const std::int64_t exposed_ns = frames[i].camera_stamp->ns();
+      REQUIRE(exposed_ns >= triggered_realtime_ns.front());
+      const auto after = std::upper_bound(triggered_realtime_ns.begin(), triggered_realtime_ns.end(), exposed_ns);
+      ++frames_in_interval[static_cast<std::size_t>(after - triggered_realtime_ns.begin()) - 1];
+    }
+    for (const int n : frames_in_interval) {
+      CHECK(n <= 1);
+    }
+    // The first frame still holds its buffer (zero-copy): its pixels are readable through a cv::Mat view.
+    CHECK(frames.front().data != nullptr);
+    CHECK(frames.front().view().cols == frames.front().width);
+    frames.clear();  // the buffers go back to the stream before the camera goes
   }
-  cam.pump(milliseconds(300));
-  for (auto& f : cam.take_frames()) {
-    frames.push_back(std::move(f));
-  }
-  cam.stop();
-  // One frame per trigger, plus the fake's frame at acquisition start, which may come late.
-  REQUIRE(frames.size() >= 5);
-  CHECK(frames.size() <= 7);
-  for (std::size_t i = 1; i < frames.size(); ++i) {
-    CHECK(frames[i].id == frames[i - 1].id + 1);
-  }
-  // The first frame still holds its buffer (zero-copy): its pixels are readable through a cv::Mat view.
-  CHECK(frames.front().data != nullptr);
-  CHECK(frames.front().view().cols == frames.front().width);
+  g_object_unref(fake);
 }
 
 TEST_CASE("aravis: in Line0 trigger mode the Fake camera exposes at its trigger input's rate, not its frame rate") {

@@ -2,36 +2,119 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "core/errors.hpp"
 #include "core/runtime/runtime.hpp"
+#include "procedures/trigger_sync/aravis_acquisition.hpp"
 #include "procedures/trigger_sync/aravis_triggered_stream.hpp"
+#include "procedures/trigger_sync/frame_matching.hpp"
 
 #include "procedures/trigger_sync/trigger_sync_procedure.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/schema.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 
-TEST_CASE("trigger sync against the Aravis fake camera matches every frame to its trigger") {
-  Session session(
-      SessionOptions{.bench_path = test::source_path("fixtures/benches/aravis-fake.yaml"), .out_dir = "/tmp"});
-  REQUIRE_FALSE(session.runtime().simulated());
+namespace {
+trigger_sync::TriggerSyncOptions software_trigger_options(std::size_t triggers, double rate_hz, Duration max_latency) {
   trigger_sync::TriggerSyncOptions o;
-  o.triggers = 40;
-  o.rate_hz = 20;
-  o.match.max_latency = milliseconds(45);
-  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  o.triggers = triggers;
+  o.rate_hz = rate_hz;
+  o.match.max_latency = max_latency;
+  return o;
+}
+}  // namespace
+
+TEST_CASE("trigger sync against the Aravis fake GigE Vision camera: every frame is its own trigger's") {
+  // The real GVCP/GVSP stack on loopback. The fake looks for a pending software trigger on a grid
+  // of 1/trigger_frequency (200 Hz here), so most frames are filled within 5 ms of their trigger; its single thread
+  // also serves the control channel, and now and then fills one tens of ms late. 4 triggers a second, 200 ms allowed
+  // for a frame: a match one trigger off would be 250 ms away from the truth.
+  ArvGvFakeCamera* fake = arv_gv_fake_camera_new("127.0.0.1", "TIMERIG02");
+  REQUIRE(fake != nullptr);
+  REQUIRE(arv_gv_fake_camera_is_running(fake));
+  arv_fake_camera_set_trigger_frequency(arv_gv_fake_camera_get_fake_camera(fake), 200.0);
+  // Ground truth from outside the matcher and the fit: the fake stamps a frame with the host's
+  // CLOCK_REALTIME as it fills it, and the canonical clock is CLOCK_MONOTONIC.
+  const std::int64_t realtime_minus_monotonic_ns = (g_get_real_time() - g_get_monotonic_time()) * 1000;
+  const auto options = software_trigger_options(24, 4.0, milliseconds(200));
+  trigger_sync::Acquisition acquisition;
+  nlohmann::json rec;
+  {
+    Session session(SessionOptions{.bench_path = test::source_path("fixtures/benches/aravis-gv-fake.yaml"),
+                                   .out_dir = test::scratch_dir("trigger-sync-gv").string()});
+    const std::string started = session.runtime().wall_clock().utc_iso();
+    trigger_sync::acquire_aravis(session.runtime(), session.bench(), options, acquisition);
+    rec = trigger_sync::analyse_trigger_sync(session, acquisition, options, started).to_json();
+  }
+  g_object_unref(fake);
   const auto& r = rec["results"];
-  CHECK(r["triggers"] == 40);
-  CHECK(r["frames"] == 40);
-  CHECK(r["matched"] == 40);
-  CHECK(r["dropped_frames"] == 0);
+  INFO(r.dump(1));
+  CHECK(r["untriggered_frames"] == 0);  // it waits for its trigger
+  CHECK(r["triggers"] == 24);
+  // A frame can go missing: the fake's thread can miss a software trigger, and a loaded host can
+  // lose a frame's packets on loopback. A missing frame is a drop; nothing else may be.
+  const int frames = r["frames"].get<int>();
+  CHECK(frames >= 20);
+  CHECK(r["matched"] == frames);
+  CHECK(r["dropped_frames"] == 24 - frames);
   CHECK(r["unmatched_frames"] == 0);
-  CHECK(r["resyncs"] == 0);
-  CHECK(r["camera_clock"]["stamp"] == "exposure_start");
-  CHECK(test::validate_record_json(rec, "trigger-sync-aravis") == 0);
+  // Each match against the truth: the frame was exposed after its own trigger and well before the
+  // next, i.e. the matcher paired it with the trigger that caused it.
+  const auto matching = trigger_sync::match_frames(acquisition.triggers, acquisition.frames, options.match);
+  REQUIRE(matching.matches.size() == static_cast<std::size_t>(frames));
+  std::vector<double> delays_ms;
+  for (const auto& m : matching.matches) {
+    const auto& trigger = acquisition.triggers[m.trigger];
+    const auto exposed =
+        HostTime::from_ns(acquisition.frames[m.frame].exposure_start.ns() - realtime_minus_monotonic_ns);
+    const double delay_ms = to_milliseconds(exposed - trigger.fired);
+    INFO("trigger " << m.trigger << ": exposed " << delay_ms << " ms after it");
+    CHECK(delay_ms > -to_milliseconds(trigger.uncertainty) - 0.01);
+    CHECK(delay_ms < 125.0);  // half the trigger period
+    delays_ms.push_back(delay_ms);
+  }
+  std::sort(delays_ms.begin(), delays_ms.end());
+  INFO("median trigger -> exposure " << delays_ms[delays_ms.size() / 2] << " ms");
+  CHECK(delays_ms[delays_ms.size() / 2] < 8.0);
+  // The fitted offset is the clocks' offset plus the typical trigger -> fill delay.
+  const auto& clock = r["camera_clock"];
+  const double fitted_delay_ms =
+      (clock["offset_us"]["value"].get<double>() * 1e3 - static_cast<double>(realtime_minus_monotonic_ns)) * 1e-6;
+  CHECK(fitted_delay_ms > -1.0);
+  CHECK(fitted_delay_ms < 30.0);
+  CHECK(rec["outcome"] == "pass");
+  CHECK(test::validate_record_json(rec, "trigger-sync-aravis-gv") == 0);
+}
+
+TEST_CASE("trigger sync against a camera that free-runs despite its trigger mode says so instead of matching") {
+  // Aravis' in-process Fake camera accepts TriggerMode On / Software and keeps streaming at its
+  // frame rate: the frames cannot be attributed to triggers.
+  nlohmann::json rec;
+  {
+    Session session(SessionOptions{.bench_path = test::source_path("fixtures/benches/aravis-fake.yaml"),
+                                   .out_dir = test::scratch_dir("trigger-sync-fake").string()});
+    REQUIRE_FALSE(session.runtime().simulated());
+    rec = trigger_sync::run_trigger_sync(session, software_trigger_options(20, 20.0, milliseconds(45))).to_json();
+  }
+  const auto& r = rec["results"];
+  INFO(r.dump(1));
+  CHECK(r["untriggered_frames"].get<int>() >= 3);  // 25 frames/s for at least 250 ms
+  CHECK(r["unmatched_frames"].get<int>() > 0);     // 25 frames/s against 20 triggers/s
+  CHECK(rec["outcome"] == "fail");
+  bool named = false;
+  for (const auto& m : rec["measurements"]) {
+    if (m["name"] == "untriggered_frames") {
+      named = m["outcome"] == "fail";
+    }
+  }
+  CHECK(named);
+  CHECK_THAT(rec["notes"].dump(), Catch::Contains("not obeying its trigger mode"));
+  CHECK(test::validate_record_json(rec, "trigger-sync-aravis-free-running") == 0);
 }
 
 TEST_CASE("trigger sync's Aravis stream: a camera that stops answering (control-lost) is a lost device") {
@@ -39,7 +122,7 @@ TEST_CASE("trigger sync's Aravis stream: a camera that stops answering (control-
   RealRuntime runtime;
   trigger_sync::TriggeredStream stream(bench.device("camera"), "Software");
   stream.start();
-  // Before the loss a trigger gives its frame.
+  // Before the loss the stream delivers (this fake free-runs, so a trigger is not what it waits for).
   std::optional<trigger_sync::TriggeredFrame> frame;
   for (int attempt = 0; attempt < 5 && !frame; ++attempt) {
     stream.software_trigger();
