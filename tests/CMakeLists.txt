@@ -12,8 +12,23 @@ function(timerig_add_test_suite name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE timerig_test_main ${ARG_LIBS})
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS "${ARG_LABELS}" ${ARG_PROPERTIES}
-                       DISCOVERY_TIMEOUT 60)
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
+  # The properties are set by a script of our own that ctest includes after the discovered tests:
+  # Catch's own PROPERTIES go through a command line that flattens a list value (two labels) into
+  # separate words, which turns every property after it (a RESOURCE_LOCK) into garbage.
+  list(LENGTH ARG_PROPERTIES _count)
+  math(EXPR _odd "${_count} % 2")
+  if(_odd)
+    message(FATAL_ERROR "timerig_add_test_suite(${name}): PROPERTIES takes name/value pairs, got '${ARG_PROPERTIES}'")
+  endif()
+  set(_properties "LABELS [==[${ARG_LABELS}]==]")
+  while(ARG_PROPERTIES)
+    list(POP_FRONT ARG_PROPERTIES _key _value)
+    string(APPEND _properties " ${_key} [==[${_value}]==]")
+  endwhile()
+  set(_script "${CMAKE_CURRENT_BINARY_DIR}/${name}_properties.cmake")
+  file(WRITE "${_script}" "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES ${_properties})\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${_script}")
 endfunction()
 
 # Benchmarks are a separate target, never part of the test run: `cmake --build build --target bench`.
