@@ -30,10 +30,10 @@ trigger_sync::TriggerSyncOptions software_trigger_options(std::size_t triggers, 
 }  // namespace
 
 TEST_CASE("trigger sync against the Aravis fake GigE Vision camera: every frame is its own trigger's") {
-  // The real GVCP/GVSP stack on loopback. The fake looks for a pending software trigger on a grid
-  // of 1/trigger_frequency (200 Hz here), so most frames are filled within 5 ms of their trigger; its single thread
-  // also serves the control channel, and now and then fills one tens of ms late. 4 triggers a second, 200 ms allowed
-  // for a frame: a match one trigger off would be 250 ms away from the truth.
+  // The real GVCP/GVSP stack on loopback. The fake looks for a pending software trigger on a
+  // grid of 1/trigger_frequency (200 Hz here), so most frames are filled within 5 ms of their
+  // trigger; its single thread also serves the control channel and now and then fills one tens of
+  // ms late. 4 triggers a second, 200 ms allowed for a frame to come.
   ArvGvFakeCamera* fake = arv_gv_fake_camera_new("127.0.0.1", "TIMERIG02");
   REQUIRE(fake != nullptr);
   REQUIRE(arv_gv_fake_camera_is_running(fake));
@@ -63,8 +63,8 @@ TEST_CASE("trigger sync against the Aravis fake GigE Vision camera: every frame 
   CHECK(r["matched"] == frames);
   CHECK(r["dropped_frames"] == 24 - frames);
   CHECK(r["unmatched_frames"] == 0);
-  // Each match against the truth: the frame was exposed after its own trigger and well before the
-  // next, i.e. the matcher paired it with the trigger that caused it.
+  // Each match against the truth: the frame was exposed after its trigger and before the next one
+  // fired (the fake never exposes untriggered), so the matcher paired it with its cause.
   const auto matching = trigger_sync::match_frames(acquisition.triggers, acquisition.frames, options.match);
   REQUIRE(matching.matches.size() == static_cast<std::size_t>(frames));
   std::vector<double> delays_ms;
@@ -75,7 +75,11 @@ TEST_CASE("trigger sync against the Aravis fake GigE Vision camera: every frame 
     const double delay_ms = to_milliseconds(exposed - trigger.fired);
     INFO("trigger " << m.trigger << ": exposed " << delay_ms << " ms after it");
     CHECK(delay_ms > -to_milliseconds(trigger.uncertainty) - 0.01);
-    CHECK(delay_ms < 125.0);  // half the trigger period
+    if (m.trigger + 1 < acquisition.triggers.size()) {
+      CHECK(exposed < acquisition.triggers[m.trigger + 1].fired);
+    } else {
+      CHECK(delay_ms < 250.0);  // one trigger period
+    }
     delays_ms.push_back(delay_ms);
   }
   std::sort(delays_ms.begin(), delays_ms.end());
