@@ -5,22 +5,11 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "drivers/camera/aravis_error.hpp"
 #include "drivers/camera/aravis_stamps.hpp"
 #include "drivers/camera/backends.hpp"
 
 namespace timerig::drivers::camera {
-
-namespace {
-/// Throws a DeviceError for a set GError, freeing it.
-void check(GError* error, const std::string& what) {
-  if (error != nullptr) {
-    const std::string message = fmt::format("aravis: {}: {}", what, error->message);
-    g_error_free(error);
-    throw DeviceError(message);
-  }
-}
-
-}  // namespace
 
 AravisCamera::AravisCamera(const std::string& device_id, std::string model, int buffers, const HostClock& clock)
     : device_id_(device_id), model_(std::move(model)), buffers_(buffers), clock_(clock) {
@@ -29,7 +18,7 @@ AravisCamera::AravisCamera(const std::string& device_id, std::string model, int 
     arv_enable_interface("Fake");  // Aravis's in-process fake camera (Fake_1) is off unless asked for
   }
   camera_ = arv_camera_new(device_id.empty() ? nullptr : device_id.c_str(), &error);
-  check(error, fmt::format("cannot open camera '{}'", device_id));
+  throw_if_aravis_error(error, fmt::format("cannot open camera '{}'", device_id));
   if (camera_ == nullptr) {
     throw DeviceError(fmt::format("aravis: no camera '{}'", device_id));
   }
@@ -37,7 +26,7 @@ AravisCamera::AravisCamera(const std::string& device_id, std::string model, int 
   control_lost_ = std::make_unique<AravisControlLostWatch>(arv_camera_get_device(camera_), device_id_);
   if (model_.empty() || model_ == "aravis") {
     const char* name = arv_camera_get_model_name(camera_, &error);
-    check(error, "model name");
+    throw_if_aravis_error(error, "model name");
     model_ = name != nullptr ? name : "aravis";
   }
 }
@@ -59,9 +48,9 @@ AravisCamera::~AravisCamera() {
 void AravisCamera::create_stream() {
   GError* error = nullptr;
   stream_ = arv_camera_create_stream(camera_, nullptr, nullptr, &error);
-  check(error, "create stream");
+  throw_if_aravis_error(error, "create stream");
   const guint payload = arv_camera_get_payload(camera_, &error);
-  check(error, "payload size");
+  throw_if_aravis_error(error, "payload size");
   for (int i = 0; i < buffers_; ++i) {
     arv_stream_push_buffer(stream_, arv_buffer_new(payload, nullptr));
   }
@@ -81,9 +70,9 @@ void AravisCamera::start() {
   }
   GError* error = nullptr;
   arv_camera_set_acquisition_mode(camera_, ARV_ACQUISITION_MODE_CONTINUOUS, &error);
-  check(error, "acquisition mode");
+  throw_if_aravis_error(error, "acquisition mode");
   arv_camera_start_acquisition(camera_, &error);
-  check(error, "start acquisition");
+  throw_if_aravis_error(error, "start acquisition");
   running_ = true;
 }
 
@@ -94,7 +83,7 @@ void AravisCamera::stop() {
   running_ = false;
   GError* error = nullptr;
   arv_camera_stop_acquisition(camera_, &error);
-  check(error, "stop acquisition");
+  throw_if_aravis_error(error, "stop acquisition");
 }
 
 void AravisCamera::pump(Duration max_wait) {
@@ -156,19 +145,19 @@ std::vector<Frame> AravisCamera::take_frames() {
 void AravisCamera::set_exposure(Duration exposure) {
   GError* error = nullptr;
   arv_camera_set_exposure_time(camera_, to_microseconds(exposure), &error);
-  check(error, "exposure");
+  throw_if_aravis_error(error, "exposure");
 }
 
 void AravisCamera::set_gain(double gain) {
   GError* error = nullptr;
   arv_camera_set_gain(camera_, gain, &error);
-  check(error, "gain");
+  throw_if_aravis_error(error, "gain");
 }
 
 void AravisCamera::set_frame_rate(double fps) {
   GError* error = nullptr;
   arv_camera_set_frame_rate(camera_, fps, &error);
-  check(error, "frame rate");
+  throw_if_aravis_error(error, "frame rate");
 }
 
 void AravisCamera::set_trigger_mode(TriggerMode mode) {
@@ -178,13 +167,13 @@ void AravisCamera::set_trigger_mode(TriggerMode mode) {
   } else {
     arv_camera_set_trigger(camera_, mode == TriggerMode::software ? "Software" : trigger_line_.c_str(), &error);
   }
-  check(error, "trigger mode");
+  throw_if_aravis_error(error, "trigger mode");
 }
 
 void AravisCamera::software_trigger() {
   GError* error = nullptr;
   arv_camera_software_trigger(camera_, &error);
-  check(error, "software trigger");
+  throw_if_aravis_error(error, "software trigger");
 }
 
 void AravisCamera::set_roi(const Roi& roi) {
@@ -193,7 +182,7 @@ void AravisCamera::set_roi(const Roi& roi) {
   }
   GError* error = nullptr;
   arv_camera_set_region(camera_, roi.x, roi.y, roi.width, roi.height, &error);
-  check(error, "region");
+  throw_if_aravis_error(error, "region");
   destroy_stream();  // the payload size changed: new buffers on the next start
 }
 

@@ -27,8 +27,9 @@ void acquire_software(Runtime& runtime, TriggeredStream& stream, const TriggerSy
       ++*a.untriggered_frames;
     }
   }
-  const auto take_queued = [&] {
-    while (auto frame = stream.pop(Duration::zero(), runtime)) {
+  // Waits up to `first` for a frame, then takes whatever else is already queued.
+  const auto take_frames = [&](Duration first) {
+    for (auto frame = stream.pop(first, runtime); frame; frame = stream.pop(Duration::zero(), runtime)) {
       a.frames.push_back(*frame);
     }
   };
@@ -42,22 +43,14 @@ void acquire_software(Runtime& runtime, TriggeredStream& stream, const TriggerSy
     a.triggers.push_back({static_cast<std::uint32_t>(k + 1), before + (after - before) / 2, (after - before) / 2});
     // Waits for this trigger's frame at most until the next trigger is due; a later one comes
     // with the next trigger's.
-    const Duration wait = std::min(options.match.max_latency, std::max(Duration::zero(), next - runtime.now()));
-    if (auto frame = stream.pop(wait, runtime)) {
-      a.frames.push_back(*frame);
-    }
-    take_queued();
+    take_frames(std::min(options.match.max_latency, std::max(Duration::zero(), next - runtime.now())));
   }
-  // The last trigger's frame, if late.
-  if (auto frame = stream.pop(options.match.max_latency, runtime)) {
-    a.frames.push_back(*frame);
-  }
-  take_queued();
+  take_frames(options.match.max_latency);  // the last trigger's frame, if late
   stream.stop();
 }
 
 /// The bench's trigger line (a rig output or a host GPIO) drives the camera's trigger input;
-/// frames are popped by a runtime pump as they arrive, so their arrival stamps are prompt.
+/// frames are popped by a runtime pump as they arrive.
 void acquire_on_line(Runtime& runtime, const config::Bench& bench, TriggeredStream& stream,
                      const TriggerSyncOptions& options, Acquisition& a) {
   auto* real = dynamic_cast<RealRuntime*>(&runtime);

@@ -5,19 +5,10 @@
 #include <algorithm>
 
 #include "core/errors.hpp"
+#include "drivers/camera/aravis_error.hpp"
 #include "drivers/camera/aravis_stamps.hpp"
 
 namespace timerig::trigger_sync {
-
-namespace {
-void check(GError* error, const std::string& what) {
-  if (error != nullptr) {
-    const std::string message = what + ": " + error->message;
-    g_error_free(error);
-    throw DeviceError("aravis: " + message);
-  }
-}
-}  // namespace
 
 void TriggeredStream::Unref::operator()(void* object) const { g_object_unref(object); }
 
@@ -28,19 +19,19 @@ TriggeredStream::TriggeredStream(const config::DeviceConfig& camera, const std::
   }
   GError* error = nullptr;
   cam_.reset(arv_camera_new(device_id_.c_str(), &error));
-  check(error, "opening " + device_id_);
+  drivers::camera::throw_if_aravis_error(error, "opening " + device_id_);
   control_lost_ =
       std::make_unique<drivers::camera::AravisControlLostWatch>(arv_camera_get_device(cam_.get()), device_id_);
   arv_camera_set_exposure_time(cam_.get(), camera.node.number_or("exposure_us", 1000.0, config::Range::positive()),
                                &error);
-  check(error, "setting the exposure");
+  drivers::camera::throw_if_aravis_error(error, "setting the exposure");
   // FrameStart on the rising edge of `source`, trigger mode on.
   arv_camera_set_trigger(cam_.get(), source.c_str(), &error);
-  check(error, "selecting the " + source + " trigger");
+  drivers::camera::throw_if_aravis_error(error, "selecting the " + source + " trigger");
   const auto payload = arv_camera_get_payload(cam_.get(), &error);
-  check(error, "reading the payload size");
+  drivers::camera::throw_if_aravis_error(error, "reading the payload size");
   stream_.reset(arv_camera_create_stream(cam_.get(), nullptr, nullptr, &error));
-  check(error, "creating the stream");
+  drivers::camera::throw_if_aravis_error(error, "creating the stream");
   for (int i = 0; i < 16; ++i) {
     arv_stream_push_buffer(stream_.get(), arv_buffer_new_allocate(payload));
   }
@@ -51,7 +42,7 @@ TriggeredStream::~TriggeredStream() { stop(); }
 void TriggeredStream::start() {
   GError* error = nullptr;
   arv_camera_start_acquisition(cam_.get(), &error);
-  check(error, "starting the acquisition");
+  drivers::camera::throw_if_aravis_error(error, "starting the acquisition");
   running_ = true;
 }
 
@@ -66,7 +57,7 @@ void TriggeredStream::software_trigger() {
   control_lost_->throw_if_lost();
   GError* error = nullptr;
   arv_camera_software_trigger(cam_.get(), &error);
-  check(error, "software trigger");
+  drivers::camera::throw_if_aravis_error(error, "software trigger");
 }
 
 std::optional<TriggeredFrame> TriggeredStream::pop(Duration timeout, const Runtime& runtime) {

@@ -29,8 +29,9 @@ class TriggeredStream {
   void start();
   void stop();
   void software_trigger();
-  /// Waits at most `timeout` for a frame, stamped on arrival by `runtime`; a buffer that came back
-  /// incomplete is recycled unseen.
+  /// Waits at most `timeout` for a frame, stamped with its receipt (Aravis' stamp of its leader
+  /// packet; `runtime`'s clock where the buffer has none); a buffer that came back incomplete is
+  /// recycled unseen.
   std::optional<TriggeredFrame> pop(Duration timeout, const Runtime& runtime);
   /// The Aravis camera, for what this class does not carry (a test's fake-camera signals).
   [[nodiscard]] ArvCamera* native() { return cam_.get(); }

@@ -16,11 +16,11 @@ std::uint64_t id_step(std::uint64_t from, std::uint64_t to, const MatchOptions& 
 }
 
 namespace {
-/// Whether `t` can have caused `f`: the frame came after the trigger (within the trigger's own
-/// uncertainty: a software trigger's frame can be received before the register write returned,
-/// i.e. before the midpoint of that write) and not later than the longest plausible latency.
+/// Whether `f` came after `t`, within the trigger's own uncertainty: a software trigger's frame
+/// can be received before the register write returned, i.e. before the midpoint of that write.
 bool could_follow(const TriggerFired& t, const TriggeredFrame& f) { return t.fired - t.uncertainty <= f.arrival; }
 
+/// Whether `t` can have caused `f`: after it, and not later than the longest plausible latency.
 bool plausible(const TriggerFired& t, const TriggeredFrame& f, const MatchOptions& o) {
   return could_follow(t, f) && f.arrival - t.fired <= o.max_latency;
 }

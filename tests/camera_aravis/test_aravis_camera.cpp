@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
 #include "drivers/camera/aravis_camera.hpp"
+#include "tests/support/aravis_gv_fake.hpp"
 
 using namespace timerig;
 using namespace timerig::drivers::camera;
@@ -33,12 +34,10 @@ std::vector<Frame> collect(AravisCamera& cam, std::size_t count, Duration timeou
 }  // namespace
 
 TEST_CASE("aravis: 120 frames from the fake GigE Vision camera on loopback, ids and stamps checked") {
-  ArvGvFakeCamera* fake = arv_gv_fake_camera_new("127.0.0.1", "TIMERIG01");
-  REQUIRE(fake != nullptr);
-  REQUIRE(arv_gv_fake_camera_is_running(fake));
+  test::AravisGvFake fake("TIMERIG01");
   MonotonicHostClock clock;
   {
-    AravisCamera cam("127.0.0.1", "", 16, clock);
+    AravisCamera cam(test::AravisGvFake::address(), "", 16, clock);
     CHECK(cam.model() == "Fake");
     cam.set_frame_rate(100.0);
     cam.set_exposure(microseconds(2000));
@@ -87,21 +86,18 @@ TEST_CASE("aravis: 120 frames from the fake GigE Vision camera on loopback, ids 
     }
     CHECK(cam.counters().delivered == frames.size());
   }
-  g_object_unref(fake);
 }
 
 TEST_CASE("aravis: the fake GigE Vision camera exposes once per software trigger, zero-copy") {
   // The GigE fake honours TriggerMode (the in-process "Fake" interface free-runs whatever it is
   // set to). It looks for a pending trigger on a 1/trigger_frequency grid (25 Hz by default), so a
   // frame comes up to 40 ms after its trigger; the next trigger waits for it.
-  ArvGvFakeCamera* fake = arv_gv_fake_camera_new("127.0.0.1", "TIMERIG03");
-  REQUIRE(fake != nullptr);
-  REQUIRE(arv_gv_fake_camera_is_running(fake));
+  test::AravisGvFake fake("TIMERIG03");
   MonotonicHostClock clock;
   std::vector<Frame> frames;
   std::vector<std::int64_t> triggered_realtime_ns;
   {
-    AravisCamera cam("127.0.0.1", "", 4, clock);
+    AravisCamera cam(test::AravisGvFake::address(), "", 4, clock);
     cam.set_trigger_mode(TriggerMode::software);
     cam.start();
     // Untriggered, it sends nothing (a free-running camera would send a dozen frames here).
@@ -157,7 +153,6 @@ TEST_CASE("aravis: the fake GigE Vision camera exposes once per software trigger
     CHECK(frames.front().view().cols == frames.front().width);
     frames.clear();  // the buffers go back to the stream before the camera goes
   }
-  g_object_unref(fake);
 }
 
 TEST_CASE("aravis: in Line0 trigger mode the Fake camera exposes at its trigger input's rate, not its frame rate") {

@@ -3,16 +3,16 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <cmath>
 #include <optional>
+#include <vector>
 
 #include "core/errors.hpp"
 #include "core/runtime/runtime.hpp"
 #include "procedures/trigger_sync/aravis_acquisition.hpp"
 #include "procedures/trigger_sync/aravis_triggered_stream.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
-
 #include "procedures/trigger_sync/trigger_sync_procedure.hpp"
+#include "tests/support/aravis_gv_fake.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/schema.hpp"
 #include "tests/support/scratch_dir.hpp"
@@ -34,10 +34,8 @@ TEST_CASE("trigger sync against the Aravis fake GigE Vision camera: every frame 
   // grid of 1/trigger_frequency (200 Hz here), so most frames are filled within 5 ms of their
   // trigger; its single thread also serves the control channel and now and then fills one tens of
   // ms late. 4 triggers a second, 200 ms allowed for a frame to come.
-  ArvGvFakeCamera* fake = arv_gv_fake_camera_new("127.0.0.1", "TIMERIG02");
-  REQUIRE(fake != nullptr);
-  REQUIRE(arv_gv_fake_camera_is_running(fake));
-  arv_fake_camera_set_trigger_frequency(arv_gv_fake_camera_get_fake_camera(fake), 200.0);
+  test::AravisGvFake fake("TIMERIG02");
+  fake.set_trigger_frequency(200.0);
   // Ground truth from outside the matcher and the fit: the fake stamps a frame with the host's
   // CLOCK_REALTIME as it fills it, and the canonical clock is CLOCK_MONOTONIC.
   const std::int64_t realtime_minus_monotonic_ns = (g_get_real_time() - g_get_monotonic_time()) * 1000;
@@ -51,7 +49,6 @@ TEST_CASE("trigger sync against the Aravis fake GigE Vision camera: every frame 
     trigger_sync::acquire_aravis(session.runtime(), session.bench(), options, acquisition);
     rec = trigger_sync::analyse_trigger_sync(session, acquisition, options, started).to_json();
   }
-  g_object_unref(fake);
   const auto& r = rec["results"];
   INFO(r.dump(1));
   CHECK(r["untriggered_frames"] == 0);  // it waits for its trigger
