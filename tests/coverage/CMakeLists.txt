@@ -1,0 +1,17 @@
+# Coverage of published uncertainties against the simulator's truth. The tally's own tests, and
+# every case of coverage_cases.cpp over a few seeds (test_coverage_cases.cpp, in the suite once a
+# case exists); `bench_coverage` (bench target) over many.
+set(_coverage_case_sources coverage_cases.cpp)
+set(_coverage_case_libs timerig_procedures)
+
+timerig_add_test_suite(coverage_tests
+  SOURCES
+    test_coverage_tally.cpp
+    ${_coverage_case_sources}
+  LIBS ${_coverage_case_libs}
+  LABELS coverage)
+
+add_executable(bench_coverage bench_coverage.cpp ${_coverage_case_sources})
+target_link_libraries(bench_coverage PRIVATE ${_coverage_case_libs})
+add_custom_target(run_bench_coverage COMMAND bench_coverage DEPENDS bench_coverage)
+add_dependencies(bench run_bench_coverage)

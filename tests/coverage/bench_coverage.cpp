@@ -1,0 +1,30 @@
+// Coverage table of every published uncertainty: each case over many seeds (default 200, or the
+// first argument), the fraction of trials whose 95 % interval held the truth, per quantity. Exits 1
+// when a row is outside the 90-99 % goal band with evidence (binomial test).
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "tests/coverage/coverage_case.hpp"
+
+using namespace timerig::coverage;
+
+int main(int argc, char** argv) {
+  const int seeds = argc > 1 ? std::atoi(argv[1]) : 200;
+  Tally all;
+  for (const CoverageCase& c : coverage_cases()) {
+    Tally tally;
+    for (int s = 1; s <= seeds; ++s) {
+      c.run(static_cast<std::uint64_t>(s), tally);
+    }
+    std::printf("== %s (%d seeds)\n%s", c.name.c_str(), seeds, tally.table().c_str());
+    all.merge(tally);
+  }
+  bool ok = true;
+  for (const Row& r : all.rows()) {
+    ok = ok && judge(r) == Verdict::in_band;
+  }
+  std::printf("coverage: %s\n", ok ? "every quantity in the 90-99 % band" : "some quantity outside the band");
+  return ok ? 0 : 1;
+}
