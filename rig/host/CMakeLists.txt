@@ -1,4 +1,4 @@
-# The host driver of the rig: links (sim, HID, USB bulk), the protocol client, background clock sync,
+# The host driver of the rig: links (sim, HID, USB bulk, serial), the protocol client, background clock sync,
 # pulse outputs, and the factory from the bench's `rig:` section.
 add_library(timerig_rig_host STATIC
   hid_link.cpp
@@ -7,6 +7,7 @@ add_library(timerig_rig_host STATIC
   rig_edge_source.cpp
   rig_pulse_output.cpp
   rig_sync.cpp
+  serial_link.cpp
   usb_link.cpp
 )
 target_link_libraries(timerig_rig_host PUBLIC timerig_rig_protocol timerig_rig_sim timerig_rig_sync timerig_core

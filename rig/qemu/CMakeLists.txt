@@ -1,10 +1,9 @@
 # The host side of the QEMU-run rig: starts the firmware in qemu-system-arm, links to its serial
-# port through a unix socket, injects input edges through qtest, and registers `driver: qemu`
-# with the rig factory.
+# port through a unix socket, injects input edges through qtest, and registers `driver: qemu` (and
+# the board's `driver: serial`) with the rig factory.
 add_library(timerig_rig_qemu STATIC
   qemu_link.cpp
   qemu_machine.cpp
-  serial_link.cpp
   stream_socket_link.cpp
 )
 target_link_libraries(timerig_rig_qemu PUBLIC timerig_core timerig_rig_protocol timerig_rig_host)

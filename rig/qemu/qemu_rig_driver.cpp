@@ -11,7 +11,7 @@
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_section_keys.hpp"
 #include "rig/qemu/qemu_link.hpp"
-#include "rig/qemu/serial_link.hpp"
+#include "rig/host/serial_link.hpp"
 
 namespace timerig::rig::host {
 namespace {

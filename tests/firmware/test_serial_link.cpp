@@ -9,7 +9,7 @@
 
 #include <vector>
 
-#include "rig/qemu/serial_link.hpp"
+#include "rig/host/serial_link.hpp"
 
 using namespace timerig;
 using timerig::rig::host::SerialLink;

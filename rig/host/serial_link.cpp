@@ -1,4 +1,4 @@
-#include "rig/qemu/serial_link.hpp"
+#include "rig/host/serial_link.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
