@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/stats/latency_histogram.hpp"
-#include "rig/firmware/ports/sim/sim_rig.hpp"
+#include "rig/sim/sim_rig.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/sync/make_estimator.hpp"
 

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "rig/firmware/ports/sim/sim_rig.hpp"
+#include "rig/sim/sim_rig.hpp"
 #include "rig/host/hid_link.hpp"
 #include "rig/host/rig_pulse_output.hpp"
 #include "rig/host/rig_section_keys.hpp"

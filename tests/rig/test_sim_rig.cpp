@@ -9,7 +9,7 @@
 #include "core/config/config_error.hpp"
 #include "core/runtime/runtime.hpp"
 #include "core/sim/wiring.hpp"
-#include "rig/firmware/ports/sim/sim_rig.hpp"
+#include "rig/sim/sim_rig.hpp"
 #include "rig/host/rig_client.hpp"
 #include "tests/rig/sim_bench.hpp"
 

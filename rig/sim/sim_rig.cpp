@@ -1,4 +1,4 @@
-#include "rig/firmware/ports/sim/sim_rig.hpp"
+#include "rig/sim/sim_rig.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -21,7 +21,7 @@
 #include "core/time/clock.hpp"
 #include "rig/firmware/core/firmware_core.hpp"
 #include "rig/firmware/core/hal.hpp"
-#include "rig/firmware/ports/sim/sim_rig_config.hpp"
+#include "rig/sim/sim_rig_config.hpp"
 #include "rig/host/link.hpp"
 
 namespace timerig::rig::sim_port {

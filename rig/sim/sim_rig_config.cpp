@@ -1,4 +1,4 @@
-#include "rig/firmware/ports/sim/sim_rig_config.hpp"
+#include "rig/sim/sim_rig_config.hpp"
 
 #include <algorithm>
 
