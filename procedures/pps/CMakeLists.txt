@@ -1,6 +1,5 @@
 # `timerig pps`: PPS characterization, rig oscillator against GPS, and the sync truth check.
 add_library(timerig_pps_procedure STATIC
-  min_rtt_regression.cpp
   pps_procedure.cpp
   pulse_train.cpp
   sync_truth_check.cpp

@@ -14,7 +14,7 @@
 #include "drivers/pps/mock_gps.hpp"
 #include "drivers/pps/rfc2783_source.hpp"
 #include "drivers/pps/sim_edge_observers.hpp"
-#include "procedures/pps/min_rtt_regression.hpp"
+#include "rig/sync/min_rtt_regression.hpp"
 #include "procedures/pps/sync_truth_check.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"
@@ -58,7 +58,7 @@ std::vector<Edge> rising(const std::vector<Edge>& edges) {
 /// The estimator the truth check judges: a project estimator by name, or this module's min-RTT one.
 std::unique_ptr<rig::ClockSyncEstimator> make_estimator(const std::string& name) {
   if (name == "min-rtt") {
-    return std::make_unique<MinRttRegression>();
+    return std::make_unique<rig::MinRttRegression>();
   }
   return rig::make_clock_sync_estimator(name);
 }

@@ -5,6 +5,7 @@ add_library(timerig_rig_sync STATIC
   exchange_trace.cpp
   lowpass_estimator.cpp
   make_estimator.cpp
+  min_rtt_regression.cpp
   px4_estimator.cpp
   robust_estimator.cpp
   trace_replay.cpp

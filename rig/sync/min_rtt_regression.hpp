@@ -8,22 +8,22 @@
 
 #include "rig/sync/clock_sync_estimator.hpp"
 
-namespace timerig::pps {
+namespace timerig::rig {
 
-class MinRttRegression final : public rig::ClockSyncEstimator {
+class MinRttRegression final : public ClockSyncEstimator {
  public:
   explicit MinRttRegression(std::size_t window = 120, double keep_fraction = 0.25, Duration rtt_gate = milliseconds(10))
       : window_(window), keep_fraction_(keep_fraction), rtt_gate_(rtt_gate) {}
   [[nodiscard]] std::string_view name() const override { return "min-rtt-regression"; }
-  bool add(const rig::SyncExchange& exchange) override;
-  [[nodiscard]] rig::SyncEstimate estimate(HostTime at) const override;
+  bool add(const SyncExchange& exchange) override;
+  [[nodiscard]] SyncEstimate estimate(HostTime at) const override;
   void reset() override { exchanges_.clear(); }
 
  private:
   std::size_t window_;
   double keep_fraction_;
   Duration rtt_gate_;
-  std::deque<rig::SyncExchange> exchanges_;
+  std::deque<SyncExchange> exchanges_;
 };
 
-}  // namespace timerig::pps
+}  // namespace timerig::rig

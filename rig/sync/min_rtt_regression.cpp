@@ -1,12 +1,12 @@
-#include "procedures/pps/min_rtt_regression.hpp"
+#include "rig/sync/min_rtt_regression.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-namespace timerig::pps {
+namespace timerig::rig {
 
-bool MinRttRegression::add(const rig::SyncExchange& exchange) {
+bool MinRttRegression::add(const SyncExchange& exchange) {
   if (exchange.rtt() > rtt_gate_ || exchange.rtt() < Duration{0}) {
     return false;
   }
@@ -17,13 +17,13 @@ bool MinRttRegression::add(const rig::SyncExchange& exchange) {
   return true;
 }
 
-rig::SyncEstimate MinRttRegression::estimate(HostTime at) const {
-  rig::SyncEstimate e;
+SyncEstimate MinRttRegression::estimate(HostTime at) const {
+  SyncEstimate e;
   if (exchanges_.empty()) {
     return e;
   }
   e.empty = false;
-  std::vector<const rig::SyncExchange*> fastest;
+  std::vector<const SyncExchange*> fastest;
   for (const auto& x : exchanges_) {
     fastest.push_back(&x);
   }
@@ -77,4 +77,4 @@ rig::SyncEstimate MinRttRegression::estimate(HostTime at) const {
   return e;
 }
 
-}  // namespace timerig::pps
+}  // namespace timerig::rig
