@@ -108,7 +108,7 @@ void register_sync(CLI::App& app, Runner& run) {
   sub->add_option("--acquire-rate", o->acquisition_rate_hz,
                   "Exchanges per second until converged (start, after a rig reset); 0: always --rate")
       ->capture_default_str();
-  sub->add_option("--estimator", o->estimator, "robust, lowpass or px4")->capture_default_str();
+  sub->add_option("--estimator", o->estimator, "robust, lowpass, px4 or min-rtt")->capture_default_str();
   sub->add_option("--json-lines", o->json_lines, "Write one JSON object per second to FILE");
   sub->add_option("--exchanges-csv", o->exchanges_csv, "Write every exchange as t1_ns,t2_ticks,t3_ticks,t4_ns");
   sub->callback([o, &run] {

@@ -14,7 +14,6 @@
 #include "drivers/pps/mock_gps.hpp"
 #include "drivers/pps/rfc2783_source.hpp"
 #include "drivers/pps/sim_edge_observers.hpp"
-#include "rig/sync/min_rtt_regression.hpp"
 #include "procedures/pps/sync_truth_check.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"
@@ -53,14 +52,6 @@ std::vector<Edge> rising(const std::vector<Edge>& edges) {
   std::copy_if(edges.begin(), edges.end(), std::back_inserter(out),
                [](const Edge& e) { return e.polarity == drivers::Polarity::rising; });
   return out;
-}
-
-/// The estimator the truth check judges: a project estimator by name, or this module's min-RTT one.
-std::unique_ptr<rig::ClockSyncEstimator> make_estimator(const std::string& name) {
-  if (name == "min-rtt") {
-    return std::make_unique<rig::MinRttRegression>();
-  }
-  return rig::make_clock_sync_estimator(name);
 }
 
 /// The PPS as the host sees it: the bench's `pps:` source, open and (on real devices) pumped by
@@ -147,7 +138,7 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
   std::unique_ptr<rig::host::RigDevice> rig;
   std::unique_ptr<rig::host::RigCapturedEdgeSource> capture;
   if (rig_channel >= 0 && bench.has("rig")) {
-    rig = rig::host::open_rig(bench, runtime, make_estimator(options.estimator));
+    rig = rig::host::open_rig(bench, runtime, rig::make_clock_sync_estimator(options.estimator));
     rig->sync().set_acquisition_rate(rig::host::kAcquisitionRateHz);
     rig->sync().start(1.0 / to_seconds(kStep));
     capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*rig, static_cast<std::uint8_t>(rig_channel));

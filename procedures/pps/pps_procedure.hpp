@@ -19,8 +19,7 @@ struct PpsOptions {
   /// Apply the measured asymmetry as a correction and report the corrected residuals as well.
   bool apply_asymmetry = false;
   PulseGuard guard;
-  /// The ping-pong estimator under test: one of rig::kEstimatorKinds, or "min-rtt" (a plain
-  /// fastest-quarter regression).
+  /// The ping-pong estimator under test: one of rig::kEstimatorKinds.
   std::string estimator = "robust";
   std::vector<double> adev_taus_s = {1, 2, 5, 10, 20, 50, 100};
 };

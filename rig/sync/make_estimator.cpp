@@ -4,6 +4,7 @@
 
 #include "core/errors.hpp"
 #include "rig/sync/lowpass_estimator.hpp"
+#include "rig/sync/min_rtt_regression.hpp"
 #include "rig/sync/px4_estimator.hpp"
 #include "rig/sync/robust_estimator.hpp"
 
@@ -18,6 +19,9 @@ std::unique_ptr<ClockSyncEstimator> make_clock_sync_estimator(std::string_view k
   }
   if (kind == "px4") {
     return std::make_unique<Px4Estimator>();
+  }
+  if (kind == "min-rtt") {
+    return std::make_unique<MinRttRegression>();
   }
   std::string known;
   for (const auto k : kEstimatorKinds) {

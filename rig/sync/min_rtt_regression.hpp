@@ -14,7 +14,7 @@ class MinRttRegression final : public ClockSyncEstimator {
  public:
   explicit MinRttRegression(std::size_t window = 120, double keep_fraction = 0.25, Duration rtt_gate = milliseconds(10))
       : window_(window), keep_fraction_(keep_fraction), rtt_gate_(rtt_gate) {}
-  [[nodiscard]] std::string_view name() const override { return "min-rtt-regression"; }
+  [[nodiscard]] std::string_view name() const override { return "min-rtt"; }
   bool add(const SyncExchange& exchange) override;
   [[nodiscard]] SyncEstimate estimate(HostTime at) const override;
   void reset() override { exchanges_.clear(); }

@@ -110,7 +110,7 @@ int main() {
 
   // Cost of add(): every exchange of every trace through a fresh estimator of each kind; the
   // kinds take turns, and each keeps its best of five rounds (the machine is shared).
-  double ns_per_add[3] = {1e300, 1e300, 1e300};
+  std::vector<double> ns_per_add(kEstimatorKinds.size(), 1e300);
   double sink = 0;
   for (int round = 0; round < 5; ++round) {
     for (std::size_t k = 0; k < kEstimatorKinds.size(); ++k) {

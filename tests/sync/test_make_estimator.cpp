@@ -17,5 +17,5 @@ TEST_CASE("the factory builds every known estimator kind under its own name") {
 
 TEST_CASE("the factory rejects an unknown kind and names the known ones") {
   CHECK_THROWS_AS(make_clock_sync_estimator("kalman"), BadInput);
-  CHECK_THROWS_WITH(make_clock_sync_estimator("kalman"), Catch::Contains("robust, lowpass, px4"));
+  CHECK_THROWS_WITH(make_clock_sync_estimator("kalman"), Catch::Contains("robust, lowpass, px4, min-rtt"));
 }
