@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 
 struct gpiod_chip;
 struct gpiod_line;

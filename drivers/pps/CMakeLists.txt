@@ -1,7 +1,6 @@
-# Edge sources for PPS lines: RFC 2783 /dev/ppsN, simulated observers, and the mock GPS receiver.
+# PPS inputs: RFC 2783 /dev/ppsN and the mock GPS receiver.
 add_library(timerig_pps STATIC
   mock_gps.cpp
   rfc2783_source.cpp
-  sim_edge_observers.cpp
 )
-target_link_libraries(timerig_pps PUBLIC timerig_core)
+target_link_libraries(timerig_pps PUBLIC timerig_core timerig_edges)

@@ -17,7 +17,7 @@
 #include <optional>
 #include <string>
 
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 
 namespace timerig::drivers {
 

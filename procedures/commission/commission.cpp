@@ -16,7 +16,7 @@
 #include "drivers/can/mock_can_bus.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 #include "drivers/can/tacho/sim_line_edge_source.hpp"
-#include "drivers/pps/canonical_edge_source.hpp"
+#include "drivers/edges/canonical_edge_source.hpp"
 #include "procedures/commission/fopdt_fit.hpp"
 #include "procedures/commission/rpm_series.hpp"
 #include "procedures/commission/step_plan.hpp"

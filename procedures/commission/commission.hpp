@@ -19,7 +19,7 @@
 #include "core/record/record.hpp"
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/mock/mock_esc.hpp"
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 #include "procedures/session.hpp"
 #include "rig/host/rig_device.hpp"
 

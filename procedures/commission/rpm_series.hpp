@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/time/timestamp.hpp"
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 #include "procedures/commission/fopdt_fit.hpp"
 
 namespace timerig::commission {

@@ -13,7 +13,7 @@
 #include "drivers/gpio/gpiod_edge_source.hpp"
 #include "drivers/pps/mock_gps.hpp"
 #include "drivers/pps/rfc2783_source.hpp"
-#include "drivers/pps/sim_edge_observers.hpp"
+#include "drivers/edges/sim_edge_source.hpp"
 #include "procedures/pps/sync_truth_check.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"

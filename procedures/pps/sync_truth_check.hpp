@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/time/clock_model.hpp"
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 
 namespace timerig::pps {
 

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 #include "rig/host/rig_device.hpp"
 
 namespace timerig::rig::host {

@@ -8,7 +8,7 @@
 
 #include "core/runtime/runtime.hpp"
 #include "core/sim/wiring.hpp"
-#include "drivers/pps/canonical_edge_source.hpp"
+#include "drivers/edges/canonical_edge_source.hpp"
 #include "rig/sim/sim_rig.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"

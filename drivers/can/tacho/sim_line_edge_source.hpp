@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/sim/sim_world.hpp"
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 
 namespace timerig::can::tacho {
 

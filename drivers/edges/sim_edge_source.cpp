@@ -1,4 +1,4 @@
-#include "drivers/pps/sim_edge_observers.hpp"
+#include "drivers/edges/sim_edge_source.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 
 namespace timerig::drivers {
 
