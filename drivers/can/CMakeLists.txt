@@ -1,5 +1,5 @@
 # CAN: the bus interface with its SocketCAN and simulated backends, the DroneCAN ESC protocol, the
-# simulated ESCs with their motors, and the optical tachometer's edge input.
+# simulated ESCs with their motors.
 add_library(timerig_can STATIC
   can_frame.cpp
   socketcan_bus.cpp
@@ -11,7 +11,6 @@ add_library(timerig_can STATIC
   mock/motor_model.cpp
   mock/mock_motor_params.cpp
   mock/mock_esc.cpp
-  tacho/sim_line_edge_source.cpp
 )
 target_link_libraries(timerig_can PUBLIC timerig_core fmt::fmt)
 

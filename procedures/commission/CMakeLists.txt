@@ -6,5 +6,5 @@ add_library(timerig_commission STATIC
   commission.cpp
   unit_history.cpp
 )
-target_link_libraries(timerig_commission PUBLIC timerig_procedures timerig_can timerig_calibration timerig_rig_host Eigen3::Eigen spdlog::spdlog)
+target_link_libraries(timerig_commission PUBLIC timerig_procedures timerig_can timerig_edges timerig_calibration timerig_rig_host Eigen3::Eigen spdlog::spdlog)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_commission)

@@ -15,8 +15,8 @@
 #include "drivers/can/mock/mock_esc.hpp"
 #include "drivers/can/mock_can_bus.hpp"
 #include "drivers/can/socketcan_bus.hpp"
-#include "drivers/can/tacho/sim_line_edge_source.hpp"
 #include "drivers/edges/canonical_edge_source.hpp"
+#include "drivers/edges/sim_edge_source.hpp"
 #include "procedures/commission/fopdt_fit.hpp"
 #include "procedures/commission/rpm_series.hpp"
 #include "procedures/commission/step_plan.hpp"
@@ -58,7 +58,9 @@ void open_tachometers(Session& session, int first, CommissionHardware& hw) {
     hw.tacho_capture = "rig";
   } else if (sim::SimWorld* world = session.world()) {
     for (std::size_t k = 0; k < hw.tachos.size(); ++k) {
-      hw.tachos[k] = std::make_unique<can::tacho::SimLineEdgeSource>(*world, sim::rig_input_line(channel(k)));
+      const std::string line = sim::rig_input_line(channel(k));
+      hw.tachos[k] =
+          std::make_unique<drivers::SimEdgeSource>(*world, line, line + " (mock capture)", drivers::sim_capture_stamping());
     }
     hw.tacho_capture = "mock_line";
   } else {

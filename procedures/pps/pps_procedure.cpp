@@ -85,10 +85,10 @@ HostObserver open_host_observer(Session& session) {
     auto& world = *session.world();
     const auto params = drivers::MockGpsParams::parse(node);
     h.gps = std::make_unique<drivers::MockGps>(world, params);
-    h.source = std::make_shared<drivers::SimHostEdgeSource>(
+    h.source = std::make_shared<drivers::SimEdgeSource>(
         world, sim::kGpsPpsLine, "host-pps (mock)",
-        drivers::SimHostStamping{Duration{std::llround(params.host_latency_ns)},
-                                 Duration{std::llround(params.host_jitter_ns)}});
+        drivers::SimStamping{.latency = Duration{std::llround(params.host_latency_ns)},
+                             .jitter = Duration{std::llround(params.host_jitter_ns)}});
     h.name = h.source->name();
   } else if (section.driver == "rfc2783") {
     node.expect_keys({"driver", "device", "edges", "assert_is_rising", "rig_channel"});

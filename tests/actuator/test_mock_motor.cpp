@@ -7,7 +7,7 @@
 #include "drivers/can/dronecan/esc_link.hpp"
 #include "drivers/can/mock/mock_esc.hpp"
 #include "drivers/can/mock/motor_model.hpp"
-#include "drivers/can/tacho/sim_line_edge_source.hpp"
+#include "drivers/edges/sim_edge_source.hpp"
 #include "procedures/commission/rpm_series.hpp"
 
 using namespace timerig;
@@ -43,7 +43,7 @@ TEST_CASE("mock ESC: follows RawCommand after its dead time, tachometer edges gi
   MockCanBus bus(world);
   mock::MockEsc esc(world, bus, af.motors()[0], mock::parse_mock_motor(*af.motors()[0].mock),
                     {.blades = 2, .tacho_line = sim::rig_input_line(4)});
-  tacho::SimLineEdgeSource edges(world, sim::rig_input_line(4));
+  drivers::SimEdgeSource edges(world, sim::rig_input_line(4), "tacho", drivers::sim_capture_stamping());
   dronecan::EscLink link(bus, 100);
   std::vector<commission::RpmPoint> telemetry;
   std::vector<HostTime> all_edges;
