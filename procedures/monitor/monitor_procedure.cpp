@@ -1,0 +1,112 @@
+#include "procedures/monitor/monitor_procedure.hpp"
+
+#include <memory>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+#include "procedures/conditions/mock_pipeline.hpp"
+#include "procedures/live_adapters/camera_latency_feed.hpp"
+#include "procedures/live_adapters/rig_sync_probe.hpp"
+#include "rig/host/rig_device.hpp"
+#include "rig/sync/make_estimator.hpp"
+
+namespace timerig::procedures::monitor {
+
+namespace {
+// The rig exchanges once a second once converged (4 Hz before, as `timerig sync` does), so its
+// adapter goes stale only after several missed replies.
+constexpr double kSyncRateHz = 1.0;
+constexpr Duration kSyncStaleAfter = seconds(3);
+}  // namespace
+
+Result run(Session& session, const Options& options) {
+  namespace hm = timerig::monitor;
+  const auto& bench = session.bench();
+  const Duration duration = options.duration;
+  const auto say = [&options](const std::string& line) {
+    if (options.say) {
+      options.say(line);
+    }
+  };
+  std::optional<config::ConfigNode> settings;
+  if (const auto procs = bench.root().optional_child("procedures")) {
+    settings = procs->optional_child("monitor");
+  }
+  auto config = hm::MonitorConfig::parse(settings);
+  if (options.budget_ms) {
+    config.budget_p99_ms = options.budget_ms;
+  }
+  auto& rt = session.runtime();
+  auto* real = dynamic_cast<RealRuntime*>(&rt);
+  // Declared before the rig: the rig's sync observers feed it until the rig is gone.
+  std::optional<hm::HealthMonitor> health_slot;
+  // The rig says hello before the clock starts, so the first second is not spent connecting.
+  std::unique_ptr<rig::host::RigDevice> rig;
+  if (bench.has("rig")) {
+    rig = rig::host::open_rig(bench, rt, rig::make_clock_sync_estimator("robust"));
+  }
+  const HostTime start = rt.now();
+  auto& health = health_slot.emplace(config, start);
+  std::vector<std::string> names;
+  std::unique_ptr<conditions::MockLatencyPipeline> pipeline;
+  std::unique_ptr<live::CameraLatencyFeed> camera;
+  if (session.world() != nullptr) {
+    // The mock pipeline is the simulated bench's publishing adapter.
+    const std::size_t index = health.add_adapter("pipeline");
+    names.emplace_back("pipeline");
+    pipeline = std::make_unique<conditions::MockLatencyPipeline>(
+        *session.world(), conditions::pipeline_from_bench(bench), std::nullopt,
+        [&health, index](const conditions::Delivery& d) { health.observe(index, d.published, d.published - d.measured); });
+    pipeline->run_until(sim::to_sim(start + duration));
+  } else if (bench.has("camera") && real != nullptr) {
+    const std::size_t index = health.add_adapter("camera");
+    names.emplace_back("camera");
+    camera = std::make_unique<live::CameraLatencyFeed>(
+        bench, *real, [&health, index](const live::FrameLatency& f) { health.observe(index, f.arrival, f.latency); });
+  }
+  std::unique_ptr<live::RigSyncProbe> sync_probe;
+  if (rig) {
+    // Its window holds the exchanges' round trips; its staleness is the time since the last reply.
+    const std::size_t index = health.add_adapter(
+        "rig-sync", nullptr, hm::AdapterOptions{.checks_budget = false, .stale_after = kSyncStaleAfter});
+    sync_probe = std::make_unique<live::RigSyncProbe>(
+        rig->sync(), [&health, index](HostTime t4, Duration rtt) { health.observe(index, t4, rtt); });
+    health.set_sync_probe(index, sync_probe->probe());
+    names.emplace_back("rig-sync");
+    rig->sync().set_acquisition_rate(rig::host::kAcquisitionRateHz);
+    rig->sync().start(kSyncRateHz);
+  }
+  if (names.empty()) {
+    throw BadInput(bench.file() +
+                   ": nothing to monitor: a real bench needs a camera: or rig: section (a simulated one "
+                   "always has its mock pipeline)");
+  }
+  say(fmt::format("monitoring {} for {:g} s ({}): {}{}", bench.name(), to_seconds(duration),
+                  rt.simulated() ? "simulated time" : "host time", fmt::join(names, ", "),
+                  rig ? "" : "; no sync estimator on this bench"));
+  for (HostTime t = start + seconds(1); t <= start + duration && !rt.stop_requested(); t += seconds(1)) {
+    rt.wait_until(t);
+    if (rig) {
+      rig->ensure_connected();
+    }
+    for (const auto& h : health.tick(t)) {
+      if (options.on_health) {
+        options.on_health(h);
+      }
+    }
+  }
+  if (rig) {
+    rig->sync().stop();
+  }
+  if (camera) {
+    camera->stop();
+    say(fmt::format("camera {}: {} frame(s), {} without a driver stamp", camera->name(), camera->frames(),
+                    camera->unstamped()));
+  }
+  say(fmt::format("{} alarm(s)", health.alarms_raised()));
+  return Result{health.alarms_raised()};
+}
+
+}  // namespace timerig::procedures::monitor
