@@ -80,13 +80,24 @@ int guarded(const std::function<int()>& body) {
   }
 }
 
-std::string write_record_files(const record::Record& record, const std::string& out_dir, bool quiet) {
-  const std::string path = record.write(out_dir);
+namespace {
+/// Writes the record (to `out_dir`, or to the .json path it names) and its report beside it.
+std::pair<std::string, std::string> write_record_and_report(const record::Record& record, const std::string& out) {
+  const std::string path = record.write(out);
   const std::filesystem::path p(path);
   const std::string dir = p.parent_path().empty() ? std::string(".") : p.parent_path().string();
-  const auto report = reports::write_record_report(record.to_json(), dir, p.stem().string());
+  return {path, reports::write_record_report(record.to_json(), dir, p.stem().string()).html};
+}
+}  // namespace
+
+void rewrite_record_files(const record::Record& record, const std::string& record_path) {
+  (void)write_record_and_report(record, record_path);
+}
+
+std::string write_record_files(const record::Record& record, const std::string& out_dir, bool quiet) {
+  const auto [path, report] = write_record_and_report(record, out_dir);
   if (!quiet) {
-    fmt::print("record: {}\nreport: {}\n", path, report.html);
+    fmt::print("record: {}\nreport: {}\n", path, report);
   }
   // Said even when quiet: a record that ended early must not pass for a complete one.
   for (const auto& why : record.partial_reasons()) {

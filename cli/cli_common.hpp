@@ -34,6 +34,10 @@ std::string write_outputs(const record::Record& record, const Session& session);
 /// they went unless `quiet`. Returns the record's path. For commands that run without a Session.
 std::string write_record_files(const record::Record& record, const std::string& out_dir, bool quiet);
 
+/// Writes a record that was written before, with what was added to it since, over its file (and
+/// its report), saying nothing.
+void rewrite_record_files(const record::Record& record, const std::string& record_path);
+
 /// The exit code a finished record calls for.
 int exit_code_for(const record::Record& r);
 

@@ -16,7 +16,6 @@
 #include "core/config/airframe.hpp"
 #include "core/errors.hpp"
 #include "procedures/commission/commission.hpp"
-#include "procedures/commission/unit_history.hpp"
 
 namespace timerig::cli {
 
@@ -85,15 +84,14 @@ Outcome commission(const SessionOptions& session_options, const std::string& air
       throw;
     }
   }();
-  if (store) {
-    rec.results()["moved_since_last"] = commission::moved_since_last(*store, rec.results()["calibration"]);
-  }
-  // The record is on disk before the store sees it: a store failure loses no measurement.
+  // The record is on disk before the store sees it: a store failure loses no measurement. Once
+  // stored, it is written again with the units that moved since their last commissioning.
   Outcome out;
   out.record_path = write_outputs(rec, *session);
   std::optional<calibration::ImportResult> imported;
   if (store) {
-    imported = store->import_record(rec.to_json());
+    imported = commission::store_results(*store, rec);
+    rewrite_record_files(rec, out.record_path);
   }
   std::size_t ok = 0;
   for (const auto& m : rec.results()["motors"]) {
