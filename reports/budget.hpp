@@ -2,7 +2,8 @@
 // End-to-end latency budgets. A budget is a chain of independent stages, each a latency
 // distribution; the end-to-end distribution is their convolution (computed on a grid), so the
 // p99 of the sum is a real percentile and not the sum of the stages' p99s — which overstates it,
-// because the stages rarely peak together. The p99 is the design number (DESIGN §4).
+// because the stages rarely peak together. The p99 is the number to design to: a 200 ms median with a
+// 500 ms p99 is a 500 ms budget.
 //
 // BUDGET.yaml:
 //   budget: uav-obstacle-avoidance

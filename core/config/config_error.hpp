@@ -1,5 +1,6 @@
 #pragma once
-// Bad input is named precisely: file, line, key, the value found and what was expected (DESIGN §3.7).
+// Bad input is named precisely: file, line, key, the value found and what was expected (a typo must
+// never fall back to a default silently).
 
 #include <stdexcept>
 #include <string>

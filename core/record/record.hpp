@@ -1,6 +1,6 @@
 #pragma once
 // A procedure's result: what was measured, with units, limits, outcome and uncertainty, plus the
-// provenance needed to trust it later (DESIGN §3.5). Reports and the calibration DB read records,
+// provenance needed to trust it later. Reports and the calibration DB read records,
 // never devices. The JSON form is specified by fixtures/schema/record.schema.json.
 
 #include <cstdint>

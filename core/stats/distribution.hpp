@@ -2,7 +2,7 @@
 // Latency distributions: what a mock draws its delays from, and what a budget composes. Each knows
 // its own analytic truth (mean, CDF, quantiles) so tests can compare an estimate against it.
 //
-// YAML forms (DESIGN, issue "foundation"): {dist: fixed, value_ms}, {dist: uniform, min_ms, max_ms},
+// YAML forms: {dist: fixed, value_ms}, {dist: uniform, min_ms, max_ms},
 // {dist: normal, mean_ms, sd_ms}, {dist: lognormal, median_ms, sigma}, {dist: empirical, samples_ms: [..]},
 // each with _us in place of _ms where finer values read better. Latencies are never negative: a
 // normal stage is truncated at zero (the mass below is put at zero, and the CDF says so).

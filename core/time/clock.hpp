@@ -1,5 +1,6 @@
 #pragma once
-// A clock is something you are handed, never something you reach for (DESIGN §3.2).
+// A clock is something you are handed, never something you reach for: so a mocked session runs on
+// simulated time and a test decides what time it is.
 
 #include <ctime>
 

@@ -1,6 +1,7 @@
 #pragma once
 // Clock domains are tag types. A Timestamp is parameterised by its domain so that stamps of two
-// domains cannot be subtracted or compared: the only way across is a ClockModel (DESIGN §3.1).
+// domains cannot be subtracted or compared: the only way across is a ClockModel, which
+// says how the two clocks relate.
 
 #include <string_view>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Durations are integer nanoseconds everywhere (DESIGN §3.1). std::chrono gives us the arithmetic and
+// Durations are integer nanoseconds everywhere (no rounding drift, exact sums). std::chrono gives us the arithmetic and
 // keeps seconds/milliseconds literals honest; helpers below convert at the edges (YAML, JSON, printing).
 
 #include <chrono>

@@ -1,5 +1,5 @@
 #pragma once
-// Every reading carries both stamps (provenance) and both times (DESIGN §1):
+// Every reading carries both stamps (provenance) and both times:
 //   source    - the stamp in the module's own clock, as it arrived
 //   canonical - the same instant converted into host time through a clock model
 //   measure   - when the world was in the state the value describes (exposure midpoint, fix epoch)

@@ -57,7 +57,7 @@ struct Rfc2783Options {
   bool assert_is_rising = true;
   /// CLOCK_REALTIME - CLOCK_MONOTONIC at open time.
   Duration realtime_minus_monotonic{0};
-  /// One sigma of a kernel stamp (DESIGN §4: kernel PPS ±1 µs).
+  /// One sigma of a kernel stamp (kernel PPS stamps are good to about ±1 µs).
   Duration stamp_sigma = microseconds(1);
 };
 

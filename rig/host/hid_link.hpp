@@ -2,7 +2,7 @@
 // The rig over USB HID through hidapi's hidraw backend. Every frame travels in one 64-byte report
 // (the protocol guarantees a frame fits), zero-padded: to the COBS decoder the padding is empty
 // frames. Arrival stamps are taken on the host clock as soon as hid_read returns a report, so
-// they carry the 1 ms full-speed polling granularity (DESIGN §4) and nothing more.
+// they carry the 1 ms polling granularity of a full-speed interrupt endpoint and nothing more.
 //
 //   rig: {driver: hid, path: /dev/hidraw3}         a node
 //   rig: {driver: hid, vid: 0x1209, pid: 0x7452}   the first matching device (optionally `serial:`)

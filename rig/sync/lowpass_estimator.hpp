@@ -1,5 +1,6 @@
 #pragma once
-// Baseline (a): the plain filter of the design notes. Each exchange yields an offset sample and an
+// Baseline (a): the plain filter a first implementation reaches for. Each exchange yields an offset
+// sample and an
 // exponential low pass follows it. No drift term (so it lags a drifting clock by
 // drift * period * (1 - gain) / gain), no spike rejection, no step detection.
 // Its uncertainty is the low-passed RMS of the innovations; converged after a fixed count.

@@ -1,4 +1,4 @@
-// The robust clock-sync estimator against its two baselines (the design notes' low-pass filter and
+// The robust clock-sync estimator against its two baselines (a plain exponential low-pass filter and
 // a PX4-style Holt filter) on the same synthetic exchange traces: per link condition, the p99 of
 // |offset - truth| over all seeds once every estimator has had time to converge (t >= 600 s; PX4's
 // filter needs 500 samples), the ratios to the robust estimator's, and the cost of add().

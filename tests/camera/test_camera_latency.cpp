@@ -1,4 +1,4 @@
-// The LED-flash procedure against mock cameras whose truth it never sees: the acceptance.
+// The LED-flash procedure against mock cameras whose truth it never sees.
 
 #include <catch2/catch.hpp>
 

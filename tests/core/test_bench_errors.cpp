@@ -1,4 +1,5 @@
-// Bad bench input must fail with file, line, key, value and what was expected (DESIGN §3.7).
+// Bad bench input must fail with file, line, key, value and what was expected: the engineer fixing
+// a bench file has nothing else to go on.
 
 #include <catch2/catch.hpp>
 

@@ -12,7 +12,7 @@ TEST_CASE("a drifting oscillator gains drift_ppm microseconds per second") {
   const SimTime t0{};
   const SimTime t60 = t0 + seconds(60);
   CHECK(osc.local_ns(t0) == 12'500'000'000);
-  // 20 ppm = 1.2 ms per minute (the design notes' number).
+  // 20 ppm = 1.2 ms per minute.
   CHECK(osc.local_ns(t60) - osc.local_ns(t0) == 60'000'000'000 + 1'200'000);
   CHECK(osc.rate_at(t60) == Approx(20e-6));
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # `timerig budget` end to end: the shipped UAV budget closes (exit 0) and prints the sum-of-p99s
-# comparison; a tighter freshness budget exits 1; --json carries the keys; the baseline gate
+# comparison; a tighter freshness budget exits 1; --json carries the budget's keys; the baseline gate
 # fails a widened p99; a malformed file exits 2 naming file:line:key.
 #   cli_budget.sh TIMERIG SOURCE_DIR
 set -uo pipefail

@@ -46,7 +46,7 @@ TEST_CASE("the UAV obstacle-avoidance budget composes and its p99 is below the s
   CHECK(r.dominant_stage == "camera_detection");
   CHECK(r.standoff_m == Approx(15.0 * r.p99_ms / 1000.0));
   CHECK(r.closes == (r.p99_ms <= 550.0));
-  // DESIGN §4: the loop totals about 160-650 ms.
+  // The stages' ranges add up to a loop of about 160-650 ms.
   CHECK(r.p50_ms > 160.0);
   CHECK(r.p999_ms < 650.0);
   // The convolution agrees with a Monte Carlo sum of the same stages.
