@@ -5,7 +5,7 @@
 #include "core/errors.hpp"
 #include "core/sim/wiring.hpp"
 #include "drivers/camera/backends.hpp"
-#include "drivers/camera/mock_camera.hpp"
+#include "drivers/camera/mock/mock_camera.hpp"
 #include "drivers/led/led_factory.hpp"
 
 namespace timerig::drivers::camera {

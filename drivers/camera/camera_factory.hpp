@@ -9,7 +9,7 @@
 #include "core/config/bench.hpp"
 #include "core/runtime/runtime.hpp"
 #include "drivers/camera/frame_source.hpp"
-#include "drivers/camera/mock_camera_params.hpp"
+#include "drivers/camera/mock/mock_camera_params.hpp"
 
 namespace timerig::drivers::camera {
 

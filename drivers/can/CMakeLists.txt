@@ -2,8 +2,8 @@
 # simulated ESCs with their motors.
 add_library(timerig_can STATIC
   can_frame.cpp
-  socketcan_bus.cpp
-  mock_can_bus.cpp
+  socketcan/socketcan_bus.cpp
+  mock/mock_can_bus.cpp
   dronecan/bit_stream.cpp
   dronecan/transfer.cpp
   dronecan/esc_messages.cpp

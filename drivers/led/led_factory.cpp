@@ -4,7 +4,7 @@
 
 #include "core/errors.hpp"
 #include "core/sim/wiring.hpp"
-#include "drivers/led/mock_pulse_output.hpp"
+#include "drivers/output/mock/mock_pulse_output.hpp"
 
 namespace timerig::drivers {
 

@@ -5,8 +5,8 @@
 #include <algorithm>
 
 #include "core/errors.hpp"
-#include "drivers/camera/aravis_error.hpp"
-#include "drivers/camera/aravis_stamps.hpp"
+#include "drivers/camera/aravis/aravis_error.hpp"
+#include "drivers/camera/aravis/aravis_stamps.hpp"
 
 namespace timerig::trigger_sync {
 

@@ -9,7 +9,7 @@
 
 #include "core/config/bench.hpp"
 #include "core/runtime/runtime.hpp"
-#include "drivers/camera/aravis_control_lost.hpp"
+#include "drivers/camera/aravis/aravis_control_lost.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
 
 typedef struct _ArvCamera ArvCamera;

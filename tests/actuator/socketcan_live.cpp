@@ -5,7 +5,7 @@
 
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
-#include "drivers/can/socketcan_bus.hpp"
+#include "drivers/can/socketcan/socketcan_bus.hpp"
 
 using namespace timerig;
 

@@ -11,7 +11,7 @@
 #include "drivers/can/dronecan/esc_messages.hpp"
 #include "drivers/can/dronecan/transfer.hpp"
 #include "drivers/can/dronecan/transfer_crc.hpp"
-#include "drivers/can/mock_can_bus.hpp"
+#include "drivers/can/mock/mock_can_bus.hpp"
 
 using namespace timerig;
 using namespace timerig::can;

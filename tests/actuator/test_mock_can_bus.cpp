@@ -3,7 +3,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "drivers/can/mock_can_bus.hpp"
+#include "drivers/can/mock/mock_can_bus.hpp"
 
 using namespace timerig;
 using namespace timerig::can;

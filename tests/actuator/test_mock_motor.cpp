@@ -7,7 +7,7 @@
 #include "drivers/can/dronecan/esc_link.hpp"
 #include "drivers/can/mock/mock_esc.hpp"
 #include "drivers/can/mock/motor_model.hpp"
-#include "drivers/edges/sim_edge_source.hpp"
+#include "drivers/edges/mock/sim_edge_source.hpp"
 #include "procedures/commission/rpm_series.hpp"
 
 using namespace timerig;

@@ -10,7 +10,7 @@
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
 #include "drivers/camera/backends.hpp"
-#include "drivers/camera/libcamera_camera.hpp"
+#include "drivers/camera/libcamera/libcamera_camera.hpp"
 
 using namespace timerig;
 using namespace timerig::drivers::camera;

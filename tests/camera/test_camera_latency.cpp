@@ -7,7 +7,7 @@
 #include "core/sim/rng.hpp"
 #include "core/stats/latency_histogram.hpp"
 #include "drivers/camera/camera_factory.hpp"
-#include "drivers/camera/mock_camera.hpp"
+#include "drivers/camera/mock/mock_camera.hpp"
 #include "drivers/led/led_factory.hpp"
 #include "procedures/camera_latency/camera_latency.hpp"
 #include "procedures/camera_latency/led_output.hpp"

@@ -7,8 +7,8 @@
 
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
-#include "drivers/camera/v4l2_camera.hpp"
-#include "drivers/camera/v4l2_stamps.hpp"
+#include "drivers/camera/v4l2/v4l2_camera.hpp"
+#include "drivers/camera/v4l2/v4l2_stamps.hpp"
 
 using namespace timerig;
 using namespace timerig::drivers::camera;

@@ -10,7 +10,7 @@
 
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
-#include "drivers/camera/aravis_camera.hpp"
+#include "drivers/camera/aravis/aravis_camera.hpp"
 #include "tests/support/aravis_gv_fake.hpp"
 
 using namespace timerig;

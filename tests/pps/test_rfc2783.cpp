@@ -3,7 +3,7 @@
 #include <deque>
 
 #include "core/errors.hpp"
-#include "drivers/pps/rfc2783_source.hpp"
+#include "drivers/edges/rfc2783/rfc2783_source.hpp"
 
 using namespace timerig;
 using namespace timerig::drivers;

@@ -1,4 +1,4 @@
-#include "drivers/camera/v4l2_stamps.hpp"
+#include "drivers/camera/v4l2/v4l2_stamps.hpp"
 
 namespace timerig::drivers::camera {
 

@@ -1,12 +1,12 @@
-#include "drivers/camera/aravis_camera.hpp"
+#include "drivers/camera/aravis/aravis_camera.hpp"
 
 #include <arv.h>
 
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
-#include "drivers/camera/aravis_error.hpp"
-#include "drivers/camera/aravis_stamps.hpp"
+#include "drivers/camera/aravis/aravis_error.hpp"
+#include "drivers/camera/aravis/aravis_stamps.hpp"
 #include "drivers/camera/backends.hpp"
 
 namespace timerig::drivers::camera {

@@ -1,4 +1,4 @@
-#include "drivers/can/socketcan_bus.hpp"
+#include "drivers/can/socketcan/socketcan_bus.hpp"
 
 #include <linux/can.h>
 #include <linux/can/error.h>

@@ -1,4 +1,4 @@
-#include "drivers/can/mock_can_bus.hpp"
+#include "drivers/can/mock/mock_can_bus.hpp"
 
 #include <algorithm>
 #include <cmath>

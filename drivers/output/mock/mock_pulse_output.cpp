@@ -1,4 +1,4 @@
-#include "drivers/led/mock_pulse_output.hpp"
+#include "drivers/output/mock/mock_pulse_output.hpp"
 
 #include <algorithm>
 

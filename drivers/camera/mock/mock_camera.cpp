@@ -1,4 +1,4 @@
-#include "drivers/camera/mock_camera.hpp"
+#include "drivers/camera/mock/mock_camera.hpp"
 
 #include <algorithm>
 #include <memory>

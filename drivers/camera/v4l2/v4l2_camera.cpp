@@ -1,4 +1,4 @@
-#include "drivers/camera/v4l2_camera.hpp"
+#include "drivers/camera/v4l2/v4l2_camera.hpp"
 
 #include <fcntl.h>
 #include <linux/videodev2.h>
@@ -14,7 +14,7 @@
 
 #include "core/errors.hpp"
 #include "drivers/camera/backends.hpp"
-#include "drivers/camera/v4l2_stamps.hpp"
+#include "drivers/camera/v4l2/v4l2_stamps.hpp"
 
 namespace timerig::drivers::camera {
 

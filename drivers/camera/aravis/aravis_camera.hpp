@@ -15,7 +15,7 @@
 #include <string>
 
 #include "core/time/clock.hpp"
-#include "drivers/camera/aravis_control_lost.hpp"
+#include "drivers/camera/aravis/aravis_control_lost.hpp"
 #include "drivers/camera/frame_id_unwrapper.hpp"
 #include "drivers/camera/frame_source.hpp"
 

@@ -1,4 +1,4 @@
-#include "drivers/camera/aravis_control_lost.hpp"
+#include "drivers/camera/aravis/aravis_control_lost.hpp"
 
 #include <arv.h>
 

@@ -22,7 +22,7 @@
 #include "core/sim/oscillator.hpp"
 #include "core/sim/sim_world.hpp"
 #include "drivers/camera/frame_source.hpp"
-#include "drivers/camera/mock_camera_params.hpp"
+#include "drivers/camera/mock/mock_camera_params.hpp"
 
 namespace timerig::drivers::camera {
 

@@ -1,4 +1,4 @@
-#include "drivers/camera/mock_camera_params.hpp"
+#include "drivers/camera/mock/mock_camera_params.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "drivers/edges/sim_edge_source.hpp"
+#include "drivers/edges/mock/sim_edge_source.hpp"
 
 #include <algorithm>
 #include <cmath>

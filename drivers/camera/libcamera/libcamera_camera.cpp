@@ -1,4 +1,4 @@
-#include "drivers/camera/libcamera_camera.hpp"
+#include "drivers/camera/libcamera/libcamera_camera.hpp"
 
 #include <sys/mman.h>
 

@@ -1,4 +1,4 @@
-#include "drivers/pps/mock_gps.hpp"
+#include "drivers/edges/mock/mock_gps.hpp"
 
 #include <algorithm>
 #include <cmath>

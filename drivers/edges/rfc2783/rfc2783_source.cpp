@@ -1,4 +1,4 @@
-#include "drivers/pps/rfc2783_source.hpp"
+#include "drivers/edges/rfc2783/rfc2783_source.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
