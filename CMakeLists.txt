@@ -29,8 +29,9 @@ enable_testing()
 # header lives.
 include_directories(${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
-# Modules, in dependency order: core <- rig, drivers <- procedures, calibration, reports <- cli.
-foreach(module core rig drivers calibration procedures reports cli)
+# Modules, in dependency order: core <- drivers <- rig <- session <- procedures; calibration,
+# reports <- cli.
+foreach(module core drivers rig session calibration procedures reports cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

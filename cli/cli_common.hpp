@@ -10,7 +10,7 @@
 
 #include "core/record/record.hpp"
 #include "core/time/duration.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::cli {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::cli {
 

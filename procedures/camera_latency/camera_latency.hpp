@@ -18,7 +18,7 @@
 #include "core/record/record.hpp"
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/output/pulse_output.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::procedures::camera_latency {
 

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "drivers/output/pulse_output.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::procedures::camera_latency {
 

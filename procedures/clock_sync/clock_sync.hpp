@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/record/record.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 #include "rig/host/rig_sync.hpp"
 #include "rig/sync/clock_sync_estimator.hpp"
 

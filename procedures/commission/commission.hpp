@@ -20,7 +20,7 @@
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/mock/mock_esc.hpp"
 #include "drivers/edges/edge.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 #include "rig/host/rig_device.hpp"
 
 namespace timerig::commission {

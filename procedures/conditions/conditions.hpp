@@ -9,7 +9,7 @@
 
 #include "procedures/conditions/endurance.hpp"
 #include "procedures/conditions/load_generators.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::conditions {
 

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "procedures/monitor/health_monitor.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::procedures::monitor {
 

@@ -6,7 +6,7 @@
 #include <optional>
 
 #include "core/record/record.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::procedures {
 

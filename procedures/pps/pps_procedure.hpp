@@ -10,7 +10,7 @@
 
 #include "core/record/record.hpp"
 #include "procedures/pps/pulse_train.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::pps {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/record/record.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
 
 namespace timerig::trigger_sync {

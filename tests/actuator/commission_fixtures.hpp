@@ -9,7 +9,7 @@
 
 #include "core/config/airframe.hpp"
 #include "core/sim/rng.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/scratch_dir.hpp"
 

@@ -14,7 +14,7 @@
 #include "drivers/led/led_factory.hpp"
 #include "drivers/output/mock/mock_pulse_output.hpp"
 #include "procedures/camera_latency/led_detector.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 #include "tests/camera/bench_files.hpp"
 
 using namespace timerig;

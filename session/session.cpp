@@ -1,4 +1,4 @@
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 #include "core/errors.hpp"
 #include "core/progress/progress.hpp"
