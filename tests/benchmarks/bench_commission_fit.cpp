@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "procedures/commission/fopdt_fit.hpp"
-#include "tests/actuator/synthetic_steps.hpp"
+#include "tests/procedures/commission/synthetic_steps.hpp"
 
 using namespace timerig;
 using namespace timerig::commission;

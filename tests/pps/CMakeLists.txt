@@ -1,7 +1,0 @@
-timerig_add_test_suite(pps_tests
-  SOURCES
-    test_pps_procedure.cpp
-    test_pulse_train.cpp
-    test_rfc2783.cpp
-  LIBS timerig_pps_procedure
-  LABELS pps)

@@ -1,0 +1,16 @@
+timerig_add_test_suite(camera_latency_tests
+  SOURCES test_camera_latency.cpp
+  LIBS timerig_camera_latency
+  LABELS camera)
+
+# The LED detector against OpenCV's row reduction and full-frame mean.
+add_executable(bench_led_profile ${CMAKE_SOURCE_DIR}/tests/benchmarks/bench_led_profile.cpp)
+target_link_libraries(bench_led_profile PRIVATE timerig_camera_latency)
+add_custom_target(run_bench_led_profile COMMAND bench_led_profile DEPENDS bench_led_profile)
+add_dependencies(bench run_bench_led_profile)
+
+# The subcommand end to end on the demo bench; its record must follow the schema.
+add_test(NAME "camera-latency cli: demo bench"
+         COMMAND sh -c "rm -rf cli-out && $<TARGET_FILE:timerig> camera-latency --bench ${CMAKE_SOURCE_DIR}/fixtures/benches/mock.yaml --flashes 60 --out cli-out && /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/support/validate_records.py ${CMAKE_SOURCE_DIR}/fixtures/schema/record.schema.json cli-out/*.json"
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties("camera-latency cli: demo bench" PROPERTIES LABELS "camera;cli" TIMEOUT 300)
