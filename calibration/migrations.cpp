@@ -88,6 +88,21 @@ CREATE INDEX records_by_start ON records (started_utc);
 )sql",
        {"records", "calibration_values", "actuator_installations", "benches", "rigs", "sensor_models", "units",
         "airframes", "schema_migrations"}},
+      // Version 2: procedure names are spelled in snake_case everywhere. Records stored before
+      // under "trigger-sync" and "pipeline-latency" take the new names, in their column and in
+      // their JSON (stored compact, so the name appears exactly as "name":"trigger-sync").
+      {2,
+       "procedure names in snake_case: trigger-sync -> trigger_sync, pipeline-latency -> pipeline_latency",
+       R"sql(
+UPDATE records SET procedure = 'trigger_sync',
+  record_json = REPLACE(record_json, '"name":"trigger-sync"', '"name":"trigger_sync"')
+  WHERE procedure = 'trigger-sync';
+UPDATE records SET procedure = 'pipeline_latency',
+  record_json = REPLACE(record_json, '"name":"pipeline-latency"', '"name":"pipeline_latency"')
+  WHERE procedure = 'pipeline-latency';
+)sql",
+       {},
+       {"records"}},
   };
   return list;
 }

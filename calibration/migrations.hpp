@@ -15,6 +15,9 @@ struct Migration {
   std::string ddl;
   /// Tables to make append-only after the DDL ran.
   std::vector<std::string> append_only_tables;
+  /// Append-only tables whose stored rows the DDL rewrites: their guard is lifted for the
+  /// migration alone (inside its transaction) and put back after.
+  std::vector<std::string> rewritten_tables = {};
 };
 
 const std::vector<Migration>& migrations();

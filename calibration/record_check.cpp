@@ -163,7 +163,7 @@ CheckedRecord check_record(const nlohmann::json& record, const std::string& sour
   }
   p.started_utc = c.string(record, "", "started_utc", false);
   p.ended_utc = c.string(record, "", "ended_utc", false);
-  p.outcome = c.one_of(record, "", "outcome", {"pass", "fail", "error", "aborted"});
+  p.outcome = c.one_of(record, "", "outcome", {"pass", "fail", "error", "aborted", "characterized"});
   out.partial = c.boolean(record, "", "partial");
   for (const char* list : {"notes", "phases", "measurements"}) {
     if (!c.member(record, "", list).is_array()) {

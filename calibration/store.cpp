@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "calibration/migrations.hpp"
+#include "core/record/procedure_names.hpp"
 #include "calibration/record_check.hpp"
 
 namespace timerig::calibration {
@@ -98,8 +99,14 @@ void Store::migrate() {
       if (m.version <= current) {
         continue;
       }
+      for (const auto& table : m.rewritten_tables) {
+        execute_script(drop_append_only_ddl(table));
+      }
       execute_script(ddl(m.ddl));
       for (const auto& table : m.append_only_tables) {
+        execute_script(append_only_ddl(table));
+      }
+      for (const auto& table : m.rewritten_tables) {
         execute_script(append_only_ddl(table));
       }
       query(ddl("INSERT INTO schema_migrations (version, description, applied_utc) VALUES (?, ?, {now})"),
@@ -128,7 +135,9 @@ std::size_t Store::value_count() {
   return static_cast<std::size_t>(as_int(query("SELECT COUNT(*) FROM calibration_values", {})[0][0]));
 }
 
-ImportResult Store::import_record(const nlohmann::json& record, const BeforeCommit& before_commit) {
+ImportResult Store::import_record(const nlohmann::json& as_written, const BeforeCommit& before_commit) {
+  // A record written before procedure names were spelled in snake_case is stored under its name now.
+  const nlohmann::json record = record::with_current_procedure_name(as_written);
   std::string source = "record";
   if (record.is_object() && record.contains("record_id") && record["record_id"].is_string()) {
     source = "record " + record["record_id"].get<std::string>();

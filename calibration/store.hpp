@@ -35,7 +35,7 @@ class StoreError : public DeviceError {
 };
 
 /// The schema version this binary creates and understands. A database with a newer one is refused.
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 
 /// One value of `results.calibration` (schema `$defs/calibration_value`).
 struct CalibrationValue {
@@ -201,6 +201,8 @@ class Store {
   [[nodiscard]] virtual std::string ddl(const std::string& text) const = 0;
   /// DDL that makes a table append-only (updates and deletes fail).
   [[nodiscard]] virtual std::string append_only_ddl(const std::string& table) const = 0;
+  /// DDL that lifts append_only_ddl's guard again, for a migration that rewrites stored rows.
+  [[nodiscard]] virtual std::string drop_append_only_ddl(const std::string& table) const = 0;
   /// True when the exception came from a unique constraint.
   [[nodiscard]] virtual bool is_unique_violation(const StoreError& e) const = 0;
 

@@ -16,6 +16,6 @@ configure_file(${_registry_tmp} ${CMAKE_BINARY_DIR}/generated/cli_registry.hpp C
 add_executable(timerig main.cpp cli_common.cpp demo_steps.cpp ${_command_sources})
 # Modules that provide subcommands append their library to the TIMERIG_CLI_LIBS global property.
 get_property(_cli_libs GLOBAL PROPERTY TIMERIG_CLI_LIBS)
-target_link_libraries(timerig PRIVATE timerig_procedures CLI11::CLI11 ${_cli_libs})
+target_link_libraries(timerig PRIVATE timerig_session CLI11::CLI11 ${_cli_libs})
 # The CLI is built at build/timerig, where the README and the tests expect it.
 set_target_properties(timerig PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

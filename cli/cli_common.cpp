@@ -29,8 +29,8 @@ void add_session_options(CLI::App& sub, SessionOptions& options, bool bench_requ
 }
 
 std::unique_ptr<Session> open_session(SessionOptions options) {
-  options.verbose = verbosity().verbose;
-  options.quiet = verbosity().quiet;
+  options.verbose = options.verbose || verbosity().verbose;
+  options.quiet = options.quiet || verbosity().quiet;
   return std::make_unique<Session>(std::move(options));
 }
 
@@ -99,7 +99,14 @@ std::string write_record_files(const record::Record& record, const std::string& 
   if (!quiet) {
     fmt::print("record: {}\nreport: {}\n", path, report);
   }
-  // Said even when quiet: a record that ended early must not pass for a complete one.
+  // Said even when quiet: a record that ended early must not pass for a complete one, and a phase
+  // that failed says why where the operator looks.
+  for (const auto& phase : record.phases()) {
+    if (phase.status != "ok" && phase.status != "skipped" && !phase.message.empty()) {
+      fmt::print(stderr, "{}: phase {}: {}\n", phase.status == "error" ? "error" : "aborted", phase.name,
+                 phase.message);
+    }
+  }
   for (const auto& why : record.partial_reasons()) {
     fmt::print(stderr, "partial: {}\n", why);
   }
@@ -111,8 +118,12 @@ std::string write_outputs(const record::Record& record, const Session& session) 
 }
 
 int exit_code_for(const record::Record& r) {
+  if (r.interrupted()) {
+    return exit_code::interrupted;
+  }
   switch (r.outcome()) {
     case record::RecordOutcome::pass:
+    case record::RecordOutcome::characterized:
       return exit_code::ok;
     case record::RecordOutcome::fail:
       return exit_code::out_of_limits;

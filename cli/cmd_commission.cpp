@@ -3,8 +3,6 @@
 
 #include <unistd.h>
 
-#include <atomic>
-#include <csignal>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -27,14 +25,6 @@ struct CommissionCli {
   std::string db_url;
   bool yes = false;
 };
-
-std::atomic<Runtime*> g_running{nullptr};
-
-extern "C" void on_interrupt(int /*sig*/) {
-  if (Runtime* rt = g_running.load()) {
-    rt->request_stop();  // the procedure commands zero at its next tick
-  }
-}
 
 // Motors are about to spin: the operator says so on the command line or at the terminal.
 void confirm(const config::Airframe& af, bool yes) {
@@ -70,27 +60,15 @@ Outcome commission(const SessionOptions& session_options, const std::string& air
   if (!db_url.empty()) {
     store = calibration::open_store(db_url);  // before any motor turns: a bad URL fails fast
   }
-  g_running = &session->runtime();
-  auto previous = std::signal(SIGINT, on_interrupt);
-  record::Record rec = [&] {
-    try {
-      auto r = commission::run_commission(*session, airframe);
-      std::signal(SIGINT, previous);
-      g_running = nullptr;
-      return r;
-    } catch (...) {
-      std::signal(SIGINT, previous);
-      g_running = nullptr;
-      throw;
-    }
-  }();
+  // Ctrl-C makes the runtime stop (main's StopSignals): the procedure commands zero at its next tick.
+  record::Record rec = procedures::commission::run(*session, airframe);
   // The record is on disk before the store sees it: a store failure loses no measurement. Once
   // stored, it is written again with the units that moved since their last commissioning.
   Outcome out;
   out.record_path = write_outputs(rec, *session);
   std::optional<calibration::ImportResult> imported;
   if (store) {
-    imported = commission::store_results(*store, rec);
+    imported = procedures::commission::store_results(*store, rec);
     rewrite_record_files(rec, out.record_path);
   }
   std::size_t ok = 0;
@@ -124,11 +102,13 @@ Outcome commission(const SessionOptions& session_options, const std::string& air
 
 DemoStepResult commission_demo_step(const DemoOptions& options) {
   // The demo runs on a simulated bench only when it is one; a real bench still asks.
+  // It prints nothing of its own (the demo says what each step did) and stores nothing: the demo
+  // stores every record of its session at its end, this one among them.
   const bool simulated = config::Bench::load(options.session.bench_path).fully_simulated();
-  const std::string db =
-      options.db_url.empty() ? "sqlite://" + options.session.out_dir + "/calibration.sqlite" : options.db_url;
-  const Outcome o = commission(options.session, options.airframe_path, db, simulated);
-  return {commission::kProcedureName, o.record_path, o.summary, o.exit_code};
+  SessionOptions quiet = options.session;
+  quiet.quiet = true;
+  const Outcome o = commission(quiet, options.airframe_path, "", simulated);
+  return {procedures::commission::kProcedureName, o.record_path, o.summary, o.exit_code};
 }
 
 void register_commission(CLI::App& app, Runner& run) {

@@ -42,7 +42,7 @@ void register_monitor(CLI::App& app, Runner& run) {
           }
         }
         const bool quiet = verbosity().quiet;
-        o.on_health = [&](const monitor::AdapterHealth& h) {
+        o.on_health = [&](const procedures::monitor::AdapterHealth& h) {
           if (!quiet) {
             fmt::print("{}\n", h.to_line());
           }

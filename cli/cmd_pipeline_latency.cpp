@@ -24,12 +24,12 @@ void register_pipeline_latency(CLI::App& app, Runner& run) {
     run = [options] {
       return guarded([&] {
         auto session = open_session(options->session);
-        procedures::PipelineLatencyOptions po;
+        procedures::pipeline_latency::PipelineLatencyOptions po;
         if (!options->duration.empty()) {
           po.duration = parse_duration(options->duration, "--duration");
         }
         po.p99_limit_ms = options->p99_limit_ms;
-        const auto rec = procedures::run_pipeline_latency(*session, po);
+        const auto rec = procedures::pipeline_latency::run(*session, po);
         write_outputs(rec, *session);
         return exit_code_for(rec);
       });

@@ -33,7 +33,7 @@ void register_pps(CLI::App& app, Runner& run) {
   sub->callback([options, &run] {
     run = [options] {
       auto session = open_session(options->session);
-      pps::PpsOptions o;
+      procedures::pps::PpsOptions o;
       o.duration = parse_duration(options->duration, "--duration");
       o.apply_asymmetry = options->apply_asymmetry;
       o.estimator = options->estimator;
@@ -41,7 +41,7 @@ void register_pps(CLI::App& app, Runner& run) {
         throw BadInput(fmt::format("--guard-tolerance-us: got {}, expected a number > 0", options->guard_tolerance_us));
       }
       o.guard.tolerance_ns = options->guard_tolerance_us * 1e3;
-      const auto record = pps::run_pps(*session, o);
+      const auto record = procedures::pps::run(*session, o);
       write_outputs(record, *session);
       return exit_code_for(record);
     };

@@ -39,7 +39,7 @@ std::ofstream open_output(const std::string& path, const std::string& flag) {
 
 int run_sync(const SyncCliOptions& o) {
   auto session = open_session(o.session);
-  procedures::SyncOptions options;
+  procedures::clock_sync::SyncOptions options;
   options.duration = parse_duration(o.duration, "--duration");
   options.rate_hz = o.rate_hz;
   options.burst = o.burst;
@@ -53,12 +53,12 @@ int run_sync(const SyncCliOptions& o) {
   if (!o.exchanges_csv.empty()) {
     csv = open_output(o.exchanges_csv, "--exchanges-csv");
     csv << "t1_ns,t2_ticks,t3_ticks,t4_ns\n";
-    options.on_exchange = [&csv](const procedures::ExchangeRow& x) {
+    options.on_exchange = [&csv](const procedures::clock_sync::ExchangeRow& x) {
       csv << x.t1_ns << ',' << x.t2_ticks << ',' << x.t3_ticks << ',' << x.t4_ns << '\n';
     };
   }
   const bool quiet = session->quiet();
-  options.on_second = [&](const procedures::SyncSecond& s) {
+  options.on_second = [&](const procedures::clock_sync::SyncSecond& s) {
     if (json_lines.is_open()) {
       nlohmann::json j = {{"t_host_s", s.t_host_s},
                           {"offset_us", s.offset_us},
@@ -78,7 +78,7 @@ int run_sync(const SyncCliOptions& o) {
                  s.rtt_us ? fmt::format("{:.1f} us", *s.rtt_us) : std::string("-"));
     }
   };
-  auto run = procedures::run_clock_sync(*session, options);
+  auto run = procedures::clock_sync::run(*session, options);
   const auto& sum = run.summary;
   if (!quiet) {
     fmt::print("exchanges {} (used {}, rejected {}), resets {}, converged after {}\n", sum.exchanges, sum.accepted,

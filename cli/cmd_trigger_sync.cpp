@@ -10,7 +10,7 @@ namespace timerig::cli {
 void register_trigger_sync(CLI::App& app, Runner& run) {
   struct Options {
     SessionOptions session;
-    trigger_sync::TriggerSyncOptions procedure;
+    procedures::trigger_sync::TriggerSyncOptions procedure;
     double max_latency_ms = 40.0;
   };
   auto options = std::make_shared<Options>();
@@ -26,7 +26,7 @@ void register_trigger_sync(CLI::App& app, Runner& run) {
       auto session = open_session(options->session);
       auto o = options->procedure;
       o.match.max_latency = from_milliseconds(options->max_latency_ms);
-      const auto record = trigger_sync::run_trigger_sync(*session, o);
+      const auto record = procedures::trigger_sync::run(*session, o);
       write_outputs(record, *session);
       return exit_code_for(record);
     };

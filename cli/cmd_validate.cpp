@@ -1,4 +1,5 @@
-// `timerig validate`: checks bench and airframe files without touching a device.
+// `timerig validate`: checks bench and airframe files (every device section by its backend's own
+// checks) without opening a device.
 
 #include <fmt/format.h>
 
@@ -6,6 +7,8 @@
 #include "cli/commands.hpp"
 #include "core/config/airframe.hpp"
 #include "core/config/bench.hpp"
+#include "procedures/conditions/load_generators.hpp"
+#include "session/session.hpp"
 
 namespace timerig::cli {
 
@@ -22,6 +25,10 @@ void register_validate(CLI::App& app, Runner& run) {
     run = [options] {
       for (const auto& path : options->benches) {
         const auto bench = config::Bench::load(path);
+        // Every device section through its backend's own checks, and the load generators: nothing
+        // is opened.
+        Session::check_devices(bench);
+        (void)procedures::conditions::parse_load(bench);
         fmt::print("{}: bench '{}' with {} device(s)\n", path, bench.name(), bench.devices().size());
       }
       for (const auto& path : options->airframes) {

@@ -37,13 +37,13 @@ std::unique_ptr<Session> step_session(const DemoOptions& options, const std::str
 
 DemoStepResult pipeline_step(const DemoOptions& options, const std::string& conditions) {
   auto session = step_session(options, conditions);
-  const auto rec = procedures::run_pipeline_latency(*session, {});
+  const auto rec = procedures::pipeline_latency::run(*session, {});
   const auto j = rec.to_json();
   std::string summary = fmt::format("p99 {:.2f} ms", j["results"]["latency_ms"]["p99"].get<double>());
   if (j["results"].contains("endurance")) {
     summary += j["results"]["endurance"]["creeping"].get<bool>() ? ", p99 creeps" : ", p99 stable";
   }
-  return {"pipeline-latency/" + conditions, write_outputs(rec, *session), summary, exit_code_for(rec)};
+  return {"pipeline_latency/" + conditions, write_outputs(rec, *session), summary, exit_code_for(rec)};
 }
 
 DemoStepResult budget_step(const DemoOptions& options) {
@@ -66,9 +66,9 @@ std::vector<std::pair<std::string, Step>> demo_steps() {
   steps.emplace_back("clock sync", [](const DemoOptions& o) {
     auto owned = step_session(o, o.session.conditions);
     Session& session = *owned;
-    procedures::SyncOptions sync;
+    procedures::clock_sync::SyncOptions sync;
     sync.duration = seconds(120);
-    const auto run = procedures::run_clock_sync(session, sync);
+    const auto run = procedures::clock_sync::run(session, sync);
     const auto& s = run.summary;
     return DemoStepResult{"clock_sync", write_outputs(run.record, session),
                           fmt::format("offset {:.1f} us, drift {:+.3f} ppm, +/-{:.1f} us", s.final.offset_us,
@@ -78,9 +78,9 @@ std::vector<std::pair<std::string, Step>> demo_steps() {
   steps.emplace_back("pps", [](const DemoOptions& o) {
     auto owned = step_session(o, o.session.conditions);
     Session& session = *owned;
-    pps::PpsOptions p;
+    procedures::pps::PpsOptions p;
     p.duration = seconds(600);
-    const auto record = pps::run_pps(session, p);
+    const auto record = procedures::pps::run(session, p);
     const auto& r = record.results();
     std::string summary =
         fmt::format("missed {} spurious {}", r.value("missed_pulses", 0), r.value("spurious_pulses", 0));
@@ -95,17 +95,17 @@ std::vector<std::pair<std::string, Step>> demo_steps() {
   steps.emplace_back("trigger-sync", [](const DemoOptions& o) {
     auto owned = step_session(o, o.session.conditions);
     Session& session = *owned;
-    const auto record = trigger_sync::run_trigger_sync(session, trigger_sync::TriggerSyncOptions{});
+    const auto record = procedures::trigger_sync::run(session, procedures::trigger_sync::TriggerSyncOptions{});
     const auto& r = record.results();
     const std::string summary = fmt::format("matched {}/{} delay {:.1f} us", r.value("matched", 0),
                                             r.value("triggers", 0), r.value("trigger_delay_mean_us", 0.0));
-    return DemoStepResult{"trigger-sync", write_outputs(record, session), summary, exit_code_for(record)};
+    return DemoStepResult{"trigger_sync", write_outputs(record, session), summary, exit_code_for(record)};
   });
   steps.emplace_back("camera-latency", [](const DemoOptions& o) {
     namespace cl = procedures::camera_latency;
     auto session = step_session(o, o.session.conditions);
     const auto record = cl::run(*session, cl::options_from_bench(session->bench(), 0));
-    DemoStepResult result{"camera-latency", write_outputs(record, *session), "", exit_code_for(record)};
+    DemoStepResult result{"camera_latency", write_outputs(record, *session), "", exit_code_for(record)};
     const auto& r = record.results();
     result.summary = r.contains("shutter")
                          ? fmt::format("{} shutter, t_measure->arrival p99 {:.2f} ms", r["shutter"].get<std::string>(),
@@ -113,7 +113,6 @@ std::vector<std::pair<std::string, Step>> demo_steps() {
                          : std::string("failed: see the record's error");
     return result;
   });
-  // The calibration store's step stays last: it stores the records the steps before it wrote.
   steps.emplace_back("commission", commission_demo_step);
   steps.emplace_back("pipeline latency (cold)", [](const DemoOptions& o) { return pipeline_step(o, "cold"); });
   steps.emplace_back("pipeline latency (loaded)", [](const DemoOptions& o) { return pipeline_step(o, "loaded"); });
@@ -190,8 +189,8 @@ int run_demo(const DemoOptions& options) {
         options.db_url.empty() ? "sqlite://" + options.session.out_dir + "/calibration.sqlite" : options.db_url;
     auto store = calibration::open_store(url);
     const auto stored = calibration::import_folder(*store, options.session.out_dir);
-    fmt::print("DB: {} ({} record(s) and {} calibration value(s) stored now, {} already there)\n", url, stored.imported,
-               stored.values, stored.already_stored);
+    fmt::print("DB: {} ({} record(s) and {} calibration value(s) stored now{})\n", url, stored.imported, stored.values,
+               stored.already_stored > 0 ? fmt::format(", {} already there", stored.already_stored) : "");
     return worst;
   });
 }

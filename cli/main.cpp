@@ -7,6 +7,7 @@
 #include "cli/commands.hpp"
 #include "cli_registry.hpp"
 #include "core/errors.hpp"
+#include "core/runtime/stop_signals.hpp"
 #include "timerig_version.hpp"
 
 int main(int argc, char** argv) {
@@ -33,5 +34,12 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "error: no subcommand ran\n");
     return exit_code::bad_input;
   }
-  return cli::guarded(run);
+  // Ctrl-C and SIGTERM end any procedure at its next step, with its partial record written.
+  const StopSignals stop_signals;
+  const int code = cli::guarded(run);
+  if (StopSignals::raised()) {
+    fmt::print(stderr, "interrupted (signal {})\n", StopSignals::signal_number());
+    return exit_code::interrupted;
+  }
+  return code;
 }

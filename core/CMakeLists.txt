@@ -4,9 +4,12 @@ add_library(timerig_core STATIC
   config/config_error.cpp
   config/config_node.cpp
   progress/progress.cpp
+  record/calibration_value.cpp
+  record/plot.cpp
   record/record.cpp
   runtime/io_pumps.cpp
   runtime/runtime.cpp
+  runtime/stop_signals.cpp
   sim/event_scheduler.cpp
   sim/oscillator.cpp
   sim/sim_line.cpp

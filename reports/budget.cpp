@@ -14,55 +14,45 @@ namespace {
 constexpr double kNsPerMs = 1e6;
 constexpr std::size_t kHistogramBars = 160;
 
-nlohmann::json histogram_plot(const BudgetSpec& spec, const BudgetResult& r) {
+record::Plot histogram_plot(const BudgetSpec& spec, const BudgetResult& r) {
   // Re-bin the fine grid into bars a reader can see; y is probability density per ms.
   // Draw the range that holds all but 1e-5 of the mass; the far tail is invisible anyway.
   const double lo = r.total.quantile_ns(1e-5);
   const double hi = std::max(r.total.quantile_ns(1 - 1e-5), spec.freshness_budget_ms * kNsPerMs * 1.05);
   const double width = std::max((hi - lo) / kHistogramBars, r.total.step_ns);
-  nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();
+  record::Series density{.label = "end to end", .style = "bars"};
   for (double edge = lo; edge < hi; edge += width) {
     const double mass = r.total.cdf(edge + width) - r.total.cdf(edge);
-    x.push_back((edge + width / 2) / kNsPerMs);
-    y.push_back(mass / (width / kNsPerMs));
+    density.point((edge + width / 2) / kNsPerMs, mass / (width / kNsPerMs));
   }
-  return {{"id", "budget-end-to-end"},
-          {"title", fmt::format("End-to-end latency of {} (convolution of {} stages)", spec.name, spec.stages.size())},
-          {"kind", "histogram"},
-          {"x_label", "latency (ms)"},
-          {"y_label", "probability density (1/ms)"},
-          {"series", nlohmann::json::array({{{"label", "end to end"}, {"x", x}, {"y", y}, {"style", "bars"}}})},
-          {"markers", nlohmann::json::array({{{"label", "p50"}, {"x", r.p50_ms}},
-                                             {{"label", "p99"}, {"x", r.p99_ms}},
-                                             {{"label", "p99.9"}, {"x", r.p999_ms}},
-                                             {{"label", "freshness budget"}, {"x", spec.freshness_budget_ms}},
-                                             {{"label", "sum of p99s"}, {"x", r.sum_of_p99_ms}}})}};
+  return record::Plot("budget-end-to-end",
+                      fmt::format("End-to-end latency of {} (convolution of {} stages)", spec.name, spec.stages.size()),
+                      record::Plot::Kind::histogram, "latency (ms)", "probability density (1/ms)")
+      .add(std::move(density))
+      .percentile_markers(r.p50_ms, r.p99_ms, r.p999_ms)
+      .marker("freshness budget", spec.freshness_budget_ms)
+      .marker("sum of p99s", r.sum_of_p99_ms);
 }
 
-nlohmann::json cdf_plot(const BudgetSpec& spec, const BudgetResult& r) {
-  nlohmann::json series = nlohmann::json::array();
+record::Plot cdf_plot(const BudgetSpec& spec, const BudgetResult& r) {
+  record::Plot plot("budget-stage-cdfs", "Cumulative distribution of each stage and of the end-to-end latency",
+                    record::Plot::Kind::line, "latency (ms)", "P(latency <= x)");
   const double hi = std::max(r.total.quantile_ns(1 - 1e-5), spec.freshness_budget_ms * kNsPerMs * 1.05);
   constexpr int kPoints = 300;
   auto curve = [&](const std::string& label, const auto& cdf) {
-    nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();
+    record::Series s{.label = label, .style = "line"};
     for (int i = 0; i <= kPoints; ++i) {
       const double t = hi * i / kPoints;
-      x.push_back(t / kNsPerMs);
-      y.push_back(cdf(t));
+      s.point(t / kNsPerMs, cdf(t));
     }
-    series.push_back({{"label", label}, {"x", x}, {"y", y}, {"style", "line"}});
+    plot.add(std::move(s));
   };
   for (const auto& s : spec.stages) {
     curve(s.name, [&](double t) { return s.distribution->cdf(t); });
   }
   curve("end to end", [&](double t) { return r.total.cdf(t); });
-  return {{"id", "budget-stage-cdfs"},
-          {"title", "Cumulative distribution of each stage and of the end-to-end latency"},
-          {"kind", "line"},
-          {"x_label", "latency (ms)"},
-          {"y_label", "P(latency <= x)"},
-          {"series", series},
-          {"markers", nlohmann::json::array({{{"label", "freshness budget"}, {"x", spec.freshness_budget_ms}}})}};
+  plot.marker("freshness budget", spec.freshness_budget_ms);
+  return plot;
 }
 }  // namespace
 
@@ -183,7 +173,8 @@ record::Record budget_record(const BudgetSpec& spec, const BudgetResult& r, reco
                                  {"widened_pct", baseline->widened_pct},
                                  {"tolerance_pct", baseline->tolerance_pct}};
   }
-  rec.raw()["plots"] = nlohmann::json::array({histogram_plot(spec, r), cdf_plot(spec, r)});
+  rec.add_plot(histogram_plot(spec, r));
+  rec.add_plot(cdf_plot(spec, r));
   rec.note(fmt::format("{} stages composed by convolution on a {:.4g} ms grid from {}", spec.stages.size(),
                        r.total.step_ns / kNsPerMs, spec.file));
   return rec;

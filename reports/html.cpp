@@ -74,8 +74,9 @@ h1{font-size:1.6em;margin-bottom:.2em}h2{font-size:1.25em;margin-top:1.6em;borde
 table{border-collapse:collapse;margin:.6em 0;font-size:.92em}
 th,td{border:1px solid #ccc;padding:.25em .6em;text-align:left;vertical-align:top}
 th{background:#f3f3f3}td.num{text-align:right;font-variant-numeric:tabular-nums}
+table.nested{margin:0;font-size:1em}table.nested th{font-weight:normal}
 .pass{background:#e3f6e3}.fail{background:#fbe0e0}.marginal{background:#fff3cd}.unchecked{color:#777}
-.error,.aborted{background:#fbe0e0}.badge{display:inline-block;padding:.1em .6em;border-radius:.3em;font-weight:bold}
+.characterized{background:#e6eefb}.error,.aborted{background:#fbe0e0}.badge{display:inline-block;padding:.1em .6em;border-radius:.3em;font-weight:bold}
 figure{margin:1em 0}figcaption{font-size:.9em;color:#555}
 svg text{font-family:system-ui,sans-serif}
 pre{background:#f7f7f7;padding:.6em;overflow-x:auto;font-size:.85em}

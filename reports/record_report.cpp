@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "core/record/plot.hpp"
 #include "reports/csv_export.hpp"
 #include "reports/html.hpp"
 #include "reports/svg_plot.hpp"
@@ -62,9 +63,24 @@ std::string value_html(const json& v) {
     }
     return t + "</table>";
   }
-  // Small objects read better as text; large ones go into a preformatted block.
-  const std::string dumped = v.dump(v.size() > 6 ? 2 : -1);
-  return v.size() > 6 ? "<pre>" + escape(dumped) + "</pre>" : "<code>" + escape(dumped) + "</code>";
+  // A list of plain values reads as a list (a long one shortened, the CSV and the record hold all).
+  if (v.is_array()) {
+    constexpr std::size_t kShown = 12;
+    std::string out;
+    for (std::size_t i = 0; i < v.size() && i < kShown; ++i) {
+      out += (i == 0 ? "" : ", ") + value_html(v[i]);
+    }
+    if (v.size() > kShown) {
+      out += fmt::format(", … <span class=\"muted\">({} in all)</span>", v.size());
+    }
+    return v.empty() ? "<span class=\"muted\">none</span>" : out;
+  }
+  // An object reads as a table of its own keys and values, nested as deep as the record is.
+  std::string t = "<table class=\"nested\">";
+  for (const auto& [k, item] : v.items()) {
+    t += "<tr><th>" + escape(k) + "</th><td>" + value_html(item) + "</td></tr>";
+  }
+  return t + "</table>";
 }
 
 std::string outcome_badge(const std::string& outcome) {
@@ -331,24 +347,27 @@ nlohmann::json history_plots(const std::vector<nlohmann::json>& records, std::si
       continue;
     }
     std::stable_sort(points.begin(), points.end(), [](const Point& a, const Point& b) { return a.t < b.t; });
-    json x = json::array(), y = json::array(), lo = json::array(), hi = json::array();
-    for (const auto& p : points) {
-      x.push_back((p.t - points.front().t) / 86400.0);
-      y.push_back(p.value);
-      lo.push_back(p.value - p.sigma);
-      hi.push_back(p.value + p.sigma);
+    // The time axis in a unit that fits the span; records that all started at one instant (the
+    // simulated ones share an epoch) are told apart by their order instead of by a span of zero.
+    const double span_s = points.back().t - points.front().t;
+    const bool by_order = !(span_s > 0);
+    const double unit_s = span_s >= 2 * 86400.0 ? 86400.0 : span_s >= 2 * 3600.0 ? 3600.0 : 60.0;
+    const std::string x_label = by_order           ? "record (in order; all started at the same time)"
+                                : unit_s == 86400.0 ? "days since first record"
+                                : unit_s == 3600.0  ? "hours since first record"
+                                                    : "minutes since first record";
+    record::Series series{.label = key.second + " ± 1σ", .style = points.size() > 1 ? "line" : "points"};
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const auto& p = points[i];
+      series.point(by_order ? static_cast<double>(i + 1) : (p.t - points.front().t) / unit_s, p.value);
+      series.lower.push_back(p.value - p.sigma);
+      series.upper.push_back(p.value + p.sigma);
     }
-    plots.push_back({{"id", safe_id("history-" + key.first + "-" + key.second)},
-                     {"title", fmt::format("History of {} for {}", key.second, key.first)},
-                     {"kind", "line"},
-                     {"x_label", "days since first record"},
-                     {"y_label", fmt::format("{} ({})", key.second, points.front().unit)},
-                     {"series", json::array({{{"label", key.second + " ± 1σ"},
-                                              {"x", x},
-                                              {"y", y},
-                                              {"lower", lo},
-                                              {"upper", hi},
-                                              {"style", "line"}}})}});
+    plots.push_back(record::Plot(safe_id("history-" + key.first + "-" + key.second),
+                                 fmt::format("History of {} for {}", key.second, key.first), record::Plot::Kind::line,
+                                 x_label, fmt::format("{} ({})", key.second, points.front().unit))
+                        .add(std::move(series))
+                        .to_json());
   }
   return plots;
 }

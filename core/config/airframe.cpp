@@ -24,6 +24,10 @@ Airframe Airframe::parse(const ConfigNode& root) {
     af.limits_.telemetry_timeout_ms =
         limits->number_or("telemetry_timeout_ms", af.limits_.telemetry_timeout_ms, Range::positive());
   }
+  if (const auto tacho = root.optional_child("tacho")) {
+    tacho->expect_keys({"first_channel"});
+    af.tacho_first_channel_ = static_cast<int>(tacho->integer("first_channel", Range::between(0, 63)));
+  }
   const ConfigNode motors = root.child("motors");
   const auto items = motors.items();
   if (items.empty()) {
@@ -38,6 +42,7 @@ Airframe Airframe::parse(const ConfigNode& root) {
                       .esc_index = static_cast<int>(m.integer_or("esc_index", index, Range::between(0, 19))),
                       .esc_node_id = static_cast<int>(m.integer("esc_node_id", Range::between(1, 127))),
                       .serial = m.string("serial"),
+                      .blades = static_cast<int>(m.integer_or("blades", 2, Range::between(1, 12))),
                       .mock = m.optional_child("mock"),
                       .node = m};
     if (!serials.insert(motor.serial).second) {

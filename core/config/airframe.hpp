@@ -6,7 +6,8 @@
 //   model: quad-x
 //   limits: {throttle_min: 0.05, throttle_max: 0.6, max_current_a: 40}
 //   motors:
-//     - {position: front_right, esc_node_id: 1, serial: M-1001, mock: {tau_up_ms: 30, ...}}
+//     - {position: front_right, esc_node_id: 1, serial: M-1001, blades: 2, mock: {tau_up_ms: 30, ...}}
+//   tacho: {first_channel: 4}      # motor k's photodiode on rig input 4 + k
 
 #include <optional>
 #include <string>
@@ -21,6 +22,7 @@ struct MotorConfig {
   int esc_index = 0;    ///< index in the RawCommand array (0-based)
   int esc_node_id = 0;  ///< DroneCAN node id of the ESC
   std::string serial;   ///< the unit serial the calibration DB keys on
+  int blades = 2;       ///< propeller blades: tachometer edges per revolution
   std::optional<ConfigNode> mock;
   ConfigNode node;
 };
@@ -42,6 +44,8 @@ class Airframe {
   [[nodiscard]] const std::string& file() const { return file_; }
   [[nodiscard]] const AirframeLimits& limits() const { return limits_; }
   [[nodiscard]] const std::vector<MotorConfig>& motors() const { return motors_; }
+  /// `tacho: {first_channel: N}`: motor k's photodiode is on rig input N + k (none: no tachometer).
+  [[nodiscard]] std::optional<int> tacho_first_channel() const { return tacho_first_channel_; }
   [[nodiscard]] const ConfigNode& root() const { return root_; }
 
  private:
@@ -52,6 +56,7 @@ class Airframe {
   std::string file_;
   AirframeLimits limits_;
   std::vector<MotorConfig> motors_;
+  std::optional<int> tacho_first_channel_;
 };
 
 }  // namespace timerig::config

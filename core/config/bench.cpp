@@ -9,8 +9,7 @@
 namespace timerig::config {
 
 const std::vector<std::string>& Bench::device_kinds() {
-  static const std::vector<std::string> kinds = {"rig", "camera", "led", "trigger",    "pps",
-                                                 "gps", "gpio",   "can", "photodiode", "tacho"};
+  static const std::vector<std::string> kinds = {"rig", "camera", "led", "trigger", "pps", "can"};
   return kinds;
 }
 

@@ -6,7 +6,8 @@
 //   camera: {driver: mock, model: acme-cam-1, mock: {fps: 30, exposure_us: 4000}}
 //
 // This layer checks the bench's shape (known device kinds, each with a `driver`); each backend
-// checks its own section when it is built, with the same file:line:key errors.
+// checks its own section (its parse step, which a session runs when it starts and `timerig
+// validate` runs alone), with the same file:line:key errors.
 
 #include <map>
 #include <optional>

@@ -1,5 +1,6 @@
 #include "core/record/record.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,8 @@ std::string to_string(RecordOutcome o) {
       return "error";
     case RecordOutcome::aborted:
       return "aborted";
+    case RecordOutcome::characterized:
+      return "characterized";
   }
   return "error";
 }
@@ -91,6 +94,31 @@ void Record::mark_partial(const std::string& why) {
   notes_.push_back("partial: " + why);
 }
 
+void Record::add_plot(const Plot& plot) {
+  if (!raw_["plots"].is_array()) {
+    raw_["plots"] = nlohmann::json::array();
+  }
+  raw_["plots"].push_back(plot.to_json());
+}
+
+void Record::calibrate(const CalibrationValue& value) {
+  if (!results_["calibration"].is_array()) {
+    results_["calibration"] = nlohmann::json::array();
+  }
+  results_["calibration"].push_back(value.to_json());
+}
+
+void Record::mark_interrupted() {
+  if (!interrupted()) {
+    mark_partial("interrupted");
+  }
+  aborted_ = true;
+}
+
+bool Record::interrupted() const {
+  return std::find(partial_reasons_.begin(), partial_reasons_.end(), "interrupted") != partial_reasons_.end();
+}
+
 void Record::set_times(std::string started_utc, std::string ended_utc) {
   started_utc_ = std::move(started_utc);
   ended_utc_ = std::move(ended_utc);
@@ -108,6 +136,11 @@ bool Record::phase(const std::string& name, const std::function<double()>& clock
   bool completed = true;
   try {
     body();
+  } catch (const Interrupted& e) {
+    result.status = "aborted";
+    result.message = e.what();
+    mark_interrupted();
+    completed = false;
   } catch (const DeviceError& e) {
     result.status = e.lost() ? "aborted" : "error";
     result.message = e.what();
@@ -131,12 +164,14 @@ RecordOutcome Record::outcome() const {
   if (aborted_) {
     return RecordOutcome::aborted;
   }
+  bool checked = false;
   for (const auto& m : measurements_) {
     if (m.outcome == Outcome::fail) {
       return RecordOutcome::fail;
     }
+    checked = checked || m.outcome != Outcome::unchecked;
   }
-  return RecordOutcome::pass;
+  return checked || measurements_.empty() ? RecordOutcome::pass : RecordOutcome::characterized;
 }
 
 nlohmann::json Record::to_json() const {

@@ -12,10 +12,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/record/calibration_value.hpp"
+#include "core/record/plot.hpp"
+
 namespace timerig::record {
 
 enum class Outcome { pass, fail, marginal, unchecked };
-enum class RecordOutcome { pass, fail, error, aborted };
+/// pass: every measurement with limits is inside them; characterized: measured, but nothing had
+/// limits to be judged against (a pass would claim a check that never ran).
+enum class RecordOutcome { pass, fail, error, aborted, characterized };
 
 std::string to_string(Outcome o);
 std::string to_string(RecordOutcome o);
@@ -84,9 +89,18 @@ class Record {
   void note(std::string text) { notes_.push_back(std::move(text)); }
   /// Marks the record as holding only part of what the procedure meant to measure.
   void mark_partial(const std::string& why);
+  /// The run was asked to stop before it was done: partial, aborted, with the reason "interrupted"
+  /// (once, however often it is said).
+  void mark_interrupted();
+  [[nodiscard]] bool interrupted() const;
   void set_times(std::string started_utc, std::string ended_utc);
   void set_error(const std::string& message);
   void set_aborted(const std::string& message);
+
+  /// Adds a plot view to `raw.plots`.
+  void add_plot(const Plot& plot);
+  /// Adds a value for the calibration DB to `results.calibration`.
+  void calibrate(const CalibrationValue& value);
 
   /// Procedure-specific results (documented per procedure in the schema) and raw data.
   nlohmann::json& results() { return results_; }
@@ -103,6 +117,7 @@ class Record {
   /// Why the record is partial, one line per mark_partial() (also among its notes).
   [[nodiscard]] const std::vector<std::string>& partial_reasons() const { return partial_reasons_; }
   [[nodiscard]] const std::vector<Measurement>& measurements() const { return measurements_; }
+  [[nodiscard]] const std::vector<PhaseResult>& phases() const { return phases_; }
   [[nodiscard]] nlohmann::json to_json() const;
   /// Writes `<dir>/<procedure>-<id8>.json` (or `path` when it ends in .json); returns the path.
   std::string write(const std::string& dir_or_path) const;
@@ -122,7 +137,7 @@ class Record {
   bool aborted_ = false;
   std::vector<std::string> partial_reasons_;
   nlohmann::json results_ = nlohmann::json::object();
-  nlohmann::json raw_ = nlohmann::json::object();
+  nlohmann::json raw_ = {{"plots", nlohmann::json::array()}};
 };
 
 /// A fresh random record id (UUID v4 text). Records of two runs never share an id, even under

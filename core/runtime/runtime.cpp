@@ -22,6 +22,8 @@ std::int64_t SystemWallClock::utc_ns() const {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+bool Runtime::stop_requested() const { return stop_requested_ || StopSignals::raised(); }
+
 SimRuntime::SimRuntime(sim::SimWorld& world, std::int64_t epoch_utc_ns)
     : world_(world), host_clock_(world), wall_(world, epoch_utc_ns) {}
 

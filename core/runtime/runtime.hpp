@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/runtime/io_pumps.hpp"
+#include "core/runtime/stop_signals.hpp"
 #include "core/sim/sim_world.hpp"
 #include "core/time/clock.hpp"
 
@@ -34,6 +35,9 @@ class SystemWallClock final : public WallClock {
 
 class Runtime {
  public:
+  using Pump = IoPumps::Pump;
+  using PumpRegistration = IoPumps::Registration;
+
   virtual ~Runtime() = default;
   [[nodiscard]] virtual const HostClock& clock() const = 0;
   [[nodiscard]] virtual const WallClock& wall_clock() const = 0;
@@ -47,10 +51,15 @@ class Runtime {
   [[nodiscard]] virtual bool simulated() const = 0;
   /// The simulated world, or nullptr on real hardware.
   [[nodiscard]] virtual sim::SimWorld* world() { return nullptr; }
+  /// Registers a device's I/O pump (run while time passes) for as long as the returned
+  /// registration lives. Simulated devices act from events of the simulated world instead, so a
+  /// simulated runtime keeps no pumps.
+  [[nodiscard]] virtual PumpRegistration add_pump(Pump pump) = 0;
 
-  /// Ctrl-C and watchdogs ask a running procedure to stop; procedures check between steps.
+  /// Watchdogs, a simulated event or a signal (StopSignals) ask a running procedure to stop;
+  /// procedures check between steps, and waits return early once it is asked.
   void request_stop() { stop_requested_ = true; }
-  [[nodiscard]] bool stop_requested() const { return stop_requested_; }
+  [[nodiscard]] bool stop_requested() const;
 
  private:
   std::atomic<bool> stop_requested_{false};
@@ -66,6 +75,7 @@ class SimRuntime final : public Runtime {
   void wait_until_even_if_stopped(HostTime t) override;
   [[nodiscard]] bool simulated() const override { return true; }
   [[nodiscard]] sim::SimWorld* world() override { return &world_; }
+  [[nodiscard]] PumpRegistration add_pump(Pump /*pump*/) override { return {}; }
 
  private:
   class SimWallClock final : public WallClock {
@@ -84,16 +94,12 @@ class SimRuntime final : public Runtime {
 
 class RealRuntime final : public Runtime {
  public:
-  using Pump = IoPumps::Pump;
-  using PumpRegistration = IoPumps::Registration;
-
   [[nodiscard]] const HostClock& clock() const override { return clock_; }
   [[nodiscard]] const WallClock& wall_clock() const override { return wall_; }
   void wait_until(HostTime t) override;
   void wait_until_even_if_stopped(HostTime t) override;
   [[nodiscard]] bool simulated() const override { return false; }
-  /// Registers a device's I/O pump for as long as the returned registration lives.
-  [[nodiscard]] PumpRegistration add_pump(Pump pump) { return pumps_.add(std::move(pump)); }
+  [[nodiscard]] PumpRegistration add_pump(Pump pump) override { return pumps_.add(std::move(pump)); }
 
  private:
   void pass_time_until(HostTime t, bool stop_early);

@@ -46,6 +46,9 @@ struct Frame {
   StampMeaning stamp_meaning = StampMeaning::unknown;
   /// The stamp the camera embedded (device clock), when the camera provides one.
   std::optional<CameraTime> camera_stamp;
+  /// The camera's stamp (device clock) of the trigger edge that started this exposure, where the
+  /// camera reports one (a GenICam frame-trigger event); a triggered frame's delay is from it.
+  std::optional<CameraTime> trigger_latch;
   /// When the frame reached our process (host clock, read as the frame was taken from the backend).
   HostTime arrival{};
   std::optional<Duration> exposure;

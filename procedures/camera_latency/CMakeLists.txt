@@ -1,10 +1,4 @@
 # `timerig camera-latency`: LED-flash timing of a camera.
-add_library(timerig_camera_latency STATIC
-  led_detector.cpp
-  timing_fit.cpp
-  results.cpp
-  camera_latency.cpp
-  led_output.cpp
-)
-target_link_libraries(timerig_camera_latency PUBLIC timerig_procedures timerig_camera timerig_led timerig_rig_host opencv_core opencv_imgproc)
-set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_camera_latency)
+timerig_add_procedure(timerig_camera_latency
+  SOURCES led_detector.cpp timing_fit.cpp results.cpp camera_latency.cpp
+  LINKS timerig_conditions timerig_camera timerig_pulse_output opencv_core opencv_imgproc)

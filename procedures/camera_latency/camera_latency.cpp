@@ -10,10 +10,8 @@
 
 #include "core/errors.hpp"
 #include "core/stats/latency_histogram.hpp"
-#include "drivers/camera/camera_factory.hpp"
-#include "drivers/led/led_factory.hpp"
 #include "procedures/camera_latency/led_detector.hpp"
-#include "procedures/camera_latency/led_output.hpp"
+#include "procedures/conditions/conditions.hpp"
 #include "procedures/camera_latency/results.hpp"
 #include "procedures/camera_latency/timing_fit.hpp"
 
@@ -115,6 +113,12 @@ class Run {
   void collect();
   void process(const Frame& frame);
   void wait_for_frames(std::size_t count, Duration timeout);
+  /// A stop ends the phase in hand (and the run) with what it has.
+  void throw_if_stopped() const {
+    if (rt_.stop_requested()) {
+      throw Interrupted("stopped during camera-latency");
+    }
+  }
   void wait_for_stamp_after(HostTime t, Duration timeout);
   void phase_frame_clock();
   void phase_locate();
@@ -132,7 +136,6 @@ class Run {
   Options options_;
   sim::Rng rng_;
   record::Record record_;
-  RealRuntime::PumpRegistration camera_pump_;  // the real camera's I/O while this run lasts
 
   std::vector<Frame> early_;  // pixels kept until the LED is located
   std::vector<FrameInfo> frames_;
@@ -203,6 +206,7 @@ void Run::wait_for_frames(std::size_t count, Duration timeout) {
     rt_.wait_for(milliseconds(5));
     collect();
   }
+  throw_if_stopped();
   if (frames_.size() < count) {
     throw DeviceError(fmt::format("camera-latency: the camera delivered {} frame(s) in {} s, expected {}",
                                   frames_.size(), to_seconds(timeout), count));
@@ -218,6 +222,7 @@ void Run::wait_for_stamp_after(HostTime t, Duration timeout) {
       return;
     }
   }
+  throw_if_stopped();
 }
 
 void Run::phase_frame_clock() {
@@ -444,9 +449,6 @@ record::Record Run::execute() {
   record_.subject() = {"camera_model", camera_.model(), ""};
   const std::string started = rt_.wall_clock().utc_iso();
   const auto clock_s = [this] { return session_.elapsed_s(); };
-  if (auto* real = dynamic_cast<RealRuntime*>(&rt_)) {
-    camera_pump_ = real->add_pump([this](Duration max_wait) { camera_.pump(max_wait); });
-  }
   bool ok = record_.phase("frame_clock", clock_s, [this] { phase_frame_clock(); }) &&
             record_.phase("locate", clock_s, [this] { phase_locate(); }) && record_.phase("flashes", clock_s, [this] {
               phase_flashes();
@@ -465,7 +467,7 @@ record::Record Run::execute() {
     record_.phase("analyse", clock_s, [this] { analyse(); });
   }
   camera_.stop();
-  record_.set_times(started, rt_.wall_clock().utc_iso());
+  session_.finish(record_, started);
   return std::move(record_);
 }
 
@@ -527,13 +529,16 @@ void Run::analyse() {
 }  // namespace
 
 record::Record run(Session& session, FrameSource& camera, drivers::PulseOutput& led, const Options& options) {
-  return Run(session, camera, led, options).execute();
+  procedures::conditions::ConditionsScope conditions(session, "camera-latency");
+  auto rec = Run(session, camera, led, options).execute();
+  conditions.finish(rec, session.runtime().now());
+  return rec;
 }
 
 record::Record run(Session& session, const Options& options) {
-  auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
-  auto led = open_led(session);
-  return run(session, *camera, *led, options);
+  // Flashes are placed in canonical time: a rig LED needs a tight sync (bursts of 4 exchanges).
+  session.use_rig({.estimator = "robust", .sync = {.rate_hz = 2.0, .burst = 4}});
+  return run(session, session.camera(), session.led(), options);
 }
 
 }  // namespace timerig::procedures::camera_latency

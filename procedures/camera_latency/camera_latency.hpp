@@ -34,11 +34,12 @@ struct Options {
 /// Options from the bench's `procedures.camera_latency` block; `flashes` > 0 overrides it.
 Options options_from_bench(const config::Bench& bench, int flashes);
 
-/// Runs the procedure on the given devices; the record is finished (error set when it failed).
+/// Runs the procedure on the given devices (the session's, or a test's); the record is finished
+/// (error set when it failed). A real camera must be one whose I/O the session pumps.
 record::Record run(Session& session, drivers::camera::FrameSource& camera, drivers::PulseOutput& led,
                    const Options& options);
 
-/// Builds the bench's camera and LED and runs the procedure.
+/// Runs the procedure on the session's camera and LED.
 record::Record run(Session& session, const Options& options);
 
 inline constexpr const char* kProcedureName = "camera_latency";

@@ -24,71 +24,47 @@ namespace {
 
 json estimate_json(const Estimate& e) { return record::with_uncertainty(e.value, e.sigma); }
 
-json histogram_plot(const std::vector<double>& sorted, const json& summary) {
-  constexpr int kBins = 60;
-  const double lo = sorted.front();
-  const double hi = sorted.back();
-  const double width = hi > lo ? (hi - lo) / kBins : 1.0;
-  std::vector<double> x(kBins);
-  std::vector<double> y(kBins, 0.0);
-  for (int i = 0; i < kBins; ++i) {
-    x[static_cast<std::size_t>(i)] = lo + (i + 0.5) * width;
-  }
-  for (const double v : sorted) {
-    const int i = std::min(kBins - 1, static_cast<int>((v - lo) / width));
-    y[static_cast<std::size_t>(i)] += 1;
-  }
-  return json{{"id", "camera_latency_measure_to_arrival"},
-              {"title", "t_measure -> host arrival"},
-              {"kind", "histogram"},
-              {"x_label", "latency (us)"},
-              {"y_label", "frames"},
-              {"series", json::array({json{{"label", "frames"}, {"x", x}, {"y", y}, {"style", "bars"}}})},
-              {"markers", json::array({json{{"label", "p50"}, {"x", summary["p50"]}},
-                                       json{{"label", "p99"}, {"x", summary["p99"]}},
-                                       json{{"label", "p99.9"}, {"x", summary["p999"]}}})}};
+record::Plot histogram_plot(const std::vector<double>& sorted, const json& summary) {
+  return record::Plot("camera_latency_measure_to_arrival", "t_measure -> host arrival", record::Plot::Kind::histogram,
+                      "latency (us)", "frames")
+      .add(record::sample_bars("frames", sorted, 60))
+      .percentile_markers(summary["p50"].get<double>(), summary["p99"].get<double>(), summary["p999"].get<double>());
 }
 
-json timing_plot(const ResultsInput& in) {
-  std::vector<double> x;
-  std::vector<double> y;
+// Each flash as a point against when it came after the driver stamp: a scatter of points, with the
+// fitted line where the model is one (a rolling shutter's rows).
+record::Plot timing_plot(const ResultsInput& in) {
+  record::Series flashes{.label = "flashes", .style = "points"};
   if (in.rolling) {
-    // Each flash's band: its centroid row against when the flash came after the stamp. The fit line
-    // is the rolling shutter: slope = line time.
+    // Each flash's band: its centroid row against when the flash came after the stamp. The fit
+    // passes through the centre row at the stamp -> t_measure offset, with slope = line time.
     for (const auto& o : in.observations) {
       if (!o.touches_edge) {
-        x.push_back(o.centroid_row);
-        y.push_back(o.tau_us);
+        flashes.point(o.centroid_row, o.tau_us);
       }
     }
-    // The fit passes through the centre row at the stamp -> t_measure offset, with slope = line time.
-    json series = json::array({json{{"label", "flashes"}, {"x", x}, {"y", y}, {"style", "points"}}});
-    if (!x.empty()) {
-      const auto [mn, mx] = std::minmax_element(x.begin(), x.end());
-      std::vector<double> fx = {*mn, *mx};
-      std::vector<double> fy;
-      for (const double row : fx) {
-        fy.push_back(in.stamp_to_measure_us.value + in.line_time_us.value * (row - in.centre_row));
+    record::Plot plot("camera_latency_rolling_shutter",
+                      "Rolling shutter: band centroid row vs flash time after the driver stamp",
+                      record::Plot::Kind::scatter, "row", "flash centre - stamp (us)");
+    if (!flashes.x.empty()) {
+      const auto [mn, mx] = std::minmax_element(flashes.x.begin(), flashes.x.end());
+      record::Series fit{.label = "fit", .style = "line"};
+      for (const double row : {*mn, *mx}) {
+        fit.point(row, in.stamp_to_measure_us.value + in.line_time_us.value * (row - in.centre_row));
       }
-      series.push_back(json{{"label", "fit"}, {"x", fx}, {"y", fy}, {"style", "line"}});
+      plot.add(std::move(flashes)).add(std::move(fit));
+    } else {
+      plot.add(std::move(flashes));
     }
-    return json{{"id", "camera_latency_rolling_shutter"},
-                {"title", "Rolling shutter: band centroid row vs flash time after the driver stamp"},
-                {"kind", "timing"},
-                {"x_label", "row"},
-                {"y_label", "flash centre - stamp (us)"},
-                {"series", series}};
+    return plot;
   }
   for (const auto& o : in.observations) {
-    x.push_back(o.tau_us - o.width_us / 2);
-    y.push_back(o.light);
+    flashes.point(o.tau_us - o.width_us / 2, o.light);
   }
-  return json{{"id", "camera_latency_global_shutter"},
-              {"title", "Global shutter: light collected vs flash time after the driver stamp"},
-              {"kind", "timing"},
-              {"x_label", "flash rise - stamp (us)"},
-              {"y_label", "mean light (DN)"},
-              {"series", json::array({json{{"label", "flashes"}, {"x", x}, {"y", y}, {"style", "points"}}})}};
+  return record::Plot("camera_latency_global_shutter",
+                      "Global shutter: light collected vs flash time after the driver stamp",
+                      record::Plot::Kind::scatter, "flash rise - stamp (us)", "mean light (DN)")
+      .add(std::move(flashes));
 }
 
 }  // namespace
@@ -138,15 +114,16 @@ void write_results(record::Record& record, const ResultsInput& in) {
     r["band_residual_us"] = *in.band_residual_us;
   }
   const auto cal = [&](const std::string& quantity, double value, double sigma) {
-    return json{{"kind", "sensor_model"}, {"key", in.model}, {"quantity", quantity},
-                {"value", value},         {"unit", "us"},    {"uncertainty", sigma}};
+    record.calibrate(
+        {.kind = "sensor_model", .key = in.model, .quantity = quantity, .value = value, .unit = "us", .uncertainty = sigma});
   };
-  r["calibration"] = json::array(
-      {cal("exposure_us", in.exposure_us.value, in.exposure_us.sigma),
-       cal("line_time_us", in.line_time_us.value, in.line_time_us.sigma),
-       cal("stamp_to_measure_us", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma),
-       cal("measure_to_arrival_p50_us", q(0.5), q_sigma(0.5)), cal("measure_to_arrival_p99_us", q(0.99), q_sigma(0.99)),
-       cal("measure_to_arrival_p999_us", q(0.999), q_sigma(0.999))});
+  r["calibration"] = json::array();
+  cal("exposure_us", in.exposure_us.value, in.exposure_us.sigma);
+  cal("line_time_us", in.line_time_us.value, in.line_time_us.sigma);
+  cal("stamp_to_measure_us", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma);
+  cal("measure_to_arrival_p50_us", q(0.5), q_sigma(0.5));
+  cal("measure_to_arrival_p99_us", q(0.99), q_sigma(0.99));
+  cal("measure_to_arrival_p999_us", q(0.999), q_sigma(0.999));
 
   const auto measure = [&](const std::string& name, double value, double sigma, const std::string& what) {
     record::Measurement m;
@@ -166,7 +143,8 @@ void write_results(record::Record& record, const ResultsInput& in) {
   measure("measure_to_arrival_p999", q(0.999), q_sigma(0.999), "99.9th percentile age of a frame on arrival");
 
   record.raw()["measure_to_arrival_histogram_us"] = in.histogram.buckets_json();
-  record.raw()["plots"] = json::array({histogram_plot(sorted, arrival), timing_plot(in)});
+  record.add_plot(histogram_plot(sorted, arrival));
+  record.add_plot(timing_plot(in));
 }
 
 }  // namespace timerig::procedures::camera_latency

@@ -1,4 +1,4 @@
-# Clock sync with the rig: the procedure behind `timerig sync` and its demo step.
-add_library(timerig_proc_clock_sync STATIC clock_sync.cpp)
-target_link_libraries(timerig_proc_clock_sync PUBLIC timerig_procedures timerig_rig_host)
-set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_proc_clock_sync)
+# Clock sync with the rig: the procedure behind `timerig sync` and its demo step, in its steps
+# (acquire, analyse, record; run() in clock_sync.cpp takes them in order).
+timerig_add_procedure(timerig_proc_clock_sync SOURCES clock_sync.cpp acquire.cpp analyse.cpp record.cpp
+                      LINKS timerig_conditions timerig_rig_host timerig_rig_sync)

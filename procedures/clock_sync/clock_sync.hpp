@@ -17,7 +17,7 @@
 #include "rig/host/rig_sync.hpp"
 #include "rig/sync/clock_sync_estimator.hpp"
 
-namespace timerig::procedures {
+namespace timerig::procedures::clock_sync {
 
 struct SyncSecond {
   double t_host_s = 0;
@@ -77,6 +77,6 @@ struct SyncRun {
 };
 
 /// Runs the procedure on the session's rig. Device failures end it with a partial record.
-SyncRun run_clock_sync(Session& session, const SyncOptions& options);
+SyncRun run(Session& session, const SyncOptions& options);
 
-}  // namespace timerig::procedures
+}  // namespace timerig::procedures::clock_sync

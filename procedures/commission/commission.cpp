@@ -10,21 +10,14 @@
 #include <spdlog/spdlog.h>
 
 #include "core/errors.hpp"
-#include "core/sim/wiring.hpp"
 #include "drivers/can/dronecan/esc_link.hpp"
-#include "drivers/can/mock/mock_esc.hpp"
-#include "drivers/can/mock/mock_can_bus.hpp"
-#include "drivers/can/socketcan/socketcan_bus.hpp"
-#include "drivers/edges/canonical_edge_source.hpp"
-#include "drivers/edges/mock/sim_edge_source.hpp"
 #include "procedures/commission/fopdt_fit.hpp"
+#include "procedures/conditions/conditions.hpp"
 #include "procedures/commission/rpm_series.hpp"
 #include "procedures/commission/step_plan.hpp"
 #include "procedures/commission/unit_history.hpp"
-#include "rig/host/rig_edge_source.hpp"
-#include "rig/sync/make_estimator.hpp"
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 namespace {
 
@@ -43,84 +36,23 @@ void append_rising(std::vector<drivers::HostEdge>& edges, drivers::HostEdgeSourc
   }
 }
 
-/// Motor k's tachometer on input first + k: the rig's input capture when the bench has a rig,
-/// otherwise (simulated benches only) a capture watching the wire on the canonical clock.
-void open_tachometers(Session& session, int first, CommissionHardware& hw) {
-  const auto& bench = session.bench();
-  const auto channel = [first](std::size_t k) { return first + static_cast<int>(k); };
-  if (bench.has("rig")) {
-    hw.rig =
-        rig::host::open_synced_rig(bench, session.runtime(), rig::make_clock_sync_estimator("robust"), "commission");
-    for (std::size_t k = 0; k < hw.tachos.size(); ++k) {
-      auto capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*hw.rig, static_cast<std::uint8_t>(channel(k)));
-      hw.tachos[k] = std::make_unique<drivers::CanonicalEdgeSource<domain::Rig>>(std::move(capture));
-    }
-    hw.tacho_capture = "rig";
-  } else if (sim::SimWorld* world = session.world()) {
-    for (std::size_t k = 0; k < hw.tachos.size(); ++k) {
-      const std::string line = sim::rig_input_line(channel(k));
-      hw.tachos[k] =
-          std::make_unique<drivers::SimEdgeSource>(*world, line, line + " (mock capture)", drivers::sim_capture_stamping());
-    }
-    hw.tacho_capture = "mock_line";
-  } else {
-    throw BadInput(bench.file() +
-                   ": the airframe has a tachometer (tacho.first_channel) but the bench has no rig: "
-                   "section to capture its edges");
-  }
-  hw.rpm_source = "tachometer";
-}
-
 }  // namespace
 
 CommissionHardware open_hardware(Session& session, const config::Airframe& airframe) {
   CommissionHardware hw;
-  const auto& can_dev = session.bench().device("can");
-  can_dev.node.expect_keys({"driver", "interface", "node_id", "bitrate", "mock"});
-  hw.local_node_id = static_cast<std::uint8_t>(can_dev.node.integer_or("node_id", 127, config::Range::between(1, 127)));
-  const double bitrate = can_dev.node.number_or("bitrate", 1e6, config::Range::between(10e3, 1e6));
-  std::optional<int> tacho_first;
-  if (const auto tacho = airframe.root().optional_child("tacho")) {
-    tacho->expect_keys({"first_channel"});
-    tacho_first = static_cast<int>(tacho->integer("first_channel", config::Range::between(0, 63)));
-  }
+  hw.local_node_id = session.can_settings().node_id;
   for (const auto& m : airframe.motors()) {
-    hw.blades.push_back(static_cast<int>(m.node.integer_or("blades", 2, config::Range::between(1, 12))));
+    hw.blades.push_back(m.blades);
   }
-  if (can_dev.driver == "mock") {
-    sim::SimWorld* world = session.world();
-    if (world == nullptr) {
-      can_dev.node.fail("driver", "a simulated bench (every device mock/sim) for the mock CAN bus");
-    }
-    auto bus = std::make_unique<can::MockCanBus>(*world, bitrate);
-    for (std::size_t i = 0; i < airframe.motors().size(); ++i) {
-      const auto& m = airframe.motors()[i];
-      if (!m.mock) {
-        m.node.fail("mock", "a mock: block with the motor's ground truth (the bench's CAN bus is simulated)");
-      }
-      can::mock::MockEscOptions opt{.blades = hw.blades[i], .tacho_line = std::nullopt};
-      if (tacho_first) {
-        opt.tacho_line = sim::rig_input_line(*tacho_first + static_cast<int>(i));
-      }
-      hw.mock_escs.push_back(
-          std::make_unique<can::mock::MockEsc>(*world, *bus, m, can::mock::parse_mock_motor(*m.mock), opt));
-    }
-    hw.bus = std::move(bus);
-  } else if (can_dev.driver == "socketcan") {
-    auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
-    if (real == nullptr) {
-      can_dev.node.fail("driver", "mock on a simulated bench (socketcan needs real devices)");
-    }
-    auto bus = std::make_unique<can::SocketCanBus>(can_dev.node.string_or("interface", "can0"), real->clock());
-    auto* raw = bus.get();
-    hw.bus_pump = real->add_pump([raw](Duration max_wait) { raw->pump(max_wait); });
-    hw.bus = std::move(bus);
-  } else {
-    can_dev.node.fail("driver", "mock or socketcan");
-  }
+  session.set_airframe(airframe);
+  hw.bus = &session.can();
   hw.tachos.resize(airframe.motors().size());
-  if (tacho_first) {
-    open_tachometers(session, *tacho_first, hw);
+  if (const auto first = airframe.tacho_first_channel()) {
+    for (std::size_t k = 0; k < hw.tachos.size(); ++k) {
+      hw.tachos[k] = session.input_edges(*first + static_cast<int>(k), hw.tacho_capture);
+    }
+    hw.rig = session.opened_rig();
+    hw.rpm_source = "tachometer";
   }
   return hw;
 }
@@ -357,12 +289,9 @@ json fit_json(const FopdtFit& f, const std::string& source) {
 }
 
 // A plot of every step of one direction, normalized to its own levels, with the fitted model.
-json step_plot(const std::string& id, const std::string& title, const std::vector<StepData>& steps, const FopdtFit& f,
-               bool up, bool intervals) {
-  json data = {{"label", intervals ? "tachometer (per revolution)" : "ESC telemetry"},
-               {"x", json::array()},
-               {"y", json::array()},
-               {"style", "points"}};
+record::Plot step_plot(const std::string& id, const std::string& title, const std::vector<StepData>& steps,
+                       const FopdtFit& f, bool up, bool intervals) {
+  record::Series data{.label = intervals ? "tachometer (per revolution)" : "ESC telemetry", .style = "points"};
   double t_max = 0;
   for (std::size_t i = 0; i < steps.size() && i < f.levels.size(); ++i) {
     if (steps[i].up != up) {
@@ -374,34 +303,30 @@ json step_plot(const std::string& id, const std::string& title, const std::vecto
       continue;
     }
     for (const auto& s : steps[i].samples) {
-      data["x"].push_back(0.5 * (s.t_a + s.t_b) * 1e3);
-      data["y"].push_back((s.value - lv.y0) / span);
+      data.point(0.5 * (s.t_a + s.t_b) * 1e3, (s.value - lv.y0) / span);
       t_max = std::max(t_max, s.t_b);
     }
   }
   const double tau = up ? f.tau_up.value : f.tau_down.value;
-  json model = {{"label", "fitted model"}, {"x", json::array()}, {"y", json::array()}, {"style", "line"}};
+  record::Series model{.label = "fitted model", .style = "line"};
   const StepLevels unit{0.0, 1.0};
   const double t_end = std::min(t_max, f.dead_time.value + 8 * tau);
   for (int i = 0; i <= 200; ++i) {
     const double t = -0.05 * t_end + 1.05 * t_end * i / 200.0;
-    model["x"].push_back(t * 1e3);
-    model["y"].push_back(fopdt_point(unit, tau, f.dead_time.value, t));
+    model.point(t * 1e3, fopdt_point(unit, tau, f.dead_time.value, t));
   }
-  return {{"id", id},
-          {"title", title},
-          {"kind", "line"},
-          {"x_label", "time since command on the wire (ms)"},
-          {"y_label", "fraction of the step"},
-          {"series", json::array({data, model})},
-          {"markers", json::array({json{{"label", "dead time"}, {"x", f.dead_time.value * 1e3}}})}};
+  return record::Plot(id, title, record::Plot::Kind::line, "time since command on the wire (ms)",
+                      "fraction of the step")
+      .add(std::move(data))
+      .add(std::move(model))
+      .marker("dead time", f.dead_time.value * 1e3);
 }
 
 }  // namespace
 
-record::Record run_commission(Session& session, const config::Airframe& airframe) {
+record::Record run(Session& session, const config::Airframe& airframe) {
   CommissionHardware hw = open_hardware(session, airframe);
-  return run_commission(session, airframe, hw);
+  return run(session, airframe, hw);
 }
 
 calibration::ImportResult store_results(calibration::Store& store, record::Record& record) {
@@ -409,8 +334,9 @@ calibration::ImportResult store_results(calibration::Store& store, record::Recor
   return store.import_record(record.to_json());
 }
 
-record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw) {
+record::Record run(Session& session, const config::Airframe& airframe, CommissionHardware& hw) {
   const StepPlan plan = load_step_plan(airframe);
+  procedures::conditions::ConditionsScope conditions(session, "commission");
   record::Record rec(kProcedureName, kProcedureVersion, session.provenance());
   rec.provenance().backends["can"] = hw.bus->name();
   rec.subject() = {"airframe", airframe.model(), airframe.name()};
@@ -437,7 +363,7 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
     rec.provenance().rig_serial = id.serial;
     rec.provenance().rig_firmware = id.firmware;
   }
-  json plots = json::array();
+  std::vector<record::Plot> plots;
   Controller ctl(session, airframe, hw);
   if (hw.rpm_source != "tachometer") {
     rec.note("no tachometer: dead time is measured from ESC telemetry and includes its delivery delay");
@@ -532,19 +458,19 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
                      .uncertainty = e->sigma * 1e3,
                      .description =
                          fmt::format("{} of motor {} ({})", name, motor.serial, mj["rpm_source"].get<std::string>())});
-        json cal = {{"kind", "actuator_unit"},
-                    {"key", motor.serial},
-                    {"model", airframe.model()},
-                    {"airframe", airframe.name()},
-                    {"position", motor.position},
-                    {"esc_node_id", motor.esc_node_id},
-                    {"quantity", name},
-                    {"value", e->value * 1e3},
-                    {"unit", "ms"},
-                    {"uncertainty", e->sigma * 1e3},
-                    {"ci95_low", e->ci95_low() * 1e3},
-                    {"ci95_high", e->ci95_high() * 1e3}};
-        results["calibration"].push_back(cal);
+        results["calibration"].push_back(record::CalibrationValue{.kind = "actuator_unit",
+                                                                  .key = motor.serial,
+                                                                  .model = airframe.model(),
+                                                                  .airframe = airframe.name(),
+                                                                  .position = motor.position,
+                                                                  .esc_node_id = motor.esc_node_id,
+                                                                  .quantity = name,
+                                                                  .value = e->value * 1e3,
+                                                                  .unit = "ms",
+                                                                  .uncertainty = e->sigma * 1e3,
+                                                                  .ci95_low = e->ci95_low() * 1e3,
+                                                                  .ci95_high = e->ci95_high() * 1e3}
+                                              .to_json());
       }
       rec.measure({.name = fmt::format("{}.fit_residual_rpm", motor.position),
                    .value = primary.residual_rms,
@@ -566,7 +492,9 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
   }
   ctl.hold_zero();
   rec.results() = results;
-  rec.raw()["plots"] = plots;
+  for (const auto& plot : plots) {
+    rec.add_plot(plot);
+  }
   rec.raw()["can"] = {{"commands_sent", ctl.link().commands_sent()},
                       {"status_transfers", ctl.link().counters().transfers},
                       {"crc_errors", ctl.link().counters().crc_errors},
@@ -575,8 +503,9 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
   if (session.runtime().stop_requested()) {
     rec.set_aborted("stopped by the operator; zero throttle commanded");
   }
-  rec.set_times(started, session.runtime().wall_clock().utc_iso());
+  conditions.finish(rec, session.runtime().now());
+  session.finish(rec, started);
   return rec;
 }
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

@@ -18,26 +18,22 @@
 #include "core/config/airframe.hpp"
 #include "core/record/record.hpp"
 #include "drivers/can/can_bus.hpp"
-#include "drivers/can/mock/mock_esc.hpp"
 #include "drivers/edges/edge.hpp"
 #include "session/session.hpp"
 #include "rig/host/rig_device.hpp"
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 inline constexpr const char* kProcedureName = "commission";
 inline constexpr const char* kProcedureVersion = "1.0";
 
-/// The CAN side of the bench: the bus, the simulated ESCs behind a mock bus (ground truth for
-/// tests), and each motor's tachometer edge input (null without one).
+/// The session's devices as commissioning uses them: the bus, and each motor's tachometer edge
+/// input (null without one).
 struct CommissionHardware {
   /// The rig whose inputs capture the tachometer edges (benches with a `rig:`), kept in sync for
-  /// the whole run; declared first so that the edge sources reading it go before it.
-  std::unique_ptr<rig::host::RigDevice> rig;
-  std::unique_ptr<can::CanBus> bus;
-  /// A real bus's I/O, pumped by the runtime while the bus is open (declared after it: goes first).
-  RealRuntime::PumpRegistration bus_pump;
-  std::vector<std::unique_ptr<can::mock::MockEsc>> mock_escs;
+  /// the whole run; null without one.
+  rig::host::RigDevice* rig = nullptr;
+  can::CanBus* bus = nullptr;
   std::vector<std::unique_ptr<drivers::HostEdgeSource>> tachos;
   std::vector<int> blades;
   std::uint8_t local_node_id = 127;
@@ -47,20 +43,19 @@ struct CommissionHardware {
   std::string tacho_capture;
 };
 
-/// Opens the bench's `can:` device (driver mock or socketcan; keys interface, node_id, bitrate)
-/// and, on a mock bus, one simulated ESC per motor from its `mock:` block. The airframe's
-/// `tacho: {first_channel: N}` puts motor k's photodiode on rig input N + k: on a bench with a
-/// `rig:` the rig is opened, synced, and its inputs N..N+k capture the edges; a simulated bench
-/// without one captures them on the canonical clock directly. Bad input raises
-/// ConfigError/BadInput before any motor turns.
+/// Opens the session's `can:` bus with the airframe on it (on a simulated bench, one simulated ESC
+/// per motor from its `mock:` block). The airframe's `tacho: {first_channel: N}` puts motor k's
+/// photodiode on rig input N + k: on a bench with a `rig:` the rig is opened, synced, and its
+/// inputs N..N+k capture the edges; a simulated bench without one captures them on the canonical
+/// clock directly. Bad input raises ConfigError/BadInput before any motor turns.
 CommissionHardware open_hardware(Session& session, const config::Airframe& airframe);
 
 /// Runs the commissioning of `airframe`. The caller has obtained the operator's confirmation.
-record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw);
-record::Record run_commission(Session& session, const config::Airframe& airframe);
+record::Record run(Session& session, const config::Airframe& airframe, CommissionHardware& hw);
+record::Record run(Session& session, const config::Airframe& airframe);
 
 /// Adds `results.moved_since_last` (units whose values moved past the store's drift tolerance since
 /// their last commissioning), then imports the record's per-unit values. Returns what was imported.
 calibration::ImportResult store_results(calibration::Store& store, record::Record& record);
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

@@ -9,7 +9,7 @@
 
 #include "core/errors.hpp"
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 namespace {
 
@@ -270,4 +270,4 @@ NaiveEstimate naive_rise_time(const std::vector<StepData>& steps) {
   return {median(up), median(down)};
 }
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

@@ -16,7 +16,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 struct StepSample {
   double t_a = 0;    ///< seconds since the step's command; interval start (== t_b for a point)
@@ -79,4 +79,4 @@ struct NaiveEstimate {
 };
 NaiveEstimate naive_rise_time(const std::vector<StepData>& steps);
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

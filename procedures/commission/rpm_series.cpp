@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 std::vector<RpmPoint> first_of_each_hold(const std::vector<RpmPoint>& telemetry) {
   std::vector<RpmPoint> out;
@@ -70,4 +70,4 @@ StepData cut_step(const std::vector<RpmInterval>& intervals, HostTime command, H
   return st;
 }
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

@@ -13,7 +13,7 @@
 #include "drivers/edges/edge.hpp"
 #include "procedures/commission/fopdt_fit.hpp"
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 struct RpmPoint {
   HostTime t;
@@ -43,4 +43,4 @@ StepData cut_step(const std::vector<RpmPoint>& points, HostTime command, HostTim
 StepData cut_step(const std::vector<RpmInterval>& intervals, HostTime command, HostTime window_start,
                   HostTime window_end, bool up);
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

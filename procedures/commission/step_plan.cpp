@@ -4,7 +4,7 @@
 
 #include <fmt/format.h>
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 using config::Range;
 
@@ -58,4 +58,4 @@ StepPlan load_step_plan(const config::Airframe& airframe) {
   return plan;
 }
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

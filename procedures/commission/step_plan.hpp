@@ -13,7 +13,7 @@
 #include "core/config/airframe.hpp"
 #include "core/time/duration.hpp"
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 struct StepPlan {
   std::vector<double> operating_points;
@@ -29,4 +29,4 @@ struct StepPlan {
 
 StepPlan load_step_plan(const config::Airframe& airframe);
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

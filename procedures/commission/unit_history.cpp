@@ -5,7 +5,7 @@
 
 #include "core/errors.hpp"
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 nlohmann::json moved_since_last(calibration::Store& store, const nlohmann::json& calibration,
                                 const calibration::DriftTolerance& tolerance) {
@@ -46,4 +46,4 @@ nlohmann::json moved_since_last(calibration::Store& store, const nlohmann::json&
   return moved;
 }
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

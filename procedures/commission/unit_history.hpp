@@ -8,11 +8,11 @@
 
 #include "calibration/store.hpp"
 
-namespace timerig::commission {
+namespace timerig::procedures::commission {
 
 /// `calibration` is the record's results.calibration array. Returns one entry per moved value:
 /// {key, position, quantity, value, previous, relative, previous_record_id}.
 nlohmann::json moved_since_last(calibration::Store& store, const nlohmann::json& calibration,
                                 const calibration::DriftTolerance& tolerance = {});
 
-}  // namespace timerig::commission
+}  // namespace timerig::procedures::commission

@@ -7,7 +7,7 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
-namespace timerig::conditions {
+namespace timerig::procedures::conditions {
 
 EnduranceConfig EnduranceConfig::parse(const std::optional<config::ConfigNode>& node) {
   EnduranceConfig c;
@@ -114,8 +114,9 @@ void EnduranceWindows::apply_to(record::Record& rec, const EnduranceVerdict& v) 
                .limits = {.high = config_.max_memory_growth},
                .description = "memory of the last window over the first (streaming histograms stay flat)"});
   nlohmann::json windows = nlohmann::json::array();
-  nlohmann::json t = nlohmann::json::array(), p50 = nlohmann::json::array(), p99 = nlohmann::json::array(),
-                 mem = nlohmann::json::array();
+  record::Series p99{.label = "p99", .style = "line"};
+  record::Series p50{.label = "p50", .style = "line"};
+  record::Series mem{.label = "memory", .style = "step"};
   for (const auto& w : windows_) {
     nlohmann::json wj = {
         {"index", w.index},   {"start_s", w.start_s}, {"end_s", w.end_s},   {"n", w.n},
@@ -124,10 +125,10 @@ void EnduranceWindows::apply_to(record::Record& rec, const EnduranceVerdict& v) 
       wj["rss_kb"] = *w.rss_kb;
     }
     windows.push_back(wj);
-    t.push_back((w.start_s + w.end_s) / 2);
-    p50.push_back(w.p50_us);
-    p99.push_back(w.p99_us);
-    mem.push_back(w.rss_kb ? static_cast<double>(*w.rss_kb) : static_cast<double>(w.histogram_bytes) / 1024.0);
+    const double t = (w.start_s + w.end_s) / 2;
+    p50.point(t, w.p50_us);
+    p99.point(t, w.p99_us);
+    mem.point(t, w.rss_kb ? static_cast<double>(*w.rss_kb) : static_cast<double>(w.histogram_bytes) / 1024.0);
   }
   rec.results()["endurance"] = {{"window_s", to_seconds(config_.window)},
                                 {"windows", windows},
@@ -141,26 +142,17 @@ void EnduranceWindows::apply_to(record::Record& rec, const EnduranceVerdict& v) 
                                 {"creeping", v.creeping},
                                 {"memory_growth", v.memory_growth},
                                 {"memory_flat", v.memory_flat}};
-  auto& plots = rec.raw()["plots"];
-  if (!plots.is_array()) {
-    plots = nlohmann::json::array();
-  }
-  plots.push_back(
-      {{"id", "endurance-windowed-p99"},
-       {"title", fmt::format("Windowed latency over the endurance run ({:g} s windows)", to_seconds(config_.window))},
-       {"kind", "line"},
-       {"x_label", "time (s)"},
-       {"y_label", "latency (us)"},
-       {"series", nlohmann::json::array({{{"label", "p99"}, {"x", t}, {"y", p99}, {"style", "line"}},
-                                         {{"label", "p50"}, {"x", t}, {"y", p50}, {"style", "line"}}})}});
+  rec.add_plot(record::Plot("endurance-windowed-p99",
+                            fmt::format("Windowed latency over the endurance run ({:g} s windows)",
+                                        to_seconds(config_.window)),
+                            record::Plot::Kind::line, "time (s)", "latency (us)")
+                   .add(std::move(p99))
+                   .add(std::move(p50)));
   const bool rss = !windows_.empty() && windows_.front().rss_kb.has_value();
-  plots.push_back(
-      {{"id", "endurance-memory"},
-       {"title", rss ? "Process resident memory per window" : "Streaming histogram memory per window"},
-       {"kind", "line"},
-       {"x_label", "time (s)"},
-       {"y_label", "memory (KiB)"},
-       {"series", nlohmann::json::array({{{"label", "memory"}, {"x", t}, {"y", mem}, {"style", "step"}}})}});
+  rec.add_plot(record::Plot("endurance-memory",
+                            rss ? "Process resident memory per window" : "Streaming histogram memory per window",
+                            record::Plot::Kind::line, "time (s)", "memory (KiB)")
+                   .add(std::move(mem)));
 }
 
-}  // namespace timerig::conditions
+}  // namespace timerig::procedures::conditions

@@ -17,7 +17,7 @@
 #include "core/time/timestamp.hpp"
 #include "procedures/conditions/mann_kendall.hpp"
 
-namespace timerig::conditions {
+namespace timerig::procedures::conditions {
 
 struct EnduranceConfig {
   Duration window = seconds(60);
@@ -83,4 +83,4 @@ class EnduranceWindows {
   std::vector<WindowSummary> windows_;
 };
 
-}  // namespace timerig::conditions
+}  // namespace timerig::procedures::conditions

@@ -1,5 +1,6 @@
 #include "procedures/conditions/load_generators.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -11,7 +12,7 @@
 
 #include "core/errors.hpp"
 
-namespace timerig::conditions {
+namespace timerig::procedures::conditions {
 
 std::string LoadSpec::describe() const {
   std::vector<std::string> parts;
@@ -20,6 +21,26 @@ std::string LoadSpec::describe() const {
   if (io_mb_s > 0) parts.push_back(fmt::format("{} MB/s io", io_mb_s));
   if (mock) parts.push_back(fmt::format("mock traffic {} Hz of {}", mock->traffic_hz, mock->service->describe()));
   return parts.empty() ? "no load" : fmt::format("{}", fmt::join(parts, ", "));
+}
+
+nlohmann::json LoadSpec::to_json() const {
+  nlohmann::json j = {{"cpu_threads", cpu_threads}, {"memory_mb", memory_mb}, {"io_mb_s", io_mb_s}};
+  if (io_mb_s > 0) {
+    j["io_dir"] = io_dir;
+  }
+  if (mock) {
+    j["mock"] = {{"traffic_hz", mock->traffic_hz}, {"service", mock->service->describe()}};
+  }
+  return j;
+}
+
+nlohmann::json LoadGenerators::achieved_json() const {
+  const double s = std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
+  return {{"duration_s", s},
+          {"threads", threads_.size()},
+          {"cpu_iterations_per_s", static_cast<double>(cpu_iterations_.load()) / s},
+          {"memory_mb_rewritten_per_s", static_cast<double>(memory_touched_.load()) / (1024.0 * 1024.0) / s},
+          {"io_mb_written_per_s", static_cast<double>(io_written_.load()) / (1024.0 * 1024.0) / s}};
 }
 
 LoadSpec parse_load(const config::Bench& bench) {
@@ -111,4 +132,4 @@ LoadGenerators::~LoadGenerators() {
   }
 }
 
-}  // namespace timerig::conditions
+}  // namespace timerig::procedures::conditions

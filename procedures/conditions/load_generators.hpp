@@ -15,6 +15,7 @@
 // mocked run shows the queueing a loaded host would.
 
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
@@ -22,9 +23,11 @@
 #include <vector>
 
 #include "core/config/bench.hpp"
+#include <nlohmann/json.hpp>
+
 #include "core/stats/distribution.hpp"
 
-namespace timerig::conditions {
+namespace timerig::procedures::conditions {
 
 struct MockTraffic {
   double traffic_hz = 0;
@@ -39,6 +42,10 @@ struct LoadSpec {
   std::optional<MockTraffic> mock;
 
   [[nodiscard]] bool empty() const { return cpu_threads == 0 && memory_mb == 0 && io_mb_s == 0 && !mock; }
+  /// Stressors for a real host (mock traffic aside).
+  [[nodiscard]] bool has_real_load() const { return cpu_threads > 0 || memory_mb > 0 || io_mb_s > 0; }
+  /// The settings, for a record's `results.load.settings`.
+  [[nodiscard]] nlohmann::json to_json() const;
   /// One line for records and logs: "2 cpu threads, 256 MB memory, 20 MB/s io".
   [[nodiscard]] std::string describe() const;
 };
@@ -59,6 +66,9 @@ class LoadGenerators {
   [[nodiscard]] std::uint64_t cpu_iterations() const { return cpu_iterations_; }
   [[nodiscard]] std::uint64_t memory_bytes_touched() const { return memory_touched_; }
   [[nodiscard]] std::uint64_t io_bytes_written() const { return io_written_; }
+  /// What the stressors achieved since they started, per second of host time: the evidence that
+  /// the run was loaded (`results.load.achieved`).
+  [[nodiscard]] nlohmann::json achieved_json() const;
 
  private:
   std::atomic<bool> stop_{false};
@@ -67,6 +77,7 @@ class LoadGenerators {
   std::atomic<std::uint64_t> io_written_{0};
   std::vector<std::thread> threads_;
   std::string io_file_;
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 
-}  // namespace timerig::conditions
+}  // namespace timerig::procedures::conditions

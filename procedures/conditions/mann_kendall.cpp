@@ -7,7 +7,7 @@
 #include "core/stats/latency_histogram.hpp"
 #include "core/stats/normal_quantile.hpp"
 
-namespace timerig::conditions {
+namespace timerig::procedures::conditions {
 
 TrendTest mann_kendall(const std::vector<double>& x) {
   TrendTest t;
@@ -44,4 +44,4 @@ TrendTest mann_kendall(const std::vector<double>& x) {
   return t;
 }
 
-}  // namespace timerig::conditions
+}  // namespace timerig::procedures::conditions

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace timerig::conditions {
+namespace timerig::procedures::conditions {
 
 struct TrendTest {
   std::size_t n = 0;
@@ -20,4 +20,4 @@ struct TrendTest {
 /// Needs at least 4 values for a meaningful test; fewer give p_value 1.
 TrendTest mann_kendall(const std::vector<double>& values);
 
-}  // namespace timerig::conditions
+}  // namespace timerig::procedures::conditions

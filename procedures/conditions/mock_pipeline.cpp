@@ -4,7 +4,7 @@
 
 #include "core/errors.hpp"
 
-namespace timerig::conditions {
+namespace timerig::procedures::conditions {
 
 namespace {
 PipelineStage parse_stage(const config::ConfigNode& node, bool allow_leak) {
@@ -132,4 +132,4 @@ void MockLatencyPipeline::traffic_next() {
   world_.scheduler().schedule_after(from_seconds(gap_s), [this] { traffic_next(); });
 }
 
-}  // namespace timerig::conditions
+}  // namespace timerig::procedures::conditions

@@ -24,7 +24,7 @@
 #include "core/stats/distribution.hpp"
 #include "procedures/conditions/load_generators.hpp"
 
-namespace timerig::conditions {
+namespace timerig::procedures::conditions {
 
 struct PipelineStage {
   std::string name;
@@ -86,4 +86,4 @@ class MockLatencyPipeline {
   std::uint64_t traffic_messages_ = 0;
 };
 
-}  // namespace timerig::conditions
+}  // namespace timerig::procedures::conditions

@@ -3,23 +3,19 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
-#include "drivers/camera/camera_factory.hpp"
 
-namespace timerig::live {
+namespace timerig::procedures::live_adapters {
 
-CameraLatencyFeed::CameraLatencyFeed(const config::Bench& bench, RealRuntime& runtime, Sink sink)
-    : runtime_(runtime), sink_(std::move(sink)) {
-  if (!bench.has("camera")) {
-    throw BadInput(bench.file() + ": the bench has no camera: section to take frame latencies from");
+std::optional<double> software_trigger_rate(const drivers::camera::CameraSettings& settings) {
+  if (settings.trigger && settings.trigger->source == drivers::camera::TriggerSource::software) {
+    return settings.fps.value_or(20.0);
   }
-  const auto& section = bench.device("camera");
-  if (config::is_simulated_driver(section.driver)) {
-    section.node.fail("driver", "a real camera driver (v4l2, aravis, libcamera) on a bench with real devices");
-  }
-  camera_ = drivers::camera::make_frame_source(bench, runtime);
-  if (section.node.string_or("trigger", "free_run") == "software") {
-    trigger_hz_ = section.node.number_or("fps", 20.0, config::Range::positive());
-  }
+  return std::nullopt;
+}
+
+CameraLatencyFeed::CameraLatencyFeed(drivers::camera::FrameSource& camera, Runtime& runtime,
+                                     std::optional<double> software_trigger_hz, Sink sink)
+    : runtime_(runtime), camera_(&camera), sink_(std::move(sink)), trigger_hz_(software_trigger_hz) {
   camera_->start();
   next_trigger_ = runtime.now();
   pump_ = runtime.add_pump([this](Duration max_wait) {
@@ -44,7 +40,7 @@ void CameraLatencyFeed::stop() {
   }
 }
 
-void CameraLatencyFeed::pump(Duration max_wait) {
+void CameraLatencyFeed::pump(Duration /*max_wait*/) {
   if (trigger_hz_ && !(runtime_.now() < next_trigger_)) {
     camera_->software_trigger();
     next_trigger_ += from_seconds(1.0 / *trigger_hz_);
@@ -52,7 +48,7 @@ void CameraLatencyFeed::pump(Duration max_wait) {
       next_trigger_ = runtime_.now();  // a stall skips the missed triggers instead of bursting them
     }
   }
-  camera_->pump(max_wait);
+  // The session pumps the camera's own I/O (before this pump: it was registered first).
   for (auto& frame : camera_->take_frames()) {
     ++frames_;
     FrameLatency f;
@@ -68,4 +64,4 @@ void CameraLatencyFeed::pump(Duration max_wait) {
   }
 }
 
-}  // namespace timerig::live
+}  // namespace timerig::procedures::live_adapters

@@ -1,20 +1,21 @@
 #pragma once
 // The bench camera as a live adapter on a real bench: every frame's latency is its host arrival
 // minus its canonical driver stamp (the kernel's or the transport's stamp moved onto the host
-// clock), published at its arrival. The camera is opened through the camera factory (v4l2, aravis,
-// libcamera) and pumped by the RealRuntime while the procedure waits; under `trigger: software`
-// the feed triggers it at the camera's `fps` (20 Hz when not given).
+// clock), published at its arrival. The camera is the session's (whose I/O the session pumps while
+// the procedure waits); the feed takes its frames from a pump of its own, and under a software
+// trigger triggers it at `software_trigger_hz`.
 
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
-#include "core/config/bench.hpp"
 #include "core/runtime/runtime.hpp"
+#include "drivers/camera/camera_registry.hpp"
 #include "drivers/camera/frame_source.hpp"
 
-namespace timerig::live {
+namespace timerig::procedures::live_adapters {
 
 struct FrameLatency {
   std::uint64_t frame_id = 0;
@@ -22,13 +23,17 @@ struct FrameLatency {
   Duration latency;  ///< arrival - driver stamp
 };
 
+/// Under `trigger: software` a live adapter triggers the camera at its `fps` (20 Hz when not given).
+std::optional<double> software_trigger_rate(const drivers::camera::CameraSettings& settings);
+
 class CameraLatencyFeed {
  public:
   using Sink = std::function<void(const FrameLatency&)>;
 
-  /// Opens and starts the bench's camera; frames reach `sink` from inside the runtime's waits.
-  /// Throws BadInput for a bench without a camera (or a mock one), DeviceError when it cannot open.
-  CameraLatencyFeed(const config::Bench& bench, RealRuntime& runtime, Sink sink);
+  /// Starts `camera`; frames reach `sink` from inside the runtime's waits. With
+  /// `software_trigger_hz` the feed fires the camera's software trigger at that rate.
+  CameraLatencyFeed(drivers::camera::FrameSource& camera, Runtime& runtime, std::optional<double> software_trigger_hz,
+                    Sink sink);
   ~CameraLatencyFeed();
   CameraLatencyFeed(const CameraLatencyFeed&) = delete;
   CameraLatencyFeed& operator=(const CameraLatencyFeed&) = delete;
@@ -47,15 +52,15 @@ class CameraLatencyFeed {
  private:
   void pump(Duration max_wait);
 
-  RealRuntime& runtime_;
-  std::unique_ptr<drivers::camera::FrameSource> camera_;
+  Runtime& runtime_;
+  drivers::camera::FrameSource* camera_;
   Sink sink_;
   std::optional<double> trigger_hz_;
   HostTime next_trigger_;
   bool running_ = true;
   std::uint64_t frames_ = 0;
   std::uint64_t unstamped_ = 0;
-  RealRuntime::PumpRegistration pump_;  // declared last: removed before anything it touches
+  Runtime::PumpRegistration pump_;  // declared last: removed before anything it touches
 };
 
-}  // namespace timerig::live
+}  // namespace timerig::procedures::live_adapters

@@ -2,12 +2,12 @@
 
 #include <cmath>
 
-namespace timerig::live {
+namespace timerig::procedures::live_adapters {
 
 Duration exchange_offset(const rig::SyncExchange& x) { return x.t2.since_epoch() - x.t1.since_epoch() - x.rtt() / 2; }
 
 namespace {
-double excess(const monitor::SyncReading& r) { return std::abs(r.residual_us) - r.allowance_us.value_or(0.0); }
+double excess(const procedures::monitor::SyncReading& r) { return std::abs(r.residual_us) - r.allowance_us.value_or(0.0); }
 }  // namespace
 
 RigSyncProbe::RigSyncProbe(rig::host::RigSync& sync, ExchangeSink on_exchange) {
@@ -21,7 +21,7 @@ RigSyncProbe::RigSyncProbe(rig::host::RigSync& sync, ExchangeSink on_exchange) {
     if (state->prediction && !state->prediction->empty) {
       const auto& before = *state->prediction;
       const HostTime mid = x.midpoint();
-      monitor::SyncReading r;
+      procedures::monitor::SyncReading r;
       r.residual_us = to_microseconds(exchange_offset(x) - before.model.offset_at(mid));
       // The prediction's sigma at the exchange: the estimate's own, or its model's grown to `mid`.
       r.uncertainty_us =
@@ -39,12 +39,12 @@ RigSyncProbe::RigSyncProbe(rig::host::RigSync& sync, ExchangeSink on_exchange) {
   });
 }
 
-monitor::SyncProbe RigSyncProbe::probe() {
-  return [state = state_]() -> std::optional<monitor::SyncReading> {
+procedures::monitor::SyncProbe RigSyncProbe::probe() {
+  return [state = state_]() -> std::optional<procedures::monitor::SyncReading> {
     auto r = state->worst_since_probe;
     state->worst_since_probe.reset();
     return r;
   };
 }
 
-}  // namespace timerig::live
+}  // namespace timerig::procedures::live_adapters

@@ -15,7 +15,7 @@
 #include "procedures/monitor/health_monitor.hpp"
 #include "rig/host/rig_sync.hpp"
 
-namespace timerig::live {
+namespace timerig::procedures::live_adapters {
 
 class RigSyncProbe {
  public:
@@ -27,17 +27,17 @@ class RigSyncProbe {
 
   /// The monitor's probe: the worst reading (largest residual beyond its allowance) since the last
   /// call, or nothing when no checked exchange came back since then.
-  [[nodiscard]] monitor::SyncProbe probe();
+  [[nodiscard]] procedures::monitor::SyncProbe probe();
 
   [[nodiscard]] std::uint64_t exchanges() const { return state_->exchanges; }
-  [[nodiscard]] std::optional<monitor::SyncReading> latest() const { return state_->latest; }
+  [[nodiscard]] std::optional<procedures::monitor::SyncReading> latest() const { return state_->latest; }
 
  private:
   struct State {
     std::optional<rig::SyncEstimate> prediction;  ///< the estimate after the previous exchange
     std::optional<Duration> min_rtt;
-    std::optional<monitor::SyncReading> latest;
-    std::optional<monitor::SyncReading> worst_since_probe;
+    std::optional<procedures::monitor::SyncReading> latest;
+    std::optional<procedures::monitor::SyncReading> worst_since_probe;
     std::uint64_t exchanges = 0;
   };
   std::shared_ptr<State> state_ = std::make_shared<State>();
@@ -46,4 +46,4 @@ class RigSyncProbe {
 /// The offset sample of one exchange, rig - host: T2 - (T1 + half the link round trip).
 Duration exchange_offset(const rig::SyncExchange& x);
 
-}  // namespace timerig::live
+}  // namespace timerig::procedures::live_adapters

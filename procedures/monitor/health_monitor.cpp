@@ -6,7 +6,7 @@
 
 #include "procedures/conditions/mann_kendall.hpp"
 
-namespace timerig::monitor {
+namespace timerig::procedures::monitor {
 
 MonitorConfig MonitorConfig::parse(const std::optional<config::ConfigNode>& node) {
   MonitorConfig c;
@@ -128,7 +128,7 @@ std::vector<AdapterHealth> HealthMonitor::tick(HostTime now) {
         const bool outside =
             h.sync->converged && h.sync->uncertainty_us > 0 &&
             std::abs(h.sync->residual_us) > config_.residual_sigmas * h.sync->uncertainty_us + allowance;
-        const auto trend = conditions::mann_kendall({a.residuals.begin(), a.residuals.end()});
+        const auto trend = procedures::conditions::mann_kendall({a.residuals.begin(), a.residuals.end()});
         const bool growing = a.residuals.size() >= config_.residual_trend_points && trend.p_value < 0.01 && trend.s > 0;
         if (outside) {
           h.alarms.push_back(fmt::format(
@@ -147,4 +147,4 @@ std::vector<AdapterHealth> HealthMonitor::tick(HostTime now) {
   return out;
 }
 
-}  // namespace timerig::monitor
+}  // namespace timerig::procedures::monitor

@@ -22,7 +22,7 @@
 #include "core/stats/latency_histogram.hpp"
 #include "core/time/timestamp.hpp"
 
-namespace timerig::monitor {
+namespace timerig::procedures::monitor {
 
 struct MonitorConfig {
   Duration window = seconds(10);
@@ -101,4 +101,4 @@ class HealthMonitor {
   std::uint64_t alarms_raised_ = 0;
 };
 
-}  // namespace timerig::monitor
+}  // namespace timerig::procedures::monitor

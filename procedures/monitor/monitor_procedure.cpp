@@ -6,11 +6,11 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "procedures/conditions/conditions.hpp"
 #include "procedures/conditions/mock_pipeline.hpp"
 #include "procedures/live_adapters/camera_latency_feed.hpp"
 #include "procedures/live_adapters/rig_sync_probe.hpp"
 #include "rig/host/rig_device.hpp"
-#include "rig/sync/make_estimator.hpp"
 
 namespace timerig::procedures::monitor {
 
@@ -22,7 +22,7 @@ constexpr Duration kSyncStaleAfter = seconds(3);
 }  // namespace
 
 Result run(Session& session, const Options& options) {
-  namespace hm = timerig::monitor;
+  namespace hm = timerig::procedures::monitor;
   const auto& bench = session.bench();
   const Duration duration = options.duration;
   const auto say = [&options](const std::string& line) {
@@ -35,43 +35,52 @@ Result run(Session& session, const Options& options) {
     settings = procs->optional_child("monitor");
   }
   auto config = hm::MonitorConfig::parse(settings);
+  // Under `loaded` (a real bench) the host is loaded for as long as the monitor runs.
+  procedures::conditions::ConditionsScope conditions(session, "monitor");
   if (options.budget_ms) {
     config.budget_p99_ms = options.budget_ms;
   }
   auto& rt = session.runtime();
-  auto* real = dynamic_cast<RealRuntime*>(&rt);
   // Declared before the rig: the rig's sync observers feed it until the rig is gone.
   std::optional<hm::HealthMonitor> health_slot;
   // The rig says hello before the clock starts, so the first second is not spent connecting.
-  std::unique_ptr<rig::host::RigDevice> rig;
-  if (bench.has("rig")) {
-    rig = rig::host::open_rig(bench, rt, rig::make_clock_sync_estimator("robust"));
-  }
+  rig::host::RigDevice* rig = bench.has("rig") ? &session.rig() : nullptr;
+  // The rig's sync observers below feed this run's locals: the sync stops however the run ends
+  // (the session keeps the rig).
+  struct StopSync {
+    rig::host::RigDevice* rig;
+    ~StopSync() {
+      if (rig != nullptr) {
+        rig->sync().stop();
+      }
+    }
+  } stop_sync{rig};
   const HostTime start = rt.now();
   auto& health = health_slot.emplace(config, start);
   std::vector<std::string> names;
-  std::unique_ptr<conditions::MockLatencyPipeline> pipeline;
-  std::unique_ptr<live::CameraLatencyFeed> camera;
+  std::unique_ptr<procedures::conditions::MockLatencyPipeline> pipeline;
+  std::unique_ptr<procedures::live_adapters::CameraLatencyFeed> camera;
   if (session.world() != nullptr) {
     // The mock pipeline is the simulated bench's publishing adapter.
     const std::size_t index = health.add_adapter("pipeline");
     names.emplace_back("pipeline");
-    pipeline = std::make_unique<conditions::MockLatencyPipeline>(
-        *session.world(), conditions::pipeline_from_bench(bench), std::nullopt,
-        [&health, index](const conditions::Delivery& d) { health.observe(index, d.published, d.published - d.measured); });
+    pipeline = std::make_unique<procedures::conditions::MockLatencyPipeline>(
+        *session.world(), procedures::conditions::pipeline_from_bench(bench), std::nullopt,
+        [&health, index](const procedures::conditions::Delivery& d) { health.observe(index, d.published, d.published - d.measured); });
     pipeline->run_until(sim::to_sim(start + duration));
-  } else if (bench.has("camera") && real != nullptr) {
+  } else if (bench.has("camera")) {
     const std::size_t index = health.add_adapter("camera");
     names.emplace_back("camera");
-    camera = std::make_unique<live::CameraLatencyFeed>(
-        bench, *real, [&health, index](const live::FrameLatency& f) { health.observe(index, f.arrival, f.latency); });
+    camera = std::make_unique<procedures::live_adapters::CameraLatencyFeed>(
+        session.camera(), rt, procedures::live_adapters::software_trigger_rate(session.camera_settings()),
+        [&health, index](const procedures::live_adapters::FrameLatency& f) { health.observe(index, f.arrival, f.latency); });
   }
-  std::unique_ptr<live::RigSyncProbe> sync_probe;
+  std::unique_ptr<procedures::live_adapters::RigSyncProbe> sync_probe;
   if (rig) {
     // Its window holds the exchanges' round trips; its staleness is the time since the last reply.
     const std::size_t index = health.add_adapter(
         "rig-sync", nullptr, hm::AdapterOptions{.checks_budget = false, .stale_after = kSyncStaleAfter});
-    sync_probe = std::make_unique<live::RigSyncProbe>(
+    sync_probe = std::make_unique<procedures::live_adapters::RigSyncProbe>(
         rig->sync(), [&health, index](HostTime t4, Duration rtt) { health.observe(index, t4, rtt); });
     health.set_sync_probe(index, sync_probe->probe());
     names.emplace_back("rig-sync");

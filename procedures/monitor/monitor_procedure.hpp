@@ -19,7 +19,7 @@ struct Options {
   /// p99 budget the watchdog compares against (else the bench's `procedures.monitor.budget_p99_ms`).
   std::optional<double> budget_ms;
   /// Every adapter's health, once a second.
-  std::function<void(const timerig::monitor::AdapterHealth&)> on_health;
+  std::function<void(const timerig::procedures::monitor::AdapterHealth&)> on_health;
   /// What is being monitored and how it ended, one line each (nothing when unset).
   std::function<void(const std::string&)> say;
 };

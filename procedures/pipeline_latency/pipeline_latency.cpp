@@ -10,34 +10,15 @@
 #include "procedures/conditions/mock_pipeline.hpp"
 #include "procedures/live_adapters/camera_latency_feed.hpp"
 
-namespace timerig::procedures {
+namespace timerig::procedures::pipeline_latency {
 
 namespace {
-nlohmann::json histogram_plot(const stats::LatencyHistogram& h) {
-  // Re-bin the log-linear buckets onto ~120 linear bars between p0.01 and max for the picture.
-  const double lo = h.quantile_ns(0.0001);
-  const double hi = static_cast<double>(h.max_ns());
-  const double width = std::max(1.0, (hi - lo) / 120.0);
-  std::vector<double> counts(121, 0.0);
-  for (const auto& b : h.buckets_json()) {
-    const double centre = b[0].get<double>() + b[1].get<double>() / 2;
-    const auto i = static_cast<std::size_t>(std::clamp((centre - lo) / width, 0.0, 120.0));
-    counts[i] += b[2].get<double>();
-  }
-  nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();
-  for (std::size_t i = 0; i < counts.size(); ++i) {
-    x.push_back((lo + (static_cast<double>(i) + 0.5) * width) * 1e-6);
-    y.push_back(counts[i]);
-  }
-  return {{"id", "pipeline-latency-histogram"},
-          {"title", "Pipeline latency (t_publish - t_measure)"},
-          {"kind", "histogram"},
-          {"x_label", "latency (ms)"},
-          {"y_label", "messages"},
-          {"series", nlohmann::json::array({{{"label", "messages"}, {"x", x}, {"y", y}}})},
-          {"markers", nlohmann::json::array({{{"label", "p50"}, {"x", h.quantile_ns(0.5) * 1e-6}},
-                                             {{"label", "p99"}, {"x", h.quantile_ns(0.99) * 1e-6}},
-                                             {{"label", "p99.9"}, {"x", h.quantile_ns(0.999) * 1e-6}}})}};
+/// The latency histogram (its log-linear buckets re-binned onto 120 bars for the picture).
+record::Plot histogram_plot(const stats::LatencyHistogram& h) {
+  return record::Plot("pipeline-latency-histogram", "Pipeline latency (t_publish - t_measure)",
+                      record::Plot::Kind::histogram, "latency (ms)", "messages")
+      .add(record::rebinned_bars("messages", h, 1e6, 120))
+      .percentile_markers(h.quantile_ns(0.5) * 1e-6, h.quantile_ns(0.99) * 1e-6, h.quantile_ns(0.999) * 1e-6);
 }
 }  // namespace
 
@@ -57,32 +38,32 @@ void write_results(record::Record& rec, const stats::LatencyHistogram& total, st
   rec.measure({.name = "messages", .value = static_cast<double>(messages), .unit = "count"});
   rec.results()["latency_ms"] = total.summary_json(1e6);
   rec.results()["duration_s"] = to_seconds(duration);
-  rec.raw()["plots"] = nlohmann::json::array({histogram_plot(total)});
+  rec.add_plot(histogram_plot(total));
   rec.raw()["histogram_ns"] = total.buckets_json();
 }
 
 /// On a bench with real devices the pipeline is the bench camera: each frame's host arrival minus
 /// its driver stamp, for the duration (real time).
 record::Record run_camera_pipeline(Session& session, const PipelineLatencyOptions& options) {
-  auto* real = dynamic_cast<RealRuntime*>(&session.runtime());
-  if (real == nullptr || !session.bench().has("camera")) {
+  if (!session.bench().has("camera")) {
     throw BadInput(session.bench().file() +
                    ": pipeline-latency needs a simulated bench (mock pipeline) or a real camera: section");
   }
-  record::Record rec("pipeline-latency", "1.0", session.provenance());
+  record::Record rec("pipeline_latency", "1.0", session.provenance());
   rec.subject() = {"pipeline", session.bench().name(), ""};
-  auto& rt = *real;
+  auto& rt = session.runtime();
   const std::string started = rt.wall_clock().utc_iso();
   const auto clock = [&session] { return session.elapsed_s(); };
-  conditions::ConditionsScope scope(session);
+  procedures::conditions::ConditionsScope scope(session, "pipeline-latency", {.simulated_load = true, .endurance = true});
   const Duration duration = options.duration.value_or(scope.endurance() ? seconds(3600) : seconds(60));
 
   stats::LatencyHistogram total;
   std::uint64_t messages = 0;
-  std::unique_ptr<live::CameraLatencyFeed> camera;
+  std::unique_ptr<procedures::live_adapters::CameraLatencyFeed> camera;
   HostTime start{}, end{};
   rec.phase("configure", clock, [&] {
-    camera = std::make_unique<live::CameraLatencyFeed>(session.bench(), rt, [&](const live::FrameLatency& f) {
+    camera = std::make_unique<procedures::live_adapters::CameraLatencyFeed>(
+        session.camera(), rt, procedures::live_adapters::software_trigger_rate(session.camera_settings()), [&](const procedures::live_adapters::FrameLatency& f) {
       total.add(f.latency);
       if (f.arrival < end) {
         scope.observe(f.arrival, f.latency);
@@ -92,7 +73,7 @@ record::Record run_camera_pipeline(Session& session, const PipelineLatencyOption
     rec.subject() = {"pipeline", session.bench().name(), camera->model()};
   });
   if (!camera) {
-    rec.set_times(started, rt.wall_clock().utc_iso());
+    session.finish(rec, started);
     return rec;
   }
   start = rt.now();
@@ -124,33 +105,33 @@ record::Record run_camera_pipeline(Session& session, const PipelineLatencyOption
     }
     scope.finish(rec, end);
   });
-  rec.set_times(started, rt.wall_clock().utc_iso());
+  session.finish(rec, started);
   return rec;
 }
 
 }  // namespace
 
-record::Record run_pipeline_latency(Session& session, const PipelineLatencyOptions& options) {
+record::Record run(Session& session, const PipelineLatencyOptions& options) {
   if (session.world() == nullptr) {
     return run_camera_pipeline(session, options);
   }
-  record::Record rec("pipeline-latency", "1.0", session.provenance());
+  record::Record rec("pipeline_latency", "1.0", session.provenance());
   rec.subject() = {"pipeline", session.bench().name(), ""};
   auto& rt = session.runtime();
   const std::string started = rt.wall_clock().utc_iso();
   const auto clock = [&session] { return session.elapsed_s(); };
 
-  conditions::PipelineConfig config;
-  rec.phase("configure", clock, [&] { config = conditions::pipeline_from_bench(session.bench()); });
-  conditions::ConditionsScope scope(session);
+  procedures::conditions::PipelineConfig config;
+  rec.phase("configure", clock, [&] { config = procedures::conditions::pipeline_from_bench(session.bench()); });
+  procedures::conditions::ConditionsScope scope(session, "pipeline-latency", {.simulated_load = true, .endurance = true});
   const Duration duration = options.duration.value_or(scope.endurance() ? seconds(3600) : seconds(60));
 
   stats::LatencyHistogram total;
   std::uint64_t messages = 0;
   const HostTime start = rt.now();
   const HostTime end = start + duration;
-  conditions::MockLatencyPipeline pipeline(*session.world(), config, scope.mock_traffic(),
-                                           [&](const conditions::Delivery& d) {
+  procedures::conditions::MockLatencyPipeline pipeline(*session.world(), config, scope.mock_traffic(),
+                                           [&](const procedures::conditions::Delivery& d) {
                                              const Duration latency = d.published - d.measured;
                                              total.add(latency);
                                              // Stragglers published after the run still count in the
@@ -182,10 +163,12 @@ record::Record run_pipeline_latency(Session& session, const PipelineLatencyOptio
       stages.push_back({{"name", s.name}, {"distribution", s.latency->describe()}});
     }
     rec.results()["stages"] = stages;
-    scope.finish(rec, end);
+    scope.finish(rec, end,
+                 {{"traffic_messages", pipeline.traffic_messages()},
+                  {"traffic_hz", static_cast<double>(pipeline.traffic_messages()) / to_seconds(duration)}});
   });
-  rec.set_times(started, rt.wall_clock().utc_iso());
+  session.finish(rec, started);
   return rec;
 }
 
-}  // namespace timerig::procedures
+}  // namespace timerig::procedures::pipeline_latency

@@ -8,13 +8,13 @@
 #include "core/record/record.hpp"
 #include "session/session.hpp"
 
-namespace timerig::procedures {
+namespace timerig::procedures::pipeline_latency {
 
 struct PipelineLatencyOptions {
   std::optional<Duration> duration;  ///< default: 60 s, or 1 h under endurance
   std::optional<double> p99_limit_ms;
 };
 
-record::Record run_pipeline_latency(Session& session, const PipelineLatencyOptions& options);
+record::Record run(Session& session, const PipelineLatencyOptions& options);
 
-}  // namespace timerig::procedures
+}  // namespace timerig::procedures::pipeline_latency

@@ -1,8 +1,5 @@
-# `timerig pps`: PPS characterization, rig oscillator against GPS, and the sync truth check.
-add_library(timerig_pps_procedure STATIC
-  pps_procedure.cpp
-  pulse_train.cpp
-  sync_truth_check.cpp
-)
-target_link_libraries(timerig_pps_procedure PUBLIC timerig_procedures timerig_pps timerig_gpio timerig_rig_sync timerig_rig_host)
-set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_pps_procedure)
+# `timerig pps`: PPS characterization, rig oscillator against GPS, and the sync truth check, in its
+# steps (acquire, analyse, record; run() in pps_procedure.cpp takes them in order).
+timerig_add_procedure(timerig_pps_procedure
+  SOURCES pps_procedure.cpp acquire.cpp analyse.cpp record.cpp pulse_train.cpp sync_truth_check.cpp
+  LINKS timerig_conditions timerig_edges timerig_rig_sync timerig_rig_host)

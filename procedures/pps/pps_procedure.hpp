@@ -12,7 +12,7 @@
 #include "procedures/pps/pulse_train.hpp"
 #include "session/session.hpp"
 
-namespace timerig::pps {
+namespace timerig::procedures::pps {
 
 struct PpsOptions {
   Duration duration = seconds(600);
@@ -24,6 +24,6 @@ struct PpsOptions {
   std::vector<double> adev_taus_s = {1, 2, 5, 10, 20, 50, 100};
 };
 
-record::Record run_pps(Session& session, const PpsOptions& options);
+record::Record run(Session& session, const PpsOptions& options);
 
-}  // namespace timerig::pps
+}  // namespace timerig::procedures::pps

@@ -4,7 +4,7 @@
 
 #include "core/errors.hpp"
 
-namespace timerig::pps {
+namespace timerig::procedures::pps {
 
 void apply_guard(const std::vector<std::int64_t>& stamps_ns, const PulseGuard& guard, PulseTrainResult& out) {
   auto fits = [&](std::int64_t from, std::int64_t to, std::int64_t& periods) {
@@ -132,4 +132,4 @@ PulseTrainResult analyse_pulse_train(const std::vector<std::int64_t>& stamps_ns,
   return out;
 }
 
-}  // namespace timerig::pps
+}  // namespace timerig::procedures::pps

@@ -15,7 +15,7 @@
 
 #include "core/stats/latency_histogram.hpp"
 
-namespace timerig::pps {
+namespace timerig::procedures::pps {
 
 struct PulseGuard {
   double nominal_period_ns = 1e9;
@@ -64,4 +64,4 @@ PulseTrainResult analyse_pulse_train(const std::vector<std::int64_t>& stamps_ns,
 /// with gaps (nullopt): only second differences whose three points all exist count.
 AllanPoint overlapping_adev(const std::vector<std::optional<double>>& phase_s, double period_s, std::size_t m);
 
-}  // namespace timerig::pps
+}  // namespace timerig::procedures::pps

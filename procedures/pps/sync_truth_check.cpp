@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace timerig::pps {
+namespace timerig::procedures::pps {
 
 TruthCheckResult run_truth_check(const std::vector<EstimateAtEdge>& estimates, const std::vector<drivers::RigEdge>& rig,
                                  Duration window) {
@@ -56,4 +56,4 @@ TruthCheckResult run_truth_check(const std::vector<EstimateAtEdge>& estimates, c
   return out;
 }
 
-}  // namespace timerig::pps
+}  // namespace timerig::procedures::pps

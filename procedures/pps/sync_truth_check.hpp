@@ -11,7 +11,7 @@
 #include "core/time/clock_model.hpp"
 #include "drivers/edges/edge.hpp"
 
-namespace timerig::pps {
+namespace timerig::procedures::pps {
 
 /// The estimator's view at one host PPS edge (captured when the edge was processed).
 struct EstimateAtEdge {
@@ -44,4 +44,4 @@ struct TruthCheckResult {
 TruthCheckResult run_truth_check(const std::vector<EstimateAtEdge>& estimates, const std::vector<drivers::RigEdge>& rig,
                                  Duration window = milliseconds(100));
 
-}  // namespace timerig::pps
+}  // namespace timerig::procedures::pps

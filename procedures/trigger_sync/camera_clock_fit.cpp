@@ -7,7 +7,7 @@
 #include "core/errors.hpp"
 #include "core/stats/latency_histogram.hpp"
 
-namespace timerig::trigger_sync {
+namespace timerig::procedures::trigger_sync {
 
 CameraClockFit fit_camera_clock(const std::vector<StampPair>& pairs, double outlier_sigmas) {
   if (pairs.size() < 3) {
@@ -86,4 +86,4 @@ CameraClockFit fit_camera_clock(const std::vector<StampPair>& pairs, double outl
   return fit;
 }
 
-}  // namespace timerig::trigger_sync
+}  // namespace timerig::procedures::trigger_sync

@@ -9,7 +9,7 @@
 
 #include "core/time/clock_model.hpp"
 
-namespace timerig::trigger_sync {
+namespace timerig::procedures::trigger_sync {
 
 struct StampPair {
   HostTime canonical;
@@ -33,4 +33,4 @@ struct CameraClockFit {
 /// Needs at least 3 pairs; throws BadInput otherwise.
 CameraClockFit fit_camera_clock(const std::vector<StampPair>& pairs, double outlier_sigmas = 6.0);
 
-}  // namespace timerig::trigger_sync
+}  // namespace timerig::procedures::trigger_sync

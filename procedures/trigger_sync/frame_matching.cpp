@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace timerig::trigger_sync {
+namespace timerig::procedures::trigger_sync {
 
 std::uint64_t id_step(std::uint64_t from, std::uint64_t to, const MatchOptions& options) {
   if (options.id_modulus == 0) {
@@ -74,4 +74,4 @@ MatchResult match_frames(const std::vector<TriggerFired>& triggers, const std::v
   return out;
 }
 
-}  // namespace timerig::trigger_sync
+}  // namespace timerig::procedures::trigger_sync

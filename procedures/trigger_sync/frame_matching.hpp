@@ -11,7 +11,7 @@
 
 #include "core/time/timestamp.hpp"
 
-namespace timerig::trigger_sync {
+namespace timerig::procedures::trigger_sync {
 
 struct TriggerFired {
   std::uint32_t id = 0;
@@ -55,4 +55,4 @@ MatchResult match_frames(const std::vector<TriggerFired>& triggers, const std::v
 /// Frame-number steps from `from` to `to` under the wrap rule (1 for consecutive frames).
 std::uint64_t id_step(std::uint64_t from, std::uint64_t to, const MatchOptions& options);
 
-}  // namespace timerig::trigger_sync
+}  // namespace timerig::procedures::trigger_sync

@@ -1,8 +1,10 @@
 #pragma once
-// `timerig trigger-sync`: the rig fires the camera's hardware trigger at known times; frames are
-// matched to triggers (sequence-aware, tolerant of drops); the camera's embedded clock is fitted
-// to canonical time (offset + drift, residuals and outliers); the trigger -> exposure-start delay
-// and its jitter are measured from the camera's own latch of the trigger edge.
+// `timerig trigger-sync`: the bench's camera is triggered at known times (its trigger input driven
+// by the bench's `trigger:` output, or its software trigger), on any camera backend that has a
+// trigger input; frames are matched to triggers (sequence-aware, tolerant of drops); the camera's
+// embedded clock is fitted to canonical time (offset + drift, residuals and outliers); the trigger
+// -> exposure-start delay and its jitter are measured from the camera's own latch of the trigger
+// edge where it reports one.
 
 #include <optional>
 #include <string>
@@ -12,7 +14,7 @@
 #include "session/session.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
 
-namespace timerig::trigger_sync {
+namespace timerig::procedures::trigger_sync {
 
 struct TriggerSyncOptions {
   std::size_t triggers = 600;
@@ -38,6 +40,6 @@ struct Acquisition {
 record::Record analyse_trigger_sync(Session& session, const Acquisition& acquisition, const TriggerSyncOptions& options,
                                     const std::string& started_utc);
 
-record::Record run_trigger_sync(Session& session, const TriggerSyncOptions& options);
+record::Record run(Session& session, const TriggerSyncOptions& options);
 
-}  // namespace timerig::trigger_sync
+}  // namespace timerig::procedures::trigger_sync

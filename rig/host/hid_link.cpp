@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "rig/host/rig_link_registry.hpp"
 #include "rig/host/rig_section_keys.hpp"
 
 namespace timerig::rig::host {
@@ -88,18 +89,24 @@ void HidLink::do_close() {
   }
 }
 
-std::unique_ptr<Link> open_hid_link(const config::DeviceConfig& section, Runtime& runtime) {
-  const auto& node = section.node;
-  node.expect_keys(rig_section_keys({"driver", "path", "vid", "pid", "serial"}));
-  if (node.has("path")) {
-    return std::make_unique<HidLink>(node.string("path"), runtime.clock());
-  }
-  if (!node.has("vid") || !node.has("pid")) {
-    node.fail("path", "either `path: /dev/hidrawN` or both `vid:` and `pid:`");
-  }
-  const auto vid = static_cast<unsigned short>(node.integer("vid", config::Range::between(0, 0xFFFF)));
-  const auto pid = static_cast<unsigned short>(node.integer("pid", config::Range::between(0, 0xFFFF)));
-  return std::make_unique<HidLink>(vid, pid, node.string_or("serial", ""), runtime.clock());
+RigLinkBackend hid_rig_link_backend() {
+  return {"hid", [](const config::DeviceConfig& section, const config::Bench&) -> RigLinkRegistry::Opener {
+            const auto& node = section.node;
+            node.expect_keys(rig_section_keys({"driver", "path", "vid", "pid", "serial"}));
+            if (node.has("path")) {
+              const std::string path = node.string("path");
+              return [path](Runtime& runtime) { return RigLink{{}, std::make_unique<HidLink>(path, runtime.clock())}; };
+            }
+            if (!node.has("vid") || !node.has("pid")) {
+              node.fail("path", "either `path: /dev/hidrawN` or both `vid:` and `pid:`");
+            }
+            const auto vid = static_cast<unsigned short>(node.integer("vid", config::Range::between(0, 0xFFFF)));
+            const auto pid = static_cast<unsigned short>(node.integer("pid", config::Range::between(0, 0xFFFF)));
+            const std::string serial = node.string_or("serial", "");
+            return [vid, pid, serial](Runtime& runtime) {
+              return RigLink{{}, std::make_unique<HidLink>(vid, pid, serial, runtime.clock())};
+            };
+          }};
 }
 
 }  // namespace timerig::rig::host

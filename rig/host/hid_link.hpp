@@ -42,6 +42,5 @@ class HidLink final : public Link {
   const HostClock& clock_;
 };
 
-std::unique_ptr<Link> open_hid_link(const config::DeviceConfig& section, Runtime& runtime);
 
 }  // namespace timerig::rig::host

@@ -24,13 +24,12 @@ RigSync::RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimato
     estimator_->reset();
     ++resets_;
   });
-  if (auto* real = dynamic_cast<RealRuntime*>(&client_.runtime())) {
-    pump_ = real->add_pump([this](Duration /*max_wait*/) {
-      if (running_ && !(client_.runtime().now() < next_due_)) {
-        tick();
-      }
-    });
-  }
+  // On a real runtime the due ticks come from a pump; a simulated one schedules them as events.
+  pump_ = client_.runtime().add_pump([this](Duration /*max_wait*/) {
+    if (running_ && !(client_.runtime().now() < next_due_)) {
+      tick();
+    }
+  });
 }
 
 RigSync::~RigSync() {

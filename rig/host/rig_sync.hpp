@@ -65,7 +65,7 @@ class RigSync {
   // Shared with scheduled events and client callbacks that may outlive this object.
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
   std::uint64_t epoch_ = 0;             // bumps on start/stop so stale scheduled ticks do nothing
-  RealRuntime::PumpRegistration pump_;  // due ticks on a real runtime, while this object lives
+  Runtime::PumpRegistration pump_;  // due ticks on a real runtime, while this object lives
 };
 
 }  // namespace timerig::rig::host

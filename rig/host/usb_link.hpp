@@ -48,6 +48,5 @@ class UsbLink final : public Link {
   libusb_device_handle* handle_ = nullptr;
 };
 
-std::unique_ptr<Link> open_usb_link(const config::DeviceConfig& section, Runtime& runtime);
 
 }  // namespace timerig::rig::host

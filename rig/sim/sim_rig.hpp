@@ -23,6 +23,7 @@
 #include "rig/firmware/core/hal.hpp"
 #include "rig/sim/sim_rig_config.hpp"
 #include "rig/host/link.hpp"
+#include "rig/host/rig_ground_truth.hpp"
 
 namespace timerig::rig::sim_port {
 
@@ -30,7 +31,7 @@ inline constexpr firmware::FirmwareVersion kSimFirmwareVersion{0, 1, 0};
 
 class SimLink;
 
-class SimRig final : public firmware::Hal {
+class SimRig final : public firmware::Hal, public host::RigGroundTruth {
  public:
   static constexpr std::uint8_t kOutputs = 4;
   static constexpr std::uint8_t kInputs = 16;
@@ -58,6 +59,9 @@ class SimRig final : public firmware::Hal {
   [[nodiscard]] double mock_truth_rate_ppm(HostTime t);
   [[nodiscard]] std::uint32_t mock_boots() const { return boots_; }
   [[nodiscard]] bool mock_running() const { return core_.has_value(); }
+  // RigGroundTruth: what the host's rig device hands tests and truth columns.
+  [[nodiscard]] bool running() const override { return mock_running(); }
+  [[nodiscard]] double offset_ns(HostTime t) override { return mock_truth_offset_ns(t); }
   [[nodiscard]] const SimRigParams& params() const { return params_; }
 
   // --- Hal ------------------------------------------------------------------------------------

@@ -11,7 +11,7 @@
 #include "tests/procedures/commission/synthetic_steps.hpp"
 
 using namespace timerig;
-using namespace timerig::commission;
+using namespace timerig::procedures::commission;
 
 int main() {
   struct Case {

@@ -12,6 +12,7 @@
 
 #include "calibration/store.hpp"
 #include "tests/calibration/record_builder.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace {
 
@@ -24,9 +25,7 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 
 int main() {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / fmt::format("timerig-bench-store-{}", ::getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = timerig::test::scratch_dir("bench-store");
 
   std::vector<std::string> bodies;
   std::vector<nlohmann::json> records;

@@ -6,6 +6,7 @@ timerig_add_test_suite(calibration_tests
   SOURCES
     test_cli_db.cpp
     test_exports.cpp
+    test_procedure_names.cpp
     test_sqlite_files.cpp
     test_store_contract.cpp
   LIBS ${_store_test_libs}

@@ -18,6 +18,8 @@
 
 #include <fmt/format.h>
 
+#include "tests/support/scratch_dir.hpp"
+
 namespace timerig::test {
 
 class TestStore {
@@ -48,9 +50,8 @@ class TestStore {
     const auto slash = admin_url_.rfind('/');
     url_ = admin_url_.substr(0, slash + 1) + name_;
 #else
-    dir_ = std::filesystem::temp_directory_path() / fmt::format("timerig-store-{}-{}", ::getpid(), n);
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    (void)n;
+    dir_ = scratch_dir("store");
     path_ = (dir_ / "calibration.sqlite").string();
     url_ = "sqlite://" + path_;
 #endif

@@ -8,6 +8,7 @@
 
 #include "tests/calibration/record_builder.hpp"
 #include "tests/calibration/store_fixture.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/schema.hpp"
 
@@ -21,22 +22,14 @@ struct Run {
   std::string err;
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 class Cli {
  public:
   Cli() : dir_(std::filesystem::path(store_.sqlite_path()).parent_path()) {}
 
   Run operator()(const std::string& args) const {
-    const std::string out = (dir_ / "stdout").string();
-    const std::string err = (dir_ / "stderr").string();
-    const std::string cmd =
-        fmt::format("{} db --db {} {} >{} 2>{}", test::binary_path("timerig"), store_.url(), args, out, err);
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+    const auto r = test::run_timerig(fmt::format("db --db {} {}", store_.url(), args));
+    return {r.exit_code, r.out, r.err};
   }
 
   std::string write(const std::string& name, const nlohmann::json& record) const {
@@ -105,7 +98,7 @@ TEST_CASE("timerig db: import, units, show, history, drift and export") {
   const auto sdf = (db.dir() / "motors.sdf").string();
   r = db(fmt::format("export --format gz-sim --airframe quad-mock-0001 --out {}", sdf));
   REQUIRE(r.code == 0);
-  CHECK_THAT(slurp(sdf), Catch::Contains("<timeConstantUp>0.055</timeConstantUp>"));
+  CHECK_THAT(test::slurp(sdf), Catch::Contains("<timeConstantUp>0.055</timeConstantUp>"));
   r = db("export --format gazebo-classic --airframe quad-mock-0001");
   CHECK_THAT(r.out, Catch::Contains("libgazebo_motor_model.so"));
   r = db("export --format kalibr");

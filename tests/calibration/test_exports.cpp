@@ -12,6 +12,7 @@
 #include "core/errors.hpp"
 #include "tests/calibration/record_builder.hpp"
 #include "tests/calibration/store_fixture.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 using namespace timerig::calibration;
@@ -32,7 +33,7 @@ std::string element(const std::string& sdf, int n, const std::string& name) {
 
 /// Well-formed XML (the fragment wrapped in one root), checked by Python's XML parser.
 bool well_formed(const std::string& fragment) {
-  const std::string path = std::filesystem::temp_directory_path() / fmt::format("timerig-sdf-{}.xml", ::getpid());
+  const std::string path = test::scratch_dir("sdf") / "fragment.xml";
   {
     std::ofstream out(path);
     out << "<model name='x'>" << fragment << "</model>";

@@ -26,7 +26,7 @@ for r in $records; do
   grep -q "href=\"$stem.html\"" "$out/index.html" || fail "index does not link $stem.html"
   grep -q 'href="index.html"' "$out/$stem.html" || fail "$stem.html does not link back to the index"
 done
-for proc in pipeline-latency budget; do
+for proc in pipeline_latency budget; do
   grep -q "<td>$proc</td>" "$out/index.html" || fail "index lacks the $proc step"
 done
 

@@ -11,7 +11,7 @@ timerig_add_test_suite(core_tests
     test_record.cpp
     test_sim_line.cpp
     test_timestamp.cpp
-  LIBS timerig_procedures
+  LIBS timerig_session
   LABELS core)
 
 # Typed time: subtracting stamps of two clock domains must not compile. The control build proves the

@@ -34,6 +34,9 @@ TEST_CASE("measurements are judged against their limits") {
   CHECK(l.judge(10.5) == Outcome::fail);
   CHECK(Limits{}.judge(1e9) == Outcome::unchecked);
   Record r = sample_record();
+  // Measured, nothing judged: characterized, not passed.
+  r.measure({.name = "exposure", .value = 4000.0, .unit = "us"});
+  CHECK(r.outcome() == RecordOutcome::characterized);
   r.measure({.name = "offset_p99", .value = 12.0, .unit = "us", .uncertainty = 1.0, .limits = {.high = 50.0}});
   CHECK(r.outcome() == RecordOutcome::pass);
   r.measure({.name = "converge_s", .value = 45.0, .unit = "s", .limits = {.high = 30.0}});

@@ -2,9 +2,20 @@
 # aborted record of what it measured before.
 timerig_add_test_suite(device_loss_tests
   SOURCES test_rig_unplugged.cpp
-  LIBS timerig_proc_clock_sync timerig_pps_procedure timerig_camera_latency timerig_commission
+  LIBS timerig_proc_clock_sync timerig_pps_procedure timerig_camera_latency timerig_commission timerig_can_mock
   LABELS "rig;conditions")
 
 add_test(NAME "cli: a rig unplugged mid-run gives partial records, exit 3"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_unplugged.sh $<TARGET_FILE:timerig> ${CMAKE_SOURCE_DIR})
 set_tests_properties("cli: a rig unplugged mid-run gives partial records, exit 3" PROPERTIES LABELS "cli;rig" TIMEOUT 300)
+
+# A stop (signal, watchdog) during each procedure: partial records with the reason `interrupted`.
+timerig_add_test_suite(interrupted_tests
+  SOURCES test_interrupted.cpp
+  LIBS timerig_proc_clock_sync timerig_pps_procedure timerig_camera_latency timerig_commission timerig_trigger_sync
+       timerig_pipeline_latency timerig_monitor_procedure timerig_can_mock
+  LABELS conditions)
+
+add_test(NAME "cli: a device that cannot be opened says why on stderr, exit 3"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_phase_errors.sh $<TARGET_FILE:timerig> ${CMAKE_SOURCE_DIR})
+set_tests_properties("cli: a device that cannot be opened says why on stderr, exit 3" PROPERTIES LABELS cli TIMEOUT 60)

@@ -14,6 +14,7 @@
 #include "procedures/clock_sync/clock_sync.hpp"
 #include "procedures/commission/commission.hpp"
 #include "procedures/pps/pps_procedure.hpp"
+#include "tests/procedures/commission/commission_fixtures.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/schema.hpp"
 #include "tests/support/scratch_dir.hpp"
@@ -62,18 +63,18 @@ void check_partial(const json& rec, const std::string& phase) {
 
 json pps_unplugged_at(double at_s) {
   Session session(session_options(at_s));
-  pps::PpsOptions o;
+  procedures::pps::PpsOptions o;
   o.duration = seconds(60);
-  return pps::run_pps(session, o).to_json();
+  return procedures::pps::run(session, o).to_json();
 }
 
 }  // namespace
 
 TEST_CASE("rig unplugged: clock sync keeps the seconds before it") {
   Session session(session_options(25));
-  procedures::SyncOptions o;
+  procedures::clock_sync::SyncOptions o;
   o.duration = seconds(60);
-  const auto run = procedures::run_clock_sync(session, o);
+  const auto run = procedures::clock_sync::run(session, o);
   check_partial(run.record.to_json(), "synchronise");
   CHECK(run.seconds.size() >= 20);
   CHECK(run.seconds.size() < 30);
@@ -107,8 +108,8 @@ TEST_CASE("rig unplugged: camera latency keeps its flashes so far") {
 TEST_CASE("rig unplugged: commissioning stops the motor in hand, skips the rest and says why") {
   Session session(session_options(25));
   const auto airframe = config::Airframe::load(test::source_path("fixtures/airframes/quad-mock.yaml"));
-  commission::CommissionHardware hw = commission::open_hardware(session, airframe);
-  const auto rec = commission::run_commission(session, airframe, hw).to_json();
+  procedures::commission::CommissionHardware hw = procedures::commission::open_hardware(session, airframe);
+  const auto rec = procedures::commission::run(session, airframe, hw).to_json();
   CHECK(rec["outcome"] == "aborted");
   CHECK(rec["partial"] == true);
   int skipped = 0;
@@ -120,7 +121,7 @@ TEST_CASE("rig unplugged: commissioning stops the motor in hand, skips the rest 
   }
   CHECK(skipped >= 1);
   // Whatever was spinning when the rig went was commanded to zero.
-  for (const auto& esc : hw.mock_escs) {
+  for (const auto& esc : test::mock_escs(hw)) {
     CHECK(esc->throttle() == 0.0);
   }
   CHECK(test::validate_record_json(rec, "unplugged-commission") == 0);

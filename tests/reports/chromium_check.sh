@@ -91,11 +91,37 @@ for p in r.get("raw",{}).get("plots",[]): print("plot-"+re.sub(r"[^A-Za-z0-9_-]"
     echo "ok: $page ($(echo "$ids" | wc -w) plots), screenshot $artifacts/$stem.png"
   fi
 done
+# What the pages must not show: a rolling-shutter timing plot drawn as a flat strip (it is points
+# with the fitted line), nested results printed as raw JSON.
+for dom in "$artifacts"/*camera_latency*.dom; do
+  [ -e "$dom" ] || continue
+  python3 - "$dom" <<'PY' || { echo "FAIL: $dom: the shutter plot is not points with a fit line"; failures=$((failures + 1)); }
+import re, sys
+dom = open(sys.argv[1]).read()
+m = re.search(r'<svg id="plot-camera_latency_(rolling|global)_shutter".*?</svg>', dom, re.S)
+assert m, "no shutter plot"
+svg = m.group(0)
+assert svg.count("<circle") >= 8, "too few flash points"
+if m.group(1) == "rolling":
+    assert "<polyline" in svg, "no fit line"
+PY
+done
+if grep -lE '<(code|pre)>[{[]' "$artifacts"/pages/*.html; then
+  echo "FAIL: a report prints nested values as raw JSON"
+  failures=$((failures + 1))
+fi
 index="$artifacts/pages/index.html"
 run_chromium "$index" --dump-dom "$artifacts/index.err" >"$artifacts/index.dom"
 if [ -n "$(console_messages "$artifacts/index.err")" ] || ! grep -q 'id="index"' "$artifacts/index.dom"; then
   echo "FAIL: the index page did not render cleanly"
   failures=$((failures + 1))
 fi
+# History plots never span an axis of no time (records started at one instant are ordered instead).
+python3 - "$artifacts/index.dom" <<'PY' || { echo "FAIL: a history plot draws an axis of no span"; failures=$((failures + 1)); }
+import re, sys
+dom = open(sys.argv[1]).read()
+for svg in re.findall(r'<svg id="plot-history-.*?</svg>', dom, re.S):
+    assert "days since first record" not in svg or ">-1<" not in svg, "an axis from -1 to 1 days"
+PY
 run_chromium "$index" "--screenshot=$artifacts/index.png" "$artifacts/index.shot.err" >/dev/null
 [ "$failures" -eq 0 ] && echo "all report pages render cleanly" || exit 1

@@ -92,5 +92,13 @@ TEST_CASE("calibration values that recur across records get a history plot") {
   CHECK(s["y"] == nlohmann::json::array({23.02, 23.4}));
   CHECK(s["upper"][1].get<double>() == Approx(23.45));
   CHECK(history_plots({a}).empty());
+  // Records that all started at one instant (simulated ones share an epoch) are told apart by their
+  // order, not drawn on an axis of no span.
+  auto c = sample();
+  c["results"]["calibration"][0]["value"] = 23.1;
+  const auto same_time = history_plots({a, c});
+  REQUIRE(same_time.size() == 1);
+  CHECK(same_time[0]["series"][0]["x"] == nlohmann::json::array({1.0, 2.0}));
+  CHECK_THAT(same_time[0]["x_label"].get<std::string>(), Catch::Contains("record"));
   CHECK_THAT(render_plot_svg(plots[0]), Catch::Contains("id=\"plot-history-SIM-RIG-0001-oscillator_ppm\""));
 }

@@ -170,7 +170,27 @@ void AravisCamera::set_trigger_mode(TriggerMode mode) {
   throw_if_aravis_error(error, "trigger mode");
 }
 
+std::vector<TriggerSource> AravisCamera::trigger_sources() const {
+  return {TriggerSource::software, TriggerSource::line0, TriggerSource::line1, TriggerSource::line2,
+          TriggerSource::line3};
+}
+
+void AravisCamera::set_trigger_input(const TriggerInput& input) {
+  if (input.source == TriggerSource::software) {
+    set_trigger_mode(TriggerMode::software);
+    return;
+  }
+  trigger_line_ = "Line" + std::to_string(static_cast<int>(input.source) - static_cast<int>(TriggerSource::line0));
+  set_trigger_mode(TriggerMode::line);
+  if (input.activation == TriggerActivation::falling_edge) {
+    GError* error = nullptr;
+    arv_camera_set_string(camera_, "TriggerActivation", "FallingEdge", &error);
+    throw_if_aravis_error(error, "trigger activation");
+  }
+}
+
 void AravisCamera::software_trigger() {
+  control_lost_->throw_if_lost();  // a trigger written to a camera that stopped answering goes nowhere
   GError* error = nullptr;
   arv_camera_software_trigger(camera_, &error);
   throw_if_aravis_error(error, "software trigger");

@@ -44,6 +44,8 @@ class AravisCamera final : public FrameSource {
   void set_frame_rate(double fps) override;
   void set_trigger_mode(TriggerMode mode) override;
   void software_trigger() override;
+  [[nodiscard]] std::vector<TriggerSource> trigger_sources() const override;
+  void set_trigger_input(const TriggerInput& input) override;
   void set_roi(const Roi& roi) override;
   [[nodiscard]] std::optional<Duration> exposure() const override;
   [[nodiscard]] std::optional<double> frame_rate() const override;

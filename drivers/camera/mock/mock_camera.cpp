@@ -1,6 +1,7 @@
 #include "drivers/camera/mock/mock_camera.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include <fmt/format.h>
@@ -16,13 +17,22 @@ MockCamera::MockCamera(MockCameraParams params, sim::SimWorld& world)
       phase_rng_(world.rng("camera.phase")),
       pipeline_rng_(world.rng("camera.pipeline")),
       drop_rng_(world.rng("camera.drop")),
+      trigger_rng_(world.rng("camera.trigger")),
       noise_rng_(world.rng("camera.noise").next_u64()),
-      clock_({params_.clock_offset_s, params_.clock_drift_ppm, 0.0}, world.rng("camera.clock")) {
+      clock_({params_.clock_offset_s, params_.clock_drift_ppm, params_.clock_random_walk_ppm},
+             world.rng("camera.clock")) {
   if (!params_.trigger_line.empty()) {
     std::weak_ptr<bool> alive = alive_;
     world.line(params_.trigger_line).subscribe([this, alive](SimTime when, double level) {
-      if (!alive.expired() && running_ && mode_ == TriggerMode::line && level > 0.5) {
-        begin_exposure(when);
+      if (alive.expired()) {
+        return;
+      }
+      const bool rising = level > 0.5 && trigger_level_ <= 0.5;
+      const bool falling = level <= 0.5 && trigger_level_ > 0.5;
+      trigger_level_ = level;
+      const bool edge = activation_ == TriggerActivation::rising_edge ? rising : falling;
+      if (edge && running_ && mode_ == TriggerMode::line) {
+        trigger_exposure(when);
       }
     });
   }
@@ -59,7 +69,19 @@ void MockCamera::schedule_free_run(SimTime start) {
   });
 }
 
-void MockCamera::begin_exposure(SimTime start) {
+void MockCamera::trigger_exposure(SimTime t) {
+  const double delay_ns = std::max(0.0, static_cast<double>(params_.trigger_delay.count()) +
+                                            trigger_rng_.normal(0.0, static_cast<double>(params_.trigger_jitter.count())));
+  const SimTime start = t + Duration{std::llround(delay_ns)};
+  if (busy_until_ && start < *busy_until_) {
+    return;  // the sensor is still exposing or reading out: the trigger is lost, as on real sensors
+  }
+  const auto latch = CameraTime::from_ns(
+      clock_.local_ns(t) + std::llround(trigger_rng_.normal(0.0, static_cast<double>(params_.latch_jitter.count()))));
+  begin_exposure(start, latch);
+}
+
+void MockCamera::begin_exposure(SimTime start, std::optional<CameraTime> latch) {
   if (busy_until_ && start < *busy_until_) {
     return;  // a trigger while the sensor is still exposing or reading out is ignored, as sensors do
   }
@@ -67,9 +89,9 @@ void MockCamera::begin_exposure(SimTime start) {
   const std::uint64_t index = next_index_++;
   const Duration exposure = params_.exposure;
   std::weak_ptr<bool> alive = alive_;
-  world_.scheduler().schedule_at(start + readout_span(), [this, alive, index, start, exposure] {
+  world_.scheduler().schedule_at(start + readout_span(), [this, alive, index, start, exposure, latch] {
     if (!alive.expired()) {
-      finish_readout(index, start, exposure);
+      finish_readout(index, start, exposure, latch);
     }
   });
 }
@@ -97,7 +119,8 @@ cv::Mat MockCamera::render(SimTime start, Duration exposure) {
   return pixels;
 }
 
-void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exposure) {
+void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exposure,
+                                std::optional<CameraTime> latch) {
   const SimTime end = start + params_.line_time * (params_.height - 1) + exposure;
   MockFrameTruth truth;
   truth.id = index;
@@ -132,6 +155,7 @@ void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exp
   const SimTime stamped = (params_.stamp == StampMeaning::start_of_exposure ? start : end) + params_.stamp_offset;
   frame.driver_stamp = sim::to_host(stamped);
   frame.camera_stamp = CameraTime::from_ns(clock_.local_ns(start));
+  frame.trigger_latch = latch;
   frame.exposure = exposure;
   frame.gain = gain_;
 
@@ -191,8 +215,27 @@ void MockCamera::software_trigger() {
     throw DeviceError("mock camera: software_trigger() outside software trigger mode");
   }
   if (running_) {
-    begin_exposure(world_.now());
+    trigger_exposure(world_.now());
   }
+}
+
+std::vector<TriggerSource> MockCamera::trigger_sources() const {
+  if (params_.trigger_line.empty()) {
+    return {TriggerSource::software};
+  }
+  return {TriggerSource::software, TriggerSource::line0};
+}
+
+void MockCamera::set_trigger_input(const TriggerInput& input) {
+  if (input.source == TriggerSource::software) {
+    set_trigger_mode(TriggerMode::software);
+    return;
+  }
+  if (input.source != TriggerSource::line0) {
+    throw DeviceError("mock camera: one trigger input only (line0, the wire of the bench's `trigger:` output)");
+  }
+  activation_ = input.activation;
+  set_trigger_mode(TriggerMode::line);
 }
 
 void MockCamera::set_roi(const Roi& roi) {

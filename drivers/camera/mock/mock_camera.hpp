@@ -1,8 +1,8 @@
 #pragma once
 // A behavioural camera on the simulated clock. Its truth model:
 //   row r of frame k exposes over [S_k + r*line_time, S_k + r*line_time + exposure]
-//   (line_time 0 for a global shutter); S_k advances by the frame period in free run, or is a rising
-//   edge of the trigger input in line-trigger mode;
+//   (line_time 0 for a global shutter); S_k advances by the frame period in free run, or follows a
+//   trigger (an edge of the trigger input, or a software trigger) by the trigger delay;
 //   end_of_readout = the end of the last row's exposure;
 //   t_measure = the exposure midpoint of the centre row (row (height-1)/2);
 //   the driver stamp is taken on the host clock at start of exposure or end of readout, plus
@@ -54,6 +54,8 @@ class MockCamera final : public FrameSource {
   void set_frame_rate(double fps) override;
   void set_trigger_mode(TriggerMode mode) override;
   void software_trigger() override;
+  [[nodiscard]] std::vector<TriggerSource> trigger_sources() const override;
+  void set_trigger_input(const TriggerInput& input) override;
   void set_roi(const Roi& roi) override;
   [[nodiscard]] std::optional<Duration> exposure() const override { return params_.exposure; }
   [[nodiscard]] std::optional<double> frame_rate() const override { return params_.fps; }
@@ -70,8 +72,10 @@ class MockCamera final : public FrameSource {
   [[nodiscard]] Duration period() const { return from_seconds(1.0 / params_.fps); }
   [[nodiscard]] Duration readout_span() const { return params_.line_time * (params_.height - 1) + params_.exposure; }
   void schedule_free_run(SimTime start);
-  void begin_exposure(SimTime start);
-  void finish_readout(std::uint64_t index, SimTime start, Duration exposure);
+  /// A trigger at `t`: the exposure starts a delay later, and the camera latches `t` in its clock.
+  void trigger_exposure(SimTime t);
+  void begin_exposure(SimTime start, std::optional<CameraTime> latch = std::nullopt);
+  void finish_readout(std::uint64_t index, SimTime start, Duration exposure, std::optional<CameraTime> latch);
   cv::Mat render(SimTime start, Duration exposure);
 
   MockCameraParams params_;
@@ -80,9 +84,12 @@ class MockCamera final : public FrameSource {
   sim::Rng phase_rng_;
   sim::Rng pipeline_rng_;
   sim::Rng drop_rng_;
+  sim::Rng trigger_rng_;
   cv::RNG noise_rng_;
   sim::Oscillator clock_;
   TriggerMode mode_ = TriggerMode::free_run;
+  TriggerActivation activation_ = TriggerActivation::rising_edge;
+  double trigger_level_ = 0.0;
   double gain_ = 1.0;
   std::optional<Roi> roi_;
   bool running_ = false;

@@ -8,7 +8,7 @@ MockCameraParams MockCameraParams::parse(const config::ConfigNode& mock) {
   using config::Range;
   mock.expect_map();
   mock.expect_keys({"width", "height", "fps", "exposure_us", "shutter", "line_time_us", "stamp", "stamp_offset_us",
-                    "clock", "pipeline", "noise", "drop_prob", "led_roi", "led_gain", "black_level", "trigger_line"});
+                    "clock", "pipeline", "noise", "drop_prob", "led_roi", "led_gain", "black_level", "trigger_line", "trigger"});
   MockCameraParams p;
   p.width = static_cast<int>(mock.integer_or("width", p.width, Range::between(8, 16384)));
   p.height = static_cast<int>(mock.integer_or("height", p.height, Range::between(8, 16384)));
@@ -27,9 +27,17 @@ MockCameraParams MockCameraParams::parse(const config::ConfigNode& mock) {
   p.stamp_offset = from_microseconds(mock.number_or("stamp_offset_us", 0.0));
   if (const auto clock = mock.optional_child("clock")) {
     clock->expect_map();
-    clock->expect_keys({"offset_s", "drift_ppm"});
+    clock->expect_keys({"offset_s", "drift_ppm", "random_walk_ppm"});
     p.clock_offset_s = clock->number_or("offset_s", 0.0);
     p.clock_drift_ppm = clock->number_or("drift_ppm", 0.0, Range::between(-1e4, 1e4));
+    p.clock_random_walk_ppm = clock->number_or("random_walk_ppm", 0.0, Range::non_negative());
+  }
+  if (const auto trigger = mock.optional_child("trigger")) {
+    trigger->expect_map();
+    trigger->expect_keys({"delay_us", "jitter_us", "latch_jitter_us"});
+    p.trigger_delay = from_microseconds(trigger->number_or("delay_us", 0.0, Range::non_negative()));
+    p.trigger_jitter = from_microseconds(trigger->number_or("jitter_us", 0.0, Range::non_negative()));
+    p.latch_jitter = from_microseconds(trigger->number_or("latch_jitter_us", 0.0, Range::non_negative()));
   }
   if (const auto pipeline = mock.optional_child("pipeline")) {
     if (!pipeline->is_sequence()) {

@@ -7,15 +7,20 @@
 //   line_time_us                  (rolling only; a global shutter has 0)
 //   stamp: start_of_exposure|end_of_readout, stamp_offset_us
 //                                 what the driver stamp marks, plus a constant offset
-//   clock: {offset_s, drift_ppm}  the camera's own clock, for the embedded stamp (start of exposure)
+//   clock: {offset_s, drift_ppm, random_walk_ppm}
+//                                 the camera's own clock, for the embedded stamp (start of exposure)
 //   pipeline: [{name, <distribution>}, ...]   latency stages from end of readout to host arrival
 //   noise                         pixel noise, DN (one sigma)
 //   drop_prob                     probability that a frame never reaches the host
 //   led_roi: {x, y, width, height}  where the LED's light falls on the sensor
 //   led_gain                      DN per millisecond of LED light (level 1) collected by a row
 //   black_level                   DN of a dark pixel (default 16)
-//   trigger_line                  world line whose rising edges start exposures in trigger mode
-//                                 (default: the rig output of the bench's `trigger:` section)
+//   trigger_line                  world line whose edges start exposures in line-trigger mode
+//                                 (default: the wire the bench's `trigger:` output drives)
+//   trigger: {delay_us, jitter_us, latch_jitter_us}
+//                                 a trigger starts the exposure delay_us later (normal jitter), and
+//                                 the camera latches the trigger edge in its own clock (with
+//                                 latch_jitter_us) as a GenICam frame-trigger event would; all 0 unless set
 
 #include <string>
 #include <vector>
@@ -44,6 +49,10 @@ struct MockCameraParams {
   Duration stamp_offset{0};
   double clock_offset_s = 0.0;
   double clock_drift_ppm = 0.0;
+  double clock_random_walk_ppm = 0.0;
+  Duration trigger_delay{0};
+  Duration trigger_jitter{0};
+  Duration latch_jitter{0};
   std::vector<PipelineStage> pipeline;
   double noise = 0.0;
   double drop_prob = 0.0;

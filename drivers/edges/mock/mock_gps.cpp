@@ -46,6 +46,18 @@ MockGps::MockGps(sim::SimWorld& world, MockGpsParams params)
   next_second_ = static_cast<std::int64_t>(std::floor(world_.now().seconds())) + 1;
 }
 
+MockGps::~MockGps() { *alive_ = false; }
+
+void MockGps::keep_running(Duration ahead, Duration every) {
+  run_until(world_.now() + ahead);
+  std::weak_ptr<bool> alive = alive_;
+  world_.scheduler().schedule_after(every, [this, alive, ahead, every] {
+    if (!alive.expired()) {
+      keep_running(ahead, every);
+    }
+  });
+}
+
 bool MockGps::is_missed(std::int64_t second) const {
   return std::any_of(params_.missed_at_s.begin(), params_.missed_at_s.end(),
                      [&](double s) { return std::llround(s) == second; });

@@ -13,6 +13,7 @@
 // Ground truth (every pulse's true time and kind) is kept for tests and never handed to estimators.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "core/config/config_node.hpp"
 #include "core/sim/sim_world.hpp"
 #include "core/time/timestamp.hpp"
+#include "drivers/edges/quantization.hpp"
 
 namespace timerig::drivers {
 
@@ -41,29 +43,28 @@ struct MockGpsParams {
   static MockGpsParams parse(const config::ConfigNode& section);
 };
 
-/// The receiver's report of the quantization error of the pulse at a GPS second.
-struct QuantizationReport {
-  GpsTime pulse;      ///< the whole GPS second the pulse marks
-  Duration error{0};  ///< emitted - ideal: subtract from a stamp of that pulse
-  HostTime received;  ///< when the host got the report (it precedes its pulse)
-};
-
 struct TruthPulse {
   SimTime at;
   bool spurious = false;
   std::int64_t gps_second = 0;  ///< for a spurious pulse: the second it falls in
 };
 
-class MockGps {
+class MockGps final : public QuantizationReporter {
  public:
   MockGps(sim::SimWorld& world, MockGpsParams params);
+  ~MockGps() override;
+  MockGps(const MockGps&) = delete;
+  MockGps& operator=(const MockGps&) = delete;
   /// Schedules every pulse from the next whole second up to `until`.
   void run_until(SimTime until);
+  /// From now on keeps the pulses scheduled `ahead` of the world's time, looking every `every`, for
+  /// as long as the receiver lives: what a receiver that is switched on does.
+  void keep_running(Duration ahead = seconds(2), Duration every = milliseconds(500));
 
   [[nodiscard]] const MockGpsParams& params() const { return params_; }
-  [[nodiscard]] bool reports_quantization() const { return params_.quantization_tick_ns > 0; }
+  [[nodiscard]] bool reports_quantization() const override { return params_.quantization_tick_ns > 0; }
   /// Reports issued since the last call (each before its pulse).
-  std::vector<QuantizationReport> take_quantization_reports();
+  std::vector<QuantizationReport> take_quantization_reports() override;
   /// Ground truth for tests.
   [[nodiscard]] const std::vector<TruthPulse>& truth() const { return truth_; }
   /// GPS time at a true instant: GPS seconds count from sim time 0 in this world.
@@ -83,6 +84,7 @@ class MockGps {
   std::vector<double> spurious_sorted_;
   std::vector<QuantizationReport> reports_;
   std::vector<TruthPulse> truth_;
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };
 
 }  // namespace timerig::drivers

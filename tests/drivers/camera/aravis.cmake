@@ -2,6 +2,6 @@
 # so these entries hold a lock that other Aravis tests take too.
 timerig_add_test_suite(aravis_tests
   SOURCES test_aravis_camera.cpp
-  LIBS timerig_camera PkgConfig::ARAVIS
+  LIBS timerig_camera_aravis PkgConfig::ARAVIS
   LABELS camera aravis
   PROPERTIES RESOURCE_LOCK aravis_gv_fake)

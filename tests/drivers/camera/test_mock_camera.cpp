@@ -8,11 +8,10 @@
 #include "core/errors.hpp"
 #include "core/runtime/runtime.hpp"
 #include "core/sim/wiring.hpp"
-#include "drivers/camera/camera_factory.hpp"
 #include "drivers/camera/frame_id_unwrapper.hpp"
 #include "drivers/camera/mock/mock_camera.hpp"
-#include "drivers/led/led_factory.hpp"
 #include "drivers/output/mock/mock_pulse_output.hpp"
+#include "drivers/output/pulse_wire.hpp"
 #include "procedures/camera_latency/led_detector.hpp"
 #include "session/session.hpp"
 #include "tests/support/camera_bench.hpp"
@@ -39,8 +38,7 @@ TEST_CASE("a mock rolling-shutter frame lights exactly the rows that were exposi
   so.bench_path = test::write_camera_bench("rows", spec);
   so.quiet = true;
   Session session(so);
-  auto source = make_frame_source(session.bench(), session.runtime());
-  auto& cam = dynamic_cast<MockCamera&>(*source);
+  auto& cam = dynamic_cast<MockCamera&>(session.camera());
   auto& world = *session.world();
   cam.start();
   world.scheduler().run_until(SimTime::from_ns(200000000));
@@ -78,20 +76,19 @@ TEST_CASE("a mock rolling-shutter frame lights exactly the rows that were exposi
   CHECK(lit->camera_stamp.has_value());
 }
 
-TEST_CASE("in line-trigger mode a rising edge of the rig's trigger output starts an exposure") {
+TEST_CASE("in line-trigger mode a rising edge of the bench's trigger output starts an exposure") {
   test::MockCameraSpec spec;
   spec.drop_prob = 0;
-  spec.extra = "trigger: {driver: rig, channel: 1}";
+  spec.extra = "trigger: {driver: mock}";
   SessionOptions so;
   so.bench_path = test::write_camera_bench("trigger", spec);
   so.quiet = true;
   Session session(so);
-  auto source = make_frame_source(session.bench(), session.runtime());
-  auto& cam = dynamic_cast<MockCamera&>(*source);
+  auto& cam = dynamic_cast<MockCamera&>(session.camera());
   auto& world = *session.world();
   cam.set_trigger_mode(TriggerMode::line);
   cam.start();
-  auto& line = world.line(sim::rig_output_line(1));
+  auto& line = world.line("trigger.mock");
   const SimTime edge = SimTime::from_ns(123456789);
   world.scheduler().schedule_at(edge, [&] { line.set(edge, 1.0); });
   world.scheduler().schedule_at(edge + microseconds(10), [&] { line.set(edge + microseconds(10), 0.0); });
@@ -106,9 +103,9 @@ TEST_CASE("mock camera keys are checked with file, line and key") {
   spec.shutter = "sideways";
   SessionOptions so;
   so.bench_path = test::write_camera_bench("bad", spec);
-  Session session(so);
-  CHECK_THROWS_WITH(make_frame_source(session.bench(), session.runtime()),
-                    Catch::Contains("camera.mock.shutter") && Catch::Contains("sideways") && Catch::Contains(".yaml:"));
+  // The camera's keys are checked when the session starts, before anything is opened.
+  CHECK_THROWS_WITH(Session(so), Catch::Contains("camera.mock.shutter") && Catch::Contains("sideways") &&
+                                     Catch::Contains(".yaml:"));
 }
 
 TEST_CASE("the LED is located from a flash/no-flash difference; bands are found with hysteresis") {
@@ -146,8 +143,7 @@ TEST_CASE("mock camera controls: software trigger, exposure, ROI crop (zero-copy
   so.bench_path = test::write_camera_bench("controls", spec);
   so.quiet = true;
   Session session(so);
-  auto source = make_frame_source(session.bench(), session.runtime());
-  auto& cam = dynamic_cast<MockCamera&>(*source);
+  auto& cam = dynamic_cast<MockCamera&>(session.camera());
   auto& world = *session.world();
   cam.set_trigger_mode(TriggerMode::software);
   cam.set_exposure(microseconds(1000));

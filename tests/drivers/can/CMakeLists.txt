@@ -3,11 +3,11 @@ timerig_add_test_suite(can_tests
     test_dronecan.cpp
     test_mock_can_bus.cpp
     test_mock_motor.cpp
-  LIBS timerig_commission
+  LIBS timerig_commission timerig_can_mock timerig_edges_mock
   LABELS actuator)
 
 # SocketCAN on a real kernel interface: skipped (77) where the kernel has no CAN or no vcan0.
 add_executable(socketcan_live socketcan_live.cpp)
-target_link_libraries(socketcan_live PRIVATE timerig_can)
+target_link_libraries(socketcan_live PRIVATE timerig_can_socketcan)
 add_test(NAME "socketcan: live vcan0 round trip" COMMAND socketcan_live)
 set_tests_properties("socketcan: live vcan0 round trip" PROPERTIES SKIP_RETURN_CODE 77 LABELS actuator)

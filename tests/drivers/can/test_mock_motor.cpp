@@ -45,7 +45,7 @@ TEST_CASE("mock ESC: follows RawCommand after its dead time, tachometer edges gi
                     {.blades = 2, .tacho_line = sim::rig_input_line(4)});
   drivers::SimEdgeSource edges(world, sim::rig_input_line(4), "tacho", drivers::sim_capture_stamping());
   dronecan::EscLink link(bus, 100);
-  std::vector<commission::RpmPoint> telemetry;
+  std::vector<procedures::commission::RpmPoint> telemetry;
   std::vector<HostTime> all_edges;
   auto run = [&](double throttle, Duration d) {
     const SimTime end = world.now() + d;
@@ -64,7 +64,7 @@ TEST_CASE("mock ESC: follows RawCommand after its dead time, tachometer edges gi
   // Dead time: the target changes 8 ms after the command frame was on the wire.
   CHECK(esc.model().target() == Approx(10000).epsilon(1e-3));
   CHECK(esc.throttle() == Approx(0.5).epsilon(1e-3));
-  const auto revs = commission::revolutions_from_edges(all_edges, 2, milliseconds(100));
+  const auto revs = procedures::commission::revolutions_from_edges(all_edges, 2, milliseconds(100));
   REQUIRE(revs.size() > 100);
   // Each revolution's mean speed matches the ground truth's over the same interval (to the edge
   // stamps' microsecond).
@@ -81,7 +81,7 @@ TEST_CASE("mock ESC: follows RawCommand after its dead time, tachometer edges gi
   // 1 µs capture quantization and ~2 µs photodiode jitter on a 6 ms revolution: well under 0.2 %.
   CHECK(worst < 20.0);
   // Telemetry: held pairs, noise-free, rounded to whole rpm.
-  const auto held = commission::first_of_each_hold(telemetry);
+  const auto held = procedures::commission::first_of_each_hold(telemetry);
   CHECK(held.size() < telemetry.size());
   CHECK(telemetry.back().rpm == Approx(10000).margin(1));
 }

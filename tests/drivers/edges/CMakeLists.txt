@@ -1,4 +1,4 @@
 timerig_add_test_suite(edges_tests
   SOURCES test_rfc2783.cpp
-  LIBS timerig_pps_procedure
+  LIBS timerig_edges_rfc2783
   LABELS pps)

@@ -5,7 +5,7 @@ pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper)
 if(UMOCKDEV_FOUND AND UMOCKDEV_WRAPPER)
   add_executable(gpio_umockdev_tests test_gpiod_umockdev.cpp)
-  target_link_libraries(gpio_umockdev_tests PRIVATE Catch2::Catch2 timerig_gpio timerig_trigger_sync PkgConfig::UMOCKDEV)
+  target_link_libraries(gpio_umockdev_tests PRIVATE Catch2::Catch2 timerig_gpio timerig_trigger_sync timerig_pulse_output_backends PkgConfig::UMOCKDEV)
   foreach(name
       "gpiod edges: kernel stamps, both polarities, debounce lockout"
       "gpiod edges: stamps of a CLOCK_REALTIME kernel are moved onto the canonical clock"

@@ -11,7 +11,10 @@
 #include "core/errors.hpp"
 #include "drivers/gpio/gpiod_edge_source.hpp"
 #include "drivers/gpio/gpiod_line_output.hpp"
+#include "drivers/output/pulse_output_registry.hpp"
 #include "procedures/trigger_sync/trigger_line.hpp"
+#include "procedures/trigger_sync/trigger_sync_procedure.hpp"
+#include "tests/support/device_context.hpp"
 #include "tests/drivers/gpio/gpio_chip_emulation.hpp"
 
 using namespace timerig;
@@ -104,18 +107,20 @@ TEST_CASE("trigger line: a bench's gpiod trigger drives each camera trigger puls
       config::ConfigNode::from_string("bench: host-trigger\ncamera: {driver: aravis, device: Fake_1, trigger: line0}\n"
                                       "trigger: {driver: gpiod, chip: gpiochip0, line: 6, set_latency_us: 80}\n",
                                       "host-trigger.yaml"));
+  const auto open = drivers::pulse_output_registry().parse(bench.device("trigger"), bench);
   RealRuntime runtime;
-  trigger_sync::TriggerLine line(bench, runtime);
+  test::RuntimeOnlyContext context(runtime);
+  auto output = open(context);  // the line and the pump that drives it
   CHECK(chip.handle_offset == 6);
-  CHECK(line.name() == "gpiochip0:6");
-  trigger_sync::TriggerSyncOptions options;
+  CHECK(output.device->name() == "gpiochip0:6");
+  procedures::trigger_sync::TriggerSyncOptions options;
   options.triggers = 5;
   options.rate_hz = 50;
   options.width = milliseconds(2);
   int collected = 0;
   const HostTime started = runtime.now();
-  std::vector<trigger_sync::TriggerFired> triggers;
-  line.fire(options, triggers, [&] { ++collected; });
+  std::vector<procedures::trigger_sync::TriggerFired> triggers;
+  procedures::trigger_sync::fire_triggers(runtime, *output.device, options, triggers, [&] { ++collected; }, nullptr);
   CHECK(collected > 0);
   CHECK(chip.values_set() == std::vector<int>{1, 0, 1, 0, 1, 0, 1, 0, 1, 0});
   REQUIRE(triggers.size() == 5);
@@ -135,7 +140,8 @@ TEST_CASE("trigger line: a bench's gpiod trigger drives each camera trigger puls
   // A gpiod line is a real device: a simulated bench cannot have one.
   sim::SimWorld world(1);
   SimRuntime sim_runtime(world);
-  CHECK_THROWS_WITH(trigger_sync::TriggerLine(bench, sim_runtime),
+  test::RuntimeOnlyContext sim_context(sim_runtime);
+  CHECK_THROWS_WITH(open(sim_context),
                     Catch::Contains("host-trigger.yaml:3") && Catch::Contains("gpiod line needs real devices"));
 }
 

@@ -6,11 +6,8 @@
 
 #include "core/sim/rng.hpp"
 #include "core/stats/latency_histogram.hpp"
-#include "drivers/camera/camera_factory.hpp"
 #include "drivers/camera/mock/mock_camera.hpp"
-#include "drivers/led/led_factory.hpp"
 #include "procedures/camera_latency/camera_latency.hpp"
-#include "procedures/camera_latency/led_output.hpp"
 #include "tests/support/camera_bench.hpp"
 #include "tests/support/schema.hpp"
 
@@ -34,10 +31,8 @@ Outcome run_case(const std::string& tag, const test::MockCameraSpec& spec, int f
   so.bench_path = test::write_camera_bench(tag, spec);
   so.quiet = true;
   Session session(so);
-  auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
-  auto led = drivers::make_led_output(session.bench().device("led"), session.runtime());
-  const auto& mock = dynamic_cast<MockCamera&>(*camera);
-  const auto record = cl::run(session, *camera, *led, cl::options_from_bench(session.bench(), flashes));
+  const auto& mock = dynamic_cast<MockCamera&>(session.camera());
+  const auto record = cl::run(session, cl::options_from_bench(session.bench(), flashes));
 
   // The truth of t_measure -> arrival: a fixed part plus the summed stages, by a large Monte Carlo
   // on a stream the camera never draws from.
@@ -63,7 +58,8 @@ Outcome run_case(const std::string& tag, const test::MockCameraSpec& spec, int f
 void check_against_truth(const Outcome& o, bool rolling) {
   const auto& r = o.record["results"];
   INFO(r.dump(1));
-  REQUIRE(o.record["outcome"] == "pass");
+  // Nothing in a camera's characterization has limits: it is characterized, not passed.
+  REQUIRE(o.record["outcome"] == "characterized");
   CHECK(r["shutter"] == (rolling ? "rolling" : "global"));
   CHECK(std::abs(r["exposure_us"]["value"].get<double>() - o.truth_exposure_us) < 50.0);
   CHECK(std::abs(r["stamp_to_measure_us"]["value"].get<double>() - o.truth_stamp_to_measure_us) < 50.0);
@@ -171,10 +167,8 @@ TEST_CASE("camera-latency: fails clearly when the LED is seen in every frame") {
   so.bench_path = test::write_camera_bench("stuck", spec);
   so.quiet = true;
   Session session(so);
-  auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
-  auto led = drivers::make_led_output(session.bench().device("led"), session.runtime());
-  StuckLed stuck(*led);
-  const auto r = cl::run(session, *camera, stuck, cl::options_from_bench(session.bench(), 60)).to_json();
+  StuckLed stuck(session.led());
+  const auto r = cl::run(session, session.camera(), stuck, cl::options_from_bench(session.bench(), 60)).to_json();
   CHECK(r["outcome"] == "error");
   CHECK_THAT(r["error"].get<std::string>(), Catch::Contains("every frame"));
 }
@@ -184,12 +178,11 @@ TEST_CASE("camera-latency through the sim rig's LED output on the demo bench") {
   so.bench_path = test::source_path("fixtures/benches/mock.yaml");
   so.quiet = true;
   Session session(so);
-  auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
-  const auto& mock = dynamic_cast<MockCamera&>(*camera);
-  auto led = cl::open_led(session);  // opens the sim rig and waits for its clock sync
-  const auto r = cl::run(session, *camera, *led, cl::options_from_bench(session.bench(), 150)).to_json();
+  const auto& mock = dynamic_cast<MockCamera&>(session.camera());
+  // The LED is the sim rig's output: the session opens the rig and waits for its clock sync.
+  const auto r = cl::run(session, cl::options_from_bench(session.bench(), 150)).to_json();
   INFO(r.dump(1));
-  REQUIRE(r["outcome"] == "pass");
+  REQUIRE(r["outcome"] == "characterized");
   CHECK(r["results"]["shutter"] == "rolling");
   CHECK(std::abs(r["results"]["stamp_to_measure_us"]["value"].get<double>() -
                  to_microseconds(mock.truth_stamp_to_measure())) < 50.0);

@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "procedures/clock_sync/clock_sync.hpp"
+#include "tests/support/bench_file.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/schema.hpp"
 
@@ -19,16 +21,8 @@ using namespace timerig;
 
 namespace {
 
-std::filesystem::path temp_dir(const std::string& tag) {
-  const auto dir = std::filesystem::temp_directory_path() / ("timerig-sync-" + tag + "-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 std::string write_bench(const std::string& tag, const std::string& mock) {
-  const auto path = temp_dir(tag) / "bench.yaml";
-  std::ofstream(path) << "bench: " << tag << "\nrig:\n  driver: sim\n  serial: SIM-E2E\n  mock:\n" << mock;
-  return path.string();
+  return test::write_bench(tag, "bench: " + tag + "\nrig:\n  driver: sim\n  serial: SIM-E2E\n  mock:\n" + mock);
 }
 
 std::string acceptance_mock(double drift_ppm, const std::string& extra_link = "", const std::string& extra = "") {
@@ -41,16 +35,16 @@ std::string acceptance_mock(double drift_ppm, const std::string& extra_link = ""
   return m.str();
 }
 
-procedures::SyncRun run(const std::string& bench, std::uint64_t seed, Duration duration = seconds(600)) {
+procedures::clock_sync::SyncRun run(const std::string& bench, std::uint64_t seed, Duration duration = seconds(600)) {
   SessionOptions so;
   so.bench_path = bench;
   so.seed = seed;
   so.quiet = true;
-  so.out_dir = temp_dir("out").string();
+  so.out_dir = test::scratch_dir("sync-out").string();
   Session session(so);
-  procedures::SyncOptions options;
+  procedures::clock_sync::SyncOptions options;
   options.duration = duration;
-  return procedures::run_clock_sync(session, options);
+  return procedures::clock_sync::run(session, options);
 }
 
 }  // namespace
@@ -123,16 +117,13 @@ TEST_CASE("after a simulated rig reset the estimate re-converges onto the new co
 }
 
 TEST_CASE("timerig sync: status lines, JSON lines with truth, exchanges CSV, and a record valid against the schema") {
-  const auto dir = temp_dir("cli");
+  const auto dir = test::scratch_dir("sync-cli");
   const std::string bench = write_bench("cli", acceptance_mock(23.0));
-  const std::string cmd = test::binary_path("timerig") + " sync --bench " + bench +
-                          " --duration 120s --rate 2 --json-lines " + (dir / "s.jsonl").string() + " --exchanges-csv " +
-                          (dir / "x.csv").string() + " --out " + (dir / "out").string() + " > " +
-                          (dir / "stdout.txt").string();
-  const int status = std::system(cmd.c_str());
-  REQUIRE(WIFEXITED(status));
+  const auto run = test::run_timerig("sync --bench " + bench + " --duration 120s --rate 2 --json-lines " +
+                                     (dir / "s.jsonl").string() + " --exchanges-csv " + (dir / "x.csv").string() +
+                                     " --out " + (dir / "out").string());
   // 0, or 1 when a measurement (convergence time, p99 error vs truth) is outside its limits.
-  REQUIRE((WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 1));
+  REQUIRE((run.exit_code == 0 || run.exit_code == 1));
 
   std::ifstream lines(dir / "s.jsonl");
   std::string line;
@@ -172,9 +163,7 @@ TEST_CASE("timerig sync: status lines, JSON lines with truth, exchanges CSV, and
   // t2 is in rig ticks (1 MHz): 12.5 s of offset plus the run.
   REQUIRE(t2 > 12500000);
 
-  std::ifstream out(dir / "stdout.txt");
-  const std::string printed((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
-  REQUIRE_THAT(printed, Catch::Contains("converged") && Catch::Contains("drift=") && Catch::Contains("record:"));
+  REQUIRE_THAT(run.out, Catch::Contains("converged") && Catch::Contains("drift=") && Catch::Contains("record:"));
 
   std::filesystem::path record_path;
   // The record's HTML report and CSV sit beside it; the record is the one .json file.
@@ -189,7 +178,7 @@ TEST_CASE("timerig sync: status lines, JSON lines with truth, exchanges CSV, and
   const auto record = nlohmann::json::parse(in);
   REQUIRE(record.at("procedure").at("name") == "clock_sync");
   REQUIRE(record.at("results").at("calibration").size() == 1);
-  REQUIRE((record.at("outcome") == "pass") == (WEXITSTATUS(status) == 0));
+  REQUIRE((record.at("outcome") == "pass") == (run.exit_code == 0));
   const auto& calibration = record.at("results").at("calibration").at(0);
   REQUIRE(calibration.at("quantity") == "oscillator_ppm");
   REQUIRE(calibration.at("value").get<double>() == Approx(23.0).margin(0.5));
@@ -198,14 +187,9 @@ TEST_CASE("timerig sync: status lines, JSON lines with truth, exchanges CSV, and
 }
 
 TEST_CASE("timerig sync: a mistyped rig key exits 2 naming file, line and key") {
-  const auto dir = temp_dir("cli-bad");
   const std::string bench = write_bench("cli-bad", "    drift_ppm: 3\n    link: {latency_us: 400, jiter_us: 5}\n");
-  const std::string cmd = test::binary_path("timerig") + " sync --bench " + bench + " --duration 10s --out " +
-                          (dir / "out").string() + " 2> " + (dir / "stderr.txt").string();
-  const int status = std::system(cmd.c_str());
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 2);
-  std::ifstream err(dir / "stderr.txt");
-  const std::string printed((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
-  REQUIRE_THAT(printed, Catch::Contains("bench.yaml:7") && Catch::Contains("rig.mock.link.jiter_us"));
+  const auto run = test::run_timerig("sync --bench " + bench + " --duration 10s --out " +
+                                     (test::scratch_dir("sync-cli-bad") / "out").string());
+  REQUIRE(run.exit_code == 2);
+  REQUIRE_THAT(run.err, Catch::Contains("cli-bad.yaml:7") && Catch::Contains("rig.mock.link.jiter_us"));
 }

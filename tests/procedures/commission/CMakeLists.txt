@@ -5,7 +5,7 @@ timerig_add_test_suite(actuator_tests
     test_commission_prompt.cpp
     test_commission_store.cpp
     test_fopdt_fit.cpp
-  LIBS timerig_commission util
+  LIBS timerig_commission timerig_can_mock util
   LABELS actuator)
 # The CLI test runs the built binary.
 add_dependencies(actuator_tests timerig)

@@ -9,6 +9,8 @@
 
 #include "core/config/airframe.hpp"
 #include "core/sim/rng.hpp"
+#include "drivers/can/mock/mock_airframe_bus.hpp"
+#include "procedures/commission/commission.hpp"
 #include "session/session.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/scratch_dir.hpp"
@@ -68,6 +70,11 @@ inline SessionOptions mock_session(std::uint64_t seed, const std::string& bench 
 /// A CAN-only stand (no rig): tachometer edges come from a simulated capture, faults count from t = 0.
 inline SessionOptions mock_can_session(std::uint64_t seed) {
   return mock_session(seed, "fixtures/benches/mock-can.yaml");
+}
+
+/// The simulated ESCs on a mock bench's bus (their truth: throttle, target, rpm).
+inline const std::vector<std::unique_ptr<can::mock::MockEsc>>& mock_escs(const procedures::commission::CommissionHardware& hw) {
+  return dynamic_cast<const can::mock::MockAirframeBus&>(*hw.bus).escs();
 }
 
 }  // namespace timerig::test

@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/support/paths.hpp"
+#include "tests/support/cli_runner.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 
@@ -21,25 +23,15 @@ struct Run {
   std::string out;
 };
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
-Run run(const std::filesystem::path& dir, const std::string& args) {
-  const auto out = dir / "stdout.txt";
-  const std::string cmd = fmt::format("{} {} >{} 2>&1 </dev/null", test::binary_path("timerig"), args, out.string());
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 99, slurp(out)};
+Run run(const std::filesystem::path& /*dir*/, const std::string& args) {
+  const auto r = test::run_timerig(args);
+  return {r.exit_code, r.out + r.err};
 }
 }  // namespace
 
 TEST_CASE("cli: commission twice, both in db history, a changed tau shows in db drift") {
-  const auto dir = std::filesystem::temp_directory_path() / ("timerig-cli-commission-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = test::scratch_dir("cli-commission");
   const std::string url = "sqlite://" + (dir / "cal.sqlite").string();
   const std::string bench = test::source_path("fixtures/benches/mock.yaml");
   const std::string airframe = test::source_path("fixtures/airframes/quad-mock.yaml");
@@ -63,7 +55,7 @@ TEST_CASE("cli: commission twice, both in db history, a changed tau shows in db 
   REQUIRE(history.status == 0);
   CHECK(nlohmann::json::parse(history.out).size() == 2);
 
-  std::string yaml = slurp(airframe);
+  std::string yaml = test::slurp(airframe);
   const std::string before = "tau_up_ms: 30, tau_down_ms: 52";
   REQUIRE(yaml.find(before) != std::string::npos);
   yaml.replace(yaml.find(before), before.size(), "tau_up_ms: 45, tau_down_ms: 52");

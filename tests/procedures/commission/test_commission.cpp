@@ -39,9 +39,9 @@ TEST_CASE("commission: random mock airframes recover tau within 3 % and dead tim
     std::vector<MotorTruth> truth;
     const auto airframe = random_airframe(seed, truth);
     Session session(mock_session(seed));
-    const auto rec = commission::run_commission(session, airframe);
+    const auto rec = procedures::commission::run(session, airframe);
     const auto j = rec.to_json();
-    CHECK(j["outcome"] == "pass");
+    CHECK(j["outcome"] == "characterized");  // time constants have no limits to pass
     // The bench has a rig: the photodiode edges are the rig's input captures, through its sync.
     CHECK(j["results"]["tachometer_capture"] == "rig");
     CHECK(j["rig"]["serial"] == "SIM-RIG-0001");
@@ -110,8 +110,8 @@ TEST_CASE("commission: telemetry lost mid-step aborts that motor with zero throt
   std::vector<MotorTruth> truth;
   const auto airframe = faulty_airframe("telemetry_loss_at_s: 2.0", truth);
   Session session(mock_can_session(11));
-  auto hw = commission::open_hardware(session, airframe);
-  const auto rec = commission::run_commission(session, airframe, hw);
+  auto hw = procedures::commission::open_hardware(session, airframe);
+  const auto rec = procedures::commission::run(session, airframe, hw);
   const auto j = rec.to_json();
   const auto& m = motor_result(j["results"], "F-0");
   CHECK(m["status"] == "aborted");
@@ -119,9 +119,9 @@ TEST_CASE("commission: telemetry lost mid-step aborts that motor with zero throt
   CHECK(j["results"]["tachometer_capture"] == "mock_line");  // no rig on this stand
   CHECK_THAT(j["phases"][0]["message"].get<std::string>(), Catch::Contains("zero throttle commanded"));
   // Ground truth: the ESC was commanded to zero and its motor stopped.
-  CHECK(hw.mock_escs[0]->throttle() == 0.0);
-  CHECK(hw.mock_escs[0]->model().target() == 0.0);
-  CHECK(hw.mock_escs[0]->model().rpm_at(sim::to_sim(session.runtime().now())) < 1.0);
+  CHECK(test::mock_escs(hw)[0]->throttle() == 0.0);
+  CHECK(test::mock_escs(hw)[0]->model().target() == 0.0);
+  CHECK(test::mock_escs(hw)[0]->model().rpm_at(sim::to_sim(session.runtime().now())) < 1.0);
   // It was stopped within the telemetry timeout (100 ms) plus one command period: the motor's
   // phase ended about 2.1 s in, plus the 0.5 s of zero commands.
   CHECK(j["phases"][0]["ended_s"].get<double>() == Approx(2.0 + 0.1 + 0.5).margin(0.05));
@@ -132,8 +132,8 @@ TEST_CASE("commission: a stuck ESC is caught by its missing response and reporte
   std::vector<MotorTruth> truth;
   const auto airframe = faulty_airframe("stuck_at_s: 2.0", truth);
   Session session(mock_can_session(12));
-  auto hw = commission::open_hardware(session, airframe);
-  const auto j = commission::run_commission(session, airframe, hw).to_json();
+  auto hw = procedures::commission::open_hardware(session, airframe);
+  const auto j = procedures::commission::run(session, airframe, hw).to_json();
   const auto& m = motor_result(j["results"], "F-0");
   CHECK(m["status"] == "aborted");
   CHECK_THAT(m["reason"].get<std::string>(), Catch::Contains("not following commands"));
@@ -146,12 +146,12 @@ TEST_CASE("commission: over-current aborts the motor at the step that draws it")
   // 600 A at rpm_max, growing with rpm cubed: 0.35 throttle draws 26 A, 0.45 draws 55 A (limit 40).
   const auto airframe = faulty_airframe("current_at_max_a: 600", truth);
   Session session(mock_can_session(13));
-  auto hw = commission::open_hardware(session, airframe);
-  const auto j = commission::run_commission(session, airframe, hw).to_json();
+  auto hw = procedures::commission::open_hardware(session, airframe);
+  const auto j = procedures::commission::run(session, airframe, hw).to_json();
   const auto& m = motor_result(j["results"], "F-0");
   CHECK(m["status"] == "aborted");
   CHECK_THAT(m["reason"].get<std::string>(), Catch::Contains("over-current"));
-  CHECK(hw.mock_escs[0]->throttle() == 0.0);
+  CHECK(test::mock_escs(hw)[0]->throttle() == 0.0);
   check_others_complete(j, truth);
 }
 
@@ -162,29 +162,30 @@ TEST_CASE("commission: levels outside the airframe's throttle limits are rejecte
       "telemetry_hz: 100}}\n";
   const auto airframe = config::Airframe::parse(config::ConfigNode::from_string(yaml, "limits.yaml"));
   Session session(mock_session(1));
-  CHECK_THROWS_WITH(commission::run_commission(session, airframe),
+  CHECK_THROWS_WITH(procedures::commission::run(session, airframe),
                     Catch::Contains("limits.yaml:3:") && Catch::Contains("steps.operating_points"));
   const std::string typo =
       "airframe: x\nmotors:\n  - {position: a, esc_node_id: 1, serial: S, mock: {tau_up_ms: 10, tau_dwn_ms: 10}}\n";
   const auto bad = config::Airframe::parse(config::ConfigNode::from_string(typo, "typo.yaml"));
-  CHECK_THROWS_WITH(commission::run_commission(session, bad), Catch::Contains("tau_dwn_ms"));
+  Session fresh(mock_session(1));  // a session opens its CAN bus once, for the airframe it first ran
+  CHECK_THROWS_WITH(procedures::commission::run(fresh, bad), Catch::Contains("tau_dwn_ms"));
 }
 
 TEST_CASE("commission: a stop request (Ctrl-C) commands zero at once and skips the remaining motors") {
   std::vector<MotorTruth> truth;
   const auto airframe = faulty_airframe("", truth);  // no fault: the operator stops it
   Session session(mock_can_session(14));
-  auto hw = commission::open_hardware(session, airframe);
+  auto hw = procedures::commission::open_hardware(session, airframe);
   session.world()->scheduler().schedule_at(SimTime::from_ns(2'000'000'000), [&] { session.runtime().request_stop(); });
-  const auto j = commission::run_commission(session, airframe, hw).to_json();
+  const auto j = procedures::commission::run(session, airframe, hw).to_json();
   const auto& first = motor_result(j["results"], "F-0");
   CHECK(first["status"] == "aborted");
   CHECK_THAT(first["reason"].get<std::string>(), Catch::Contains("stopped by the operator"));
   for (std::size_t i = 1; i < truth.size(); ++i) {
     CHECK(motor_result(j["results"], truth[i].serial)["status"] == "skipped");
   }
-  CHECK(hw.mock_escs[0]->throttle() == 0.0);
-  CHECK(hw.mock_escs[0]->model().target() == 0.0);
+  CHECK(test::mock_escs(hw)[0]->throttle() == 0.0);
+  CHECK(test::mock_escs(hw)[0]->model().target() == 0.0);
   CHECK(j["outcome"] == "aborted");
   CHECK(j["phases"][0]["ended_s"].get<double>() == Approx(2.0 + 0.5).margin(0.03));
   CHECK(test::validate_record_json(j, "commission-stop") == 0);

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "tests/support/paths.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 
@@ -66,8 +67,7 @@ Session run_on_pty(const std::string& args, const std::string& prompt, const std
 }  // namespace
 
 TEST_CASE("commission asks on a terminal: 'n' commands nothing, 'y' commissions") {
-  const auto dir = std::filesystem::temp_directory_path() / ("timerig-prompt-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
+  const auto dir = test::scratch_dir("prompt") / "out";
   const std::string args = fmt::format("--quiet commission --bench {} --airframe {} --out {}",
                                        test::source_path("fixtures/benches/mock-can.yaml"),
                                        test::source_path("fixtures/airframes/quad-mock.yaml"), dir.string());

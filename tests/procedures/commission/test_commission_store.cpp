@@ -7,6 +7,7 @@
 #include "calibration/store.hpp"
 #include "procedures/commission/commission.hpp"
 #include "tests/procedures/commission/commission_fixtures.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 using namespace timerig::test;
@@ -22,16 +23,14 @@ std::string fixture_text() {
 record::Record commission_once(const std::string& yaml, std::uint64_t seed, calibration::Store& store) {
   const auto airframe = config::Airframe::parse(config::ConfigNode::from_string(yaml, "quad-mock.yaml"));
   Session session(mock_session(seed));
-  auto rec = commission::run_commission(session, airframe);
-  commission::store_results(store, rec);
+  auto rec = procedures::commission::run(session, airframe);
+  procedures::commission::store_results(store, rec);
   return rec;
 }
 }  // namespace
 
 TEST_CASE("commission + store: two commissionings are both in the history, a changed tau is named as drift") {
-  const auto dir = std::filesystem::temp_directory_path() / ("timerig-commission-store-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = test::scratch_dir("commission-store");
   auto store = calibration::open_store("sqlite://" + (dir / "cal.sqlite").string());
   const std::string yaml = fixture_text();
 

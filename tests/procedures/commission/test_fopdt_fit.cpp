@@ -6,7 +6,7 @@
 #include "tests/procedures/commission/synthetic_steps.hpp"
 
 using namespace timerig;
-using namespace timerig::commission;
+using namespace timerig::procedures::commission;
 using namespace timerig::test;
 
 TEST_CASE("fopdt fit: noise-free point samples give the exact constants") {

@@ -2,9 +2,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "procedures/conditions/endurance.hpp"
 #include "procedures/pipeline_latency/pipeline_latency.hpp"
+#include "tests/support/bench_file.hpp"
 #include "tests/support/schema.hpp"
 #include "tests/support/scratch_dir.hpp"
 
@@ -14,9 +16,7 @@ namespace {
 /// A mocked bench whose pipeline has a slowly leaking stage (or not): the ground truth the
 /// endurance analysis never sees.
 std::string write_bench(const std::string& tag, double leak_us_per_min, const std::string& extra = "") {
-  const auto dir = test::scratch_dir("endurance-" + tag);
-  const auto path = dir / (tag + ".yaml");
-  std::ofstream out(path);
+  std::ostringstream out;
   out << "bench: endurance-" << tag << "\nseed: 11\nrig: {driver: sim, serial: SIM-E}\n"
       << "procedures:\n  endurance: {window_s: 120}\n  pipeline_latency:\n    rate_hz: 50\n    stages:\n"
       << "      - {name: exposure_readout, dist: fixed, value_ms: 4}\n"
@@ -25,7 +25,7 @@ std::string write_bench(const std::string& tag, double leak_us_per_min, const st
       << "      - {name: usb, dist: lognormal, median_ms: 2, sigma: 0.25}\n"
       << "    link_service: {dist: fixed, value_us: 300}\n"
       << extra;
-  return path.string();
+  return test::write_bench("endurance-" + tag, out.str());
 }
 
 record::Record run(const std::string& bench, const std::string& conditions, Duration duration) {
@@ -34,7 +34,7 @@ record::Record run(const std::string& bench, const std::string& conditions, Dura
   o.conditions = conditions;
   o.quiet = true;
   Session session(o);
-  return procedures::run_pipeline_latency(session, {.duration = duration});
+  return procedures::pipeline_latency::run(session, {.duration = duration});
 }
 }  // namespace
 
@@ -74,11 +74,11 @@ TEST_CASE("the same endurance run without the leak passes with flat memory") {
 }
 
 TEST_CASE("endurance windows close on time and judge memory growth") {
-  conditions::EnduranceConfig c;
+  procedures::conditions::EnduranceConfig c;
   c.window = seconds(10);
   c.max_memory_growth = 2.0;
   std::size_t rss = 1000;
-  conditions::EnduranceWindows w(c, HostTime::from_ns(0), [&rss] { return std::optional<std::size_t>(rss += 500); });
+  procedures::conditions::EnduranceWindows w(c, HostTime::from_ns(0), [&rss] { return std::optional<std::size_t>(rss += 500); });
   for (int s = 0; s < 60; ++s) {
     w.add(HostTime::from_ns(0) + seconds(s), milliseconds(5));
   }
@@ -102,6 +102,8 @@ TEST_CASE("loaded conditions add mock traffic that queues on the shared link") {
   // Utilisation ~0.83 of the link: the p99 grows by milliseconds of queueing.
   CHECK(loaded["results"]["latency_ms"]["p99"].get<double>() >
         cold["results"]["latency_ms"]["p99"].get<double>() + 1.0);
-  CHECK(loaded["results"]["load"].get<std::string>().find("1500 Hz") != std::string::npos);
+  // The record's evidence: the traffic the bench names, and what was sent.
+  CHECK(loaded["results"]["load"]["settings"]["mock"]["traffic_hz"] == 1500.0);
+  CHECK(loaded["results"]["load"]["achieved"]["traffic_messages"] == loaded["results"]["traffic_messages"]);
   CHECK(loaded["conditions"] == "loaded");
 }

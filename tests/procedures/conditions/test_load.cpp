@@ -18,12 +18,12 @@ config::Bench bench_with(const std::string& load) {
 }  // namespace
 
 TEST_CASE("the load section is read with file:line:key errors") {
-  const auto spec = conditions::parse_load(bench_with("load: {cpu_threads: 2, memory_mb: 8, io_mb_s: 1}\n"));
+  const auto spec = procedures::conditions::parse_load(bench_with("load: {cpu_threads: 2, memory_mb: 8, io_mb_s: 1}\n"));
   CHECK(spec.cpu_threads == 2);
   CHECK(spec.describe() == "2 cpu threads, 8 MB memory, 1 MB/s io");
-  CHECK(conditions::parse_load(bench_with("")).empty());
+  CHECK(procedures::conditions::parse_load(bench_with("")).empty());
   try {
-    (void)conditions::parse_load(bench_with("load:\n  cpu_thread: 2\n"));
+    (void)procedures::conditions::parse_load(bench_with("load:\n  cpu_thread: 2\n"));
     FAIL("a misspelt key must fail");
   } catch (const config::ConfigError& e) {
     CHECK_THAT(e.what(), Catch::Contains("bench.yaml:4") && Catch::Contains("cpu_thread"));
@@ -31,14 +31,14 @@ TEST_CASE("the load section is read with file:line:key errors") {
 }
 
 TEST_CASE("real load generators run their stressors until stopped") {
-  conditions::LoadSpec spec;
+  procedures::conditions::LoadSpec spec;
   spec.cpu_threads = 1;
   spec.memory_mb = 4;
   spec.io_mb_s = 4;
   spec.io_dir = std::filesystem::temp_directory_path().string();
   std::uint64_t cpu = 0, mem = 0, io = 0;
   {
-    conditions::LoadGenerators load(spec);
+    procedures::conditions::LoadGenerators load(spec);
     CHECK(load.threads() == 3);
     // Wait (bounded) for each stressor to show work; the test asserts they run, not how fast.
     for (int i = 0;

@@ -4,7 +4,7 @@
 #include "procedures/conditions/mann_kendall.hpp"
 
 using namespace timerig;
-using namespace timerig::conditions;
+using namespace timerig::procedures::conditions;
 
 TEST_CASE("Mann-Kendall finds a monotonic trend and its Sen slope") {
   std::vector<double> rising;

@@ -1,6 +1,6 @@
 timerig_add_test_suite(monitor_tests
   SOURCES test_health_monitor.cpp
-  LIBS timerig_monitor
+  LIBS timerig_monitor timerig_live_adapters
   LABELS monitor)
 
 # `timerig monitor` on a mocked bench whose publisher stalls: 1 Hz JSON lines, a staleness alarm

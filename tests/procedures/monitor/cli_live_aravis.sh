@@ -29,7 +29,7 @@ assert all(l["p50_ms"] is not None and l["p50_ms"] > 0 for l in lines), lines
 assert all(l["staleness_ms"] is not None and l["staleness_ms"] < 500 for l in lines), lines
 assert all("sync" not in l for l in lines)
 
-[path] = glob.glob(f"{work}/pl/pipeline-latency-*.json")
+[path] = glob.glob(f"{work}/pl/pipeline_latency-*.json")
 rec = json.load(open(path))
 r = rec["results"]
 assert r["source"] == "camera", r

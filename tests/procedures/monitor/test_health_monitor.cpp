@@ -5,7 +5,7 @@
 #include "procedures/monitor/health_monitor.hpp"
 
 using namespace timerig;
-using namespace timerig::monitor;
+using namespace timerig::procedures::monitor;
 
 namespace {
 HostTime at_s(double s) { return HostTime::from_ns(0) + from_seconds(s); }
@@ -45,7 +45,7 @@ TEST_CASE("the sliding window forgets old latencies and the watchdog sees the p9
 
 TEST_CASE("a stalled publisher raises a staleness alarm that clears when it resumes") {
   sim::SimWorld world(3);
-  conditions::PipelineConfig pc;
+  procedures::conditions::PipelineConfig pc;
   pc.rate_hz = 20;
   pc.stages.push_back({"stage", stats::make_uniform(milliseconds(2), milliseconds(4)), 0});
   pc.stalls.push_back({seconds(10), seconds(3)});
@@ -53,7 +53,7 @@ TEST_CASE("a stalled publisher raises a staleness alarm that clears when it resu
   c.stale_after = milliseconds(500);
   HealthMonitor m(c, sim::to_host(world.now()));
   const auto a = m.add_adapter("pipeline");
-  conditions::MockLatencyPipeline p(world, pc, std::nullopt, [&](const conditions::Delivery& d) {
+  procedures::conditions::MockLatencyPipeline p(world, pc, std::nullopt, [&](const procedures::conditions::Delivery& d) {
     m.observe(a, d.published, d.published - d.measured);
   });
   p.run_until(SimTime::from_ns(0) + seconds(20));

@@ -47,11 +47,11 @@ pps:
 nlohmann::json run(const std::string& tag, const Truth& t, Duration duration, bool apply = false,
                    const std::string& estimator = "robust", std::optional<std::uint64_t> seed = std::nullopt) {
   Session session(SessionOptions{.bench_path = test::write_bench(tag, bench_yaml(t)), .out_dir = "/tmp", .seed = seed});
-  pps::PpsOptions o;
+  procedures::pps::PpsOptions o;
   o.duration = duration;
   o.apply_asymmetry = apply;
   o.estimator = estimator;
-  return pps::run_pps(session, o).to_json();
+  return procedures::pps::run(session, o).to_json();
 }
 
 const nlohmann::json& source(const nlohmann::json& record, const std::string& clock) {

@@ -5,7 +5,7 @@
 #include "procedures/pps/pulse_train.hpp"
 
 using namespace timerig;
-using namespace timerig::pps;
+using namespace timerig::procedures::pps;
 
 TEST_CASE("the pulse-rate guard counts missed and spurious pulses and keeps them out of the fit") {
   // 20 pulses of an exact 1 s + 10 µs period (10 ppm fast observer), pulse 7 missing, a spurious

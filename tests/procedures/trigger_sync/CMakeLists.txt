@@ -8,6 +8,6 @@ timerig_add_test_suite(trigger_sync_tests
 # these hold the lock the camera tests take too.
 timerig_add_test_suite(trigger_sync_aravis_tests
   SOURCES test_trigger_sync_aravis.cpp
-  LIBS timerig_trigger_sync PkgConfig::ARAVIS
+  LIBS timerig_trigger_sync timerig_camera_aravis PkgConfig::ARAVIS
   LABELS trigger_sync aravis
   PROPERTIES RESOURCE_LOCK aravis_gv_fake)

@@ -6,7 +6,7 @@
 #include "procedures/trigger_sync/frame_matching.hpp"
 
 using namespace timerig;
-using namespace timerig::trigger_sync;
+using namespace timerig::procedures::trigger_sync;
 
 namespace {
 std::vector<TriggerFired> triggers_every(Duration period, std::size_t n) {

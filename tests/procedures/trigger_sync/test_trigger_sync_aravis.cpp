@@ -8,8 +8,8 @@
 
 #include "core/errors.hpp"
 #include "core/runtime/runtime.hpp"
-#include "procedures/trigger_sync/aravis_acquisition.hpp"
-#include "procedures/trigger_sync/aravis_triggered_stream.hpp"
+#include "drivers/camera/aravis/aravis_camera.hpp"
+#include "procedures/trigger_sync/camera_acquisition.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
 #include "procedures/trigger_sync/trigger_sync_procedure.hpp"
 #include "tests/support/aravis_gv_fake.hpp"
@@ -20,8 +20,8 @@
 using namespace timerig;
 
 namespace {
-trigger_sync::TriggerSyncOptions software_trigger_options(std::size_t triggers, double rate_hz, Duration max_latency) {
-  trigger_sync::TriggerSyncOptions o;
+procedures::trigger_sync::TriggerSyncOptions software_trigger_options(std::size_t triggers, double rate_hz, Duration max_latency) {
+  procedures::trigger_sync::TriggerSyncOptions o;
   o.triggers = triggers;
   o.rate_hz = rate_hz;
   o.match.max_latency = max_latency;
@@ -40,14 +40,14 @@ TEST_CASE("trigger sync against the Aravis fake GigE Vision camera: every frame 
   // CLOCK_REALTIME as it fills it, and the canonical clock is CLOCK_MONOTONIC.
   const std::int64_t realtime_minus_monotonic_ns = (g_get_real_time() - g_get_monotonic_time()) * 1000;
   const auto options = software_trigger_options(24, 4.0, milliseconds(200));
-  trigger_sync::Acquisition acquisition;
+  procedures::trigger_sync::Acquisition acquisition;
   nlohmann::json rec;
   {
     Session session(SessionOptions{.bench_path = test::source_path("fixtures/benches/aravis-gv-fake.yaml"),
                                    .out_dir = test::scratch_dir("trigger-sync-gv").string()});
     const std::string started = session.runtime().wall_clock().utc_iso();
-    trigger_sync::acquire_aravis(session.runtime(), session.bench(), options, acquisition);
-    rec = trigger_sync::analyse_trigger_sync(session, acquisition, options, started).to_json();
+    procedures::trigger_sync::acquire(session, options, acquisition);
+    rec = procedures::trigger_sync::analyse_trigger_sync(session, acquisition, options, started).to_json();
   }
   const auto& r = rec["results"];
   INFO(r.dump(1));
@@ -62,7 +62,7 @@ TEST_CASE("trigger sync against the Aravis fake GigE Vision camera: every frame 
   CHECK(r["unmatched_frames"] == 0);
   // Each match against the truth: the frame was exposed after its trigger and before the next one
   // fired (the fake never exposes untriggered), so the matcher paired it with its cause.
-  const auto matching = trigger_sync::match_frames(acquisition.triggers, acquisition.frames, options.match);
+  const auto matching = procedures::trigger_sync::match_frames(acquisition.triggers, acquisition.frames, options.match);
   REQUIRE(matching.matches.size() == static_cast<std::size_t>(frames));
   std::vector<double> delays_ms;
   for (const auto& m : matching.matches) {
@@ -100,7 +100,7 @@ TEST_CASE("trigger sync against a camera that free-runs despite its trigger mode
     Session session(SessionOptions{.bench_path = test::source_path("fixtures/benches/aravis-fake.yaml"),
                                    .out_dir = test::scratch_dir("trigger-sync-fake").string()});
     REQUIRE_FALSE(session.runtime().simulated());
-    rec = trigger_sync::run_trigger_sync(session, software_trigger_options(20, 20.0, milliseconds(45))).to_json();
+    rec = procedures::trigger_sync::run(session, software_trigger_options(20, 20.0, milliseconds(45))).to_json();
   }
   const auto& r = rec["results"];
   INFO(r.dump(1));
@@ -118,20 +118,22 @@ TEST_CASE("trigger sync against a camera that free-runs despite its trigger mode
   CHECK(test::validate_record_json(rec, "trigger-sync-aravis-free-running") == 0);
 }
 
-TEST_CASE("trigger sync's Aravis stream: a camera that stops answering (control-lost) is a lost device") {
-  const auto bench = config::Bench::load(test::source_path("fixtures/benches/aravis-fake.yaml"));
-  RealRuntime runtime;
-  trigger_sync::TriggeredStream stream(bench.device("camera"), "Software");
-  stream.start();
-  // Before the loss the stream delivers (this fake free-runs, so a trigger is not what it waits for).
-  std::optional<trigger_sync::TriggeredFrame> frame;
-  for (int attempt = 0; attempt < 5 && !frame; ++attempt) {
-    stream.software_trigger();
-    frame = stream.pop(milliseconds(200), runtime);
+TEST_CASE("trigger sync's Aravis camera: one that stops answering (control-lost) is a lost device") {
+  Session session(SessionOptions{.bench_path = test::source_path("fixtures/benches/aravis-fake.yaml"),
+                                 .out_dir = test::scratch_dir("trigger-sync-lost").string()});
+  auto& camera = session.camera();  // set to its software trigger, as the bench says
+  camera.start();
+  // Before the loss the camera delivers (this fake free-runs, so a trigger is not what it waits for).
+  std::size_t frames = 0;
+  for (int attempt = 0; attempt < 5 && frames == 0; ++attempt) {
+    camera.software_trigger();
+    session.runtime().wait_for(milliseconds(200));
+    frames += camera.take_frames().size();
   }
-  REQUIRE(frame.has_value());
+  REQUIRE(frames > 0);
   // What Aravis emits from its heartbeat when a GigE camera is unplugged or powered off.
-  g_signal_emit_by_name(arv_camera_get_device(stream.native()), "control-lost");
+  auto& aravis = dynamic_cast<drivers::camera::AravisCamera&>(camera);
+  g_signal_emit_by_name(arv_camera_get_device(aravis.native()), "control-lost");
   const auto expect_lost = [](const auto& action) {
     try {
       action();
@@ -141,6 +143,6 @@ TEST_CASE("trigger sync's Aravis stream: a camera that stops answering (control-
       CHECK_THAT(std::string(e.what()), Catch::Contains("Fake_1") && Catch::Contains("stopped answering"));
     }
   };
-  expect_lost([&] { (void)stream.pop(milliseconds(50), runtime); });
-  expect_lost([&] { stream.software_trigger(); });
+  expect_lost([&] { session.runtime().wait_for(milliseconds(50)); });  // the session pumps the camera
+  expect_lost([&] { camera.software_trigger(); });
 }

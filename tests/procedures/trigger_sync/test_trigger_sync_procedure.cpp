@@ -38,10 +38,10 @@ std::string bench_unplugging_at(const std::string& at_s) {
 
 TEST_CASE("trigger sync on the mock camera: clock offset within 10 us, drift within 0.5 ppm, delay and drops") {
   Session session(SessionOptions{.bench_path = test::write_bench("trigger", kBench), .out_dir = "/tmp"});
-  trigger_sync::TriggerSyncOptions o;
+  procedures::trigger_sync::TriggerSyncOptions o;
   o.triggers = 600;
   o.rate_hz = 20;
-  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  const auto rec = procedures::trigger_sync::run(session, o).to_json();
   const auto& r = rec["results"];
   // Truth: camera = 1000 s + t (1 - 12 ppm); at the reference time t_ref, offset = 1e9 us - 12 ppm * t_ref.
   const double t_ref = r["camera_clock"]["reference_host_s"].get<double>();
@@ -62,11 +62,14 @@ TEST_CASE("trigger sync on the mock camera: clock offset within 10 us, drift wit
 }
 
 TEST_CASE("trigger sync: triggers faster than the sensor can take are ignored by it and still matched") {
-  Session session(SessionOptions{.bench_path = test::write_bench("trigger-fast", kBench), .out_dir = "/tmp"});
-  trigger_sync::TriggerSyncOptions o;
+  // A rolling shutter reads its 480 lines out after the exposure: busy 4 ms + 479 x 20 us = 13.6 ms.
+  std::string bench = kBench;
+  bench.replace(bench.find("    height: 480\n"), 0, "    shutter: rolling\n");
+  Session session(SessionOptions{.bench_path = test::write_bench("trigger-fast", bench), .out_dir = "/tmp"});
+  procedures::trigger_sync::TriggerSyncOptions o;
   o.triggers = 200;
   o.rate_hz = 110;  // 9.1 ms period, the sensor is busy 13.6 ms: every other trigger is lost
-  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  const auto rec = procedures::trigger_sync::run(session, o).to_json();
   const auto& r = rec["results"];
   CHECK(r["unmatched_frames"] == 0);
   CHECK(r["matched"] == r["frames"]);
@@ -79,10 +82,10 @@ TEST_CASE("trigger sync through a noisy rig link: the offset error stays inside 
   // camera's offset against canonical time is then only as good as the rig's clock sync, and the
   // record must say so rather than quote the fit's sub-microsecond sigma.
   Session session(SessionOptions{.bench_path = test::source_path("fixtures/benches/mock.yaml"), .out_dir = "/tmp"});
-  trigger_sync::TriggerSyncOptions o;
+  procedures::trigger_sync::TriggerSyncOptions o;
   o.triggers = 300;
   o.rate_hz = 10;
-  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  const auto rec = procedures::trigger_sync::run(session, o).to_json();
   const auto& r = rec["results"];
   CHECK(rec["rig"]["serial"] == "SIM-RIG-0001");
   const double t_ref = r["camera_clock"]["reference_host_s"].get<double>();
@@ -108,10 +111,10 @@ TEST_CASE("trigger sync through a noisy rig link: the offset error stays inside 
 TEST_CASE("trigger sync: a rig unplugged mid-run ends the run with a partial record of what came before") {
   Session session(
       SessionOptions{.bench_path = test::write_bench("trigger-unplug", bench_unplugging_at("20")), .out_dir = "/tmp"});
-  trigger_sync::TriggerSyncOptions o;
+  procedures::trigger_sync::TriggerSyncOptions o;
   o.triggers = 600;  // 30 s of triggers: the rig goes part way through
   o.rate_hz = 20;
-  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  const auto rec = procedures::trigger_sync::run(session, o).to_json();
   CHECK(rec["outcome"] == "aborted");
   CHECK(rec["partial"] == true);
   REQUIRE(rec["phases"].size() >= 1);
@@ -134,9 +137,9 @@ TEST_CASE("trigger sync: a rig unplugged mid-run ends the run with a partial rec
 TEST_CASE("trigger sync: a rig unplugged before its clock converged gives a partial record with nothing to fit") {
   Session session(SessionOptions{.bench_path = test::write_bench("trigger-unplug-early", bench_unplugging_at("0.5")),
                                  .out_dir = "/tmp"});
-  trigger_sync::TriggerSyncOptions o;
+  procedures::trigger_sync::TriggerSyncOptions o;
   o.triggers = 100;
-  const auto rec = trigger_sync::run_trigger_sync(session, o).to_json();
+  const auto rec = procedures::trigger_sync::run(session, o).to_json();
   CHECK(rec["outcome"] == "aborted");
   CHECK(rec["partial"] == true);
   CHECK(rec["subject"]["model"] == "acme-gs-640");

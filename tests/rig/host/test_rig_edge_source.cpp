@@ -9,7 +9,6 @@
 #include "core/runtime/runtime.hpp"
 #include "core/sim/wiring.hpp"
 #include "drivers/edges/canonical_edge_source.hpp"
-#include "rig/sim/sim_rig.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"
 #include "rig/sync/make_estimator.hpp"
@@ -42,7 +41,7 @@ TEST_CASE("rig edge source: rig stamps exact to a tick, canonical stamps within 
   const auto bench = testing::sim_bench(
       "  driver: sim\n  serial: SIM-EDGES\n  mock:\n    offset_s: 7.5\n    drift_ppm: 31\n"
       "    link: {latency_us: 400, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50], loss_prob: 0.01}\n");
-  auto rig = host::open_synced_rig(bench, runtime, make_clock_sync_estimator("robust"), "test");
+  auto rig = host::open_synced_rig(bench, runtime, make_clock_sync_estimator("robust"));
   host::RigCapturedEdgeSource capture(*rig, 3);
   CHECK(capture.name() == "rig.in3");
   const auto truth = square_wave(world, 3, runtime.now() + milliseconds(100), 3000);
@@ -72,7 +71,7 @@ TEST_CASE("rig edge source: rig stamps exact to a tick, canonical stamps within 
     REQUIRE(k < truth.size());
     const HostTime t = truth[k];
     // The rig's stamp: the simulator's rig time of the true instant, truncated to the 1 µs tick.
-    const double rig_truth = static_cast<double>(t.ns()) + rig->mock_sim_rig()->mock_truth_offset_ns(t);
+    const double rig_truth = static_cast<double>(t.ns()) + rig->ground_truth()->offset_ns(t);
     CHECK(std::abs(static_cast<double>(e.source.ns()) - rig_truth) <= 1000.0);
     REQUIRE(e.canonical_valid);
     const double err = std::abs(static_cast<double>((e.canonical - t).count()));
@@ -102,7 +101,7 @@ TEST_CASE("rig edge source: an edge stamped before a reset keeps its rig stamp b
   const auto bench = testing::sim_bench(
       "  driver: sim\n  serial: SIM-RESET\n  mock:\n    offset_s: 2\n    drift_ppm: 10\n    reset_at_s: [40]\n"
       "    link: {latency_us: 300, jitter_us: 50}\n");
-  auto rig = host::open_synced_rig(bench, runtime, make_clock_sync_estimator("robust"), "test");
+  auto rig = host::open_synced_rig(bench, runtime, make_clock_sync_estimator("robust"));
   REQUIRE(runtime.now() < HostTime::from_ns(seconds(35).count()));
   host::RigCapturedEdgeSource capture(*rig, 1);
   runtime.wait_until(HostTime::from_ns(seconds(39).count()));

@@ -8,7 +8,6 @@
 #include "core/config/config_error.hpp"
 #include "core/runtime/runtime.hpp"
 #include "core/sim/wiring.hpp"
-#include "rig/sim/sim_rig.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/sync/make_estimator.hpp"
 #include "tests/rig/sim/sim_bench.hpp"
@@ -36,7 +35,7 @@ TEST_CASE("a rig pulse output fires at the requested canonical time and reports 
       "    link: {latency_us: 400, jitter_us: 100}\n");
   auto rig = host::open_rig(bench, runtime, make_clock_sync_estimator("robust"));
   REQUIRE(rig->client().identity().serial == "SIM-PULSE");
-  REQUIRE(rig->mock_sim_rig() != nullptr);
+  REQUIRE(rig->ground_truth() != nullptr);
   rig->sync().start(1.0);
   runtime.wait_for(seconds(60));
   REQUIRE(rig->sync().estimate(runtime.now()).converged);
@@ -69,15 +68,15 @@ TEST_CASE("a rig pulse output fires at the requested canonical time and reports 
     CHECK(to_microseconds(edges[2 * i + 1].first - edges[2 * i].first) == Approx(250 * (1 - 41e-6)).margin(1.0));
   }
   // A pulse on a channel the rig does not have is refused up front.
-  REQUIRE_THROWS_AS(rig->pulse_output(9), BadInput);
+  REQUIRE_THROWS_AS(rig->pulse_output(9, "rig:out9"), BadInput);
 }
 
 TEST_CASE("a rig pulse output refuses to schedule before the clock is synchronised") {
   sim::SimWorld world(3);
   SimRuntime runtime(world);
   auto rig = host::open_rig(testing::sim_bench("  driver: sim\n"), runtime, make_clock_sync_estimator("robust"));
-  auto trigger = rig->pulse_output(1);
-  REQUIRE(trigger->name() == "rig.out1");
+  auto trigger = rig->pulse_output(1, "rig:out1");
+  REQUIRE(trigger->name() == "rig:out1");
   REQUIRE_THROWS_AS(trigger->schedule(runtime.now() + seconds(1), microseconds(10)), DeviceError);
 }
 

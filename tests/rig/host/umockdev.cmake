@@ -3,13 +3,13 @@
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper)
 if(TARGET PkgConfig::UMOCKDEV AND UMOCKDEV_WRAPPER)
   add_executable(rig_hid_umockdev_tests test_hid_link_umockdev.cpp)
-  target_link_libraries(rig_hid_umockdev_tests PRIVATE timerig_test_main timerig_rig_host timerig_rig_firmware_core
+  target_link_libraries(rig_hid_umockdev_tests PRIVATE timerig_test_main timerig_rig_host_links timerig_rig_firmware_core
                                                        PkgConfig::UMOCKDEV)
   add_test(NAME "rig_umockdev: HID link over an emulated hidraw node"
            COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:rig_hid_umockdev_tests>)
   set_tests_properties("rig_umockdev: HID link over an emulated hidraw node" PROPERTIES LABELS rig)
   add_executable(rig_usb_umockdev_tests test_usb_link_umockdev.cpp)
-  target_link_libraries(rig_usb_umockdev_tests PRIVATE timerig_test_main timerig_rig_host timerig_rig_firmware_core
+  target_link_libraries(rig_usb_umockdev_tests PRIVATE timerig_test_main timerig_rig_host_links timerig_rig_firmware_core
                                                        PkgConfig::UMOCKDEV)
   add_test(NAME "rig_umockdev: USB bulk link over emulated usbdevfs"
            COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:rig_usb_umockdev_tests>)

@@ -10,26 +10,27 @@
 #include <algorithm>
 #include <vector>
 
-#include "core/config/bench.hpp"
-#include "core/runtime/runtime.hpp"
-#include "procedures/trigger_sync/aravis_acquisition.hpp"
-#include "tests/support/scratch_dir.hpp"
+#include "procedures/trigger_sync/camera_acquisition.hpp"
+#include "session/session.hpp"
+#include "tests/support/bench_file.hpp"
 
 using namespace timerig;
 
 TEST_CASE("qemu rig fires an Aravis camera's Line0 trigger on schedule, on the canonical clock") {
-  const auto bench = config::Bench::parse(config::ConfigNode::from_string(
+  const auto bench = test::write_bench(
+      "qemu-trigger",
       std::string("bench: qemu-trigger\nrig:\n  driver: qemu\n  converge_us: 1000\n  firmware: ") +
           TIMERIG_QEMU_FIRMWARE +
           "\ncamera: {driver: aravis, model: aravis-fake, device: Fake_1, trigger: line0, exposure_us: 1000}\n"
-          "trigger: {driver: rig, channel: 0}\n",
-      "qemu-trigger.yaml"));
-  RealRuntime runtime;
-  trigger_sync::TriggerSyncOptions options;
+          "trigger: {driver: rig, channel: 0}\n");
+  Session session(SessionOptions{.bench_path = bench, .quiet = true});
+  Runtime& runtime = session.runtime();
+  procedures::trigger_sync::TriggerSyncOptions options;
   options.triggers = 20;
   options.rate_hz = 10;
   const HostTime started = runtime.now();
-  const auto a = trigger_sync::acquire_aravis(runtime, bench, options);
+  procedures::trigger_sync::Acquisition a;
+  procedures::trigger_sync::acquire(session, options, a);
   CHECK(a.backend == "aravis:Fake_1:line0:rig:out0");
   CHECK_FALSE(a.rig_serial.empty());
   REQUIRE(a.triggers.size() == 20);

@@ -1,0 +1,45 @@
+#pragma once
+// The edge-input capability's backends by name (edge_input_backends.cpp lists them, one line
+// each): what stamps the bench's `pps:` line on the host.
+//
+//   pps: {driver: rfc2783, device: /dev/pps0, edges: assert|clear|both, assert_is_rising: true}
+//   pps: {driver: gpiod, chip: gpiochip0, line: 17, debounce_us: 0, kernel_stamps: monotonic|realtime}
+//   pps: {driver: mock, mock: {...}}          a simulated GPS receiver and host stamper (mock_gps.hpp)
+//
+// Every driver also takes `rig_channel: N`: the same wire goes to rig input N (edge_rig_channel).
+
+#include <memory>
+#include <string>
+
+#include "core/config/backend_registry.hpp"
+#include "drivers/device_context.hpp"
+#include "drivers/edges/edge.hpp"
+#include "drivers/edges/quantization.hpp"
+
+namespace timerig::drivers {
+
+/// A host edge input as a backend opened it.
+struct EdgeInput {
+  std::unique_ptr<HostEdgeSource> edges;
+  /// The receiver's quantization reports, where the source has a receiver that sends them (else null).
+  std::unique_ptr<QuantizationReporter> receiver;
+  std::string model;  ///< what the source is, for a record's subject ("mock-gps", "rfc2783", "gpiod")
+  std::string unit;   ///< which one ("/dev/pps0", "gpiochip0:17")
+};
+
+using EdgeInputRegistry = config::BackendRegistry<Opened<EdgeInput>, DeviceContext>;
+using EdgeInputBackend = EdgeInputRegistry::Entry;
+
+/// Every edge-input backend (edge_input_backends.cpp).
+const EdgeInputRegistry& edge_input_registry();
+
+EdgeInputBackend mock_pps_backend();
+EdgeInputBackend rfc2783_edge_input_backend();
+EdgeInputBackend gpiod_edge_input_backend();
+
+/// The rig input the section's wire also goes to (`rig_channel: N`), or -1.
+inline int edge_rig_channel(const config::DeviceConfig& section) {
+  return static_cast<int>(section.node.integer_or("rig_channel", -1, config::Range::between(-1, 63)));
+}
+
+}  // namespace timerig::drivers
