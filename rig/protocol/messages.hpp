@@ -20,7 +20,14 @@
 namespace timerig::rig::protocol {
 
 /// Bumped on any change to the frame layout or to a message's layout or meaning.
-inline constexpr uint8_t kProtocolVersion = 1;
+inline constexpr uint8_t kProtocolVersion = 2;
+
+/// Commands (schedule pulse, configure input, set counter) are retried by the host with their
+/// sequence number until answered. The rig remembers the outcome of the commands among the last
+/// kCommandWindow sequence numbers it received and answers a repeat with the same reply, without
+/// executing it again; the host stops retrying a command once it has numbered this many frames
+/// after it. A hello starts a new session and forgets them.
+inline constexpr uint16_t kCommandWindow = 128;
 
 enum class MsgType : uint8_t {
   // host -> rig
@@ -61,8 +68,31 @@ inline constexpr uint8_t kEdgesBoth = 3;
 
 enum class Polarity : uint8_t { active_high = 0, active_low = 1 };
 
+/// What the rig's timer counts: Identify::clock_source and Status::clock_source.
+enum class ClockSource : uint8_t {
+  crystal = 0,             ///< the board's 8 MHz crystal through the PLL (tens of ppm)
+  internal_rc = 1,         ///< no crystal answered: the internal 16 MHz RC oscillator through the PLL (about 1 %)
+  internal_rc_no_pll = 2,  ///< neither crystal nor PLL came up: the internal RC oscillator alone (about 1 %)
+  emulated = 3,            ///< QEMU or the host-side sim rig: the host's clock or a simulated oscillator
+};
+inline constexpr uint8_t kClockSourceCount = 4;
+
+constexpr const char* clock_source_name(ClockSource source) {
+  switch (source) {
+    case ClockSource::crystal:
+      return "crystal";
+    case ClockSource::internal_rc:
+      return "internal_rc";
+    case ClockSource::internal_rc_no_pll:
+      return "internal_rc_no_pll";
+    case ClockSource::emulated:
+      return "emulated";
+  }
+  return "unknown";
+}
+
 /// PulseFired::flags
-inline constexpr uint8_t kPulseLate = 1;       ///< the requested time had passed: fired as soon as possible
+inline constexpr uint8_t kPulseLate = 1;       ///< fired after its requested time (which had passed or was missed)
 inline constexpr uint8_t kPulseCancelled = 2;  ///< never fired (counter set, rig shutting down)
 
 /// Request_seq value in an Error about a frame whose header could not be trusted.
@@ -90,8 +120,10 @@ struct Identify {
   uint8_t input_channels;
   uint16_t edge_log_capacity;
   uint64_t now_ticks;
+  uint8_t clock_source;  ///< ClockSource
+  uint8_t reserved;
 };
-static_assert(sizeof(Identify) == 44);
+static_assert(sizeof(Identify) == 46);
 
 struct TimesyncRequest {
   static constexpr MsgType kType = MsgType::timesync_request;
@@ -138,7 +170,9 @@ static_assert(sizeof(ConfigureInput) == 2);
 struct EdgeEvent {
   static constexpr MsgType kType = MsgType::edge_event;
   uint64_t stamp_ticks;  ///< captured by the timer hardware (or the interrupt where there is none)
-  uint32_t dropped;      ///< edges lost to a full log since boot (cumulative: gaps show where)
+  /// Edges lost since boot, cumulative (gaps show where): to a full log, or in the capture hardware
+  /// (an edge overwritten before it was read, or a both-edge capture whose direction was lost).
+  uint32_t dropped;
   uint16_t edge_seq;     ///< per-rig edge counter, wraps
   uint8_t channel;
   uint8_t edge;  ///< Edge
@@ -154,13 +188,17 @@ struct Status {
   static constexpr MsgType kType = MsgType::status;
   uint64_t now_ticks;
   uint32_t boot_counter;
-  uint32_t edges_dropped;
+  uint32_t edges_dropped;    ///< all edges lost since boot (EdgeEvent::dropped), capture_lost included
   uint32_t frames_rejected;  ///< frames that failed COBS/CRC/length checks since boot
-  uint32_t pulses_late;
+  uint32_t pulses_late;      ///< pulses whose active edge came after the requested time
   uint16_t pulses_pending;
   uint16_t edges_pending;
+  uint32_t capture_lost;       ///< of edges_dropped: lost in the capture hardware (at least this many)
+  uint32_t commands_repeated;  ///< commands received again (a retry) and answered without running twice
+  uint8_t clock_source;        ///< ClockSource
+  uint8_t reserved[3];
 };
-static_assert(sizeof(Status) == 28);
+static_assert(sizeof(Status) == 40);
 
 struct SetCounter {
   static constexpr MsgType kType = MsgType::set_counter;

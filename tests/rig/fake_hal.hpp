@@ -28,18 +28,23 @@ class FakeHal final : public firmware::Hal {
   [[nodiscard]] std::uint8_t output_channels() const override { return 2; }
   bool arm_pulse(std::uint8_t channel, std::uint32_t at, std::uint32_t width, bool active_low) override {
     armed[channel] = Armed{at, width, active_low};
+    ++arm_calls;
     return true;
   }
   void disarm_pulse(std::uint8_t channel) override { armed.erase(channel); }
   [[nodiscard]] std::uint32_t min_lead_ticks() const override { return 5; }
   [[nodiscard]] std::uint8_t input_channels() const override { return 2; }
-  void configure_capture(std::uint8_t channel, std::uint8_t edges) override { capture[channel] = edges; }
+  void configure_capture(std::uint8_t channel, std::uint8_t edges) override {
+    capture[channel] = edges;
+    ++configure_calls;
+  }
   void link_write(const std::uint8_t* data, std::size_t length) override { tx.insert(tx.end(), data, data + length); }
   [[nodiscard]] std::uint32_t boot_counter() const override { return boots; }
   void serial(char out[firmware::kSerialLength]) const override {
     std::memset(out, 0, firmware::kSerialLength);
     std::memcpy(out, "FAKE-1", 6);
   }
+  [[nodiscard]] protocol::ClockSource clock_source() const override { return clock; }
 
   [[nodiscard]] std::uint32_t mask() const { return bits >= 32 ? 0xFFFFFFFFU : (1U << bits) - 1U; }
 
@@ -60,6 +65,9 @@ class FakeHal final : public firmware::Hal {
   std::uint32_t boots = 1;
   std::map<std::uint8_t, Armed> armed;
   std::map<std::uint8_t, std::uint8_t> capture;
+  int configure_calls = 0;
+  int arm_calls = 0;
+  protocol::ClockSource clock = protocol::ClockSource::crystal;
   std::vector<std::uint8_t> tx;
   protocol::FrameDecoder decoder;
 };

@@ -42,6 +42,14 @@ void FirmwareCore::on_capture(uint8_t channel, uint8_t edge, uint32_t counter) {
   edges_.push(CapturedEdge{counter, channel, edge});
 }
 
+void FirmwareCore::on_capture_lost(uint8_t channel, uint32_t count) {
+  if (channel >= kMaxInputChannels || input_edges_[channel] == 0) {
+    return;
+  }
+  // Only the capture interrupt writes it; the main loop reads it.
+  __atomic_store_n(&capture_lost_, __atomic_load_n(&capture_lost_, __ATOMIC_RELAXED) + count, __ATOMIC_RELAXED);
+}
+
 void FirmwareCore::poll() {
   const uint64_t now = now_ticks();
   PulseScheduler::Report reports[kReportBatch];
@@ -54,6 +62,7 @@ void FirmwareCore::handle(const Frame& frame, uint32_t counter_at_arrival) {
     case MsgType::hello: {
       protocol::Hello hello{};
       frame.get(hello);
+      commands_.clear();  // a new session numbers its commands from the start
       send_identify(hello.nonce);
       break;
     }
@@ -61,16 +70,12 @@ void FirmwareCore::handle(const Frame& frame, uint32_t counter_at_arrival) {
       handle_timesync(frame, counter_at_arrival);
       break;
     case MsgType::schedule_pulse:
-      handle_schedule(frame);
-      break;
     case MsgType::configure_input:
-      handle_configure_input(frame);
+    case MsgType::set_counter:
+      handle_command(frame);
       break;
     case MsgType::status_request:
       send_status();
-      break;
-    case MsgType::set_counter:
-      handle_set_counter(frame);
       break;
     default:
       // A rig -> host message sent to the rig: well-formed, but not ours to answer.
@@ -93,12 +98,34 @@ void FirmwareCore::handle_timesync(const Frame& frame, uint32_t counter_at_arriv
   send(response);
 }
 
-void FirmwareCore::handle_schedule(const Frame& frame) {
+void FirmwareCore::handle_command(const Frame& frame) {
+  Outcome outcome;
+  if (commands_.find(frame, outcome)) {
+    ++commands_repeated_;
+    send_outcome(frame, outcome);
+    return;
+  }
+  switch (frame.type) {
+    case MsgType::schedule_pulse:
+      outcome = schedule(frame);
+      break;
+    case MsgType::configure_input:
+      outcome = configure_input(frame);
+      break;
+    default:
+      outcome = set_counter(frame);
+      break;
+  }
+  commands_.remember(frame, outcome);
+  send_outcome(frame, outcome);
+  after_command(frame);
+}
+
+FirmwareCore::Outcome FirmwareCore::schedule(const Frame& frame) {
   protocol::SchedulePulse request{};
   frame.get(request);
   if (request.polarity > static_cast<uint8_t>(protocol::Polarity::active_low)) {
-    send_error(frame.seq, static_cast<uint8_t>(frame.type), ErrorCode::bad_argument, request.polarity);
-    return;
+    return {ErrorCode::bad_argument, request.polarity};
   }
   PulseScheduler::Pulse pulse;
   pulse.id = request.pulse_id;
@@ -106,44 +133,44 @@ void FirmwareCore::handle_schedule(const Frame& frame) {
   pulse.width = request.width_ticks;
   pulse.active_low = request.polarity == static_cast<uint8_t>(protocol::Polarity::active_low);
   const ErrorCode result = pulses_.schedule(request.channel, pulse);
-  if (result != ErrorCode::none) {
-    send_error(frame.seq, static_cast<uint8_t>(frame.type), result, request.channel);
-    return;
-  }
-  send_ack(frame);
-  // Arm right away when the channel is idle, so a pulse requested just ahead of time is not late.
-  PulseScheduler::Report reports[kReportBatch];
-  report_pulses(reports, pulses_.service(now_ticks(), reports, kReportBatch));
+  return {result, result == ErrorCode::none ? 0U : request.channel};
 }
 
-void FirmwareCore::handle_configure_input(const Frame& frame) {
+FirmwareCore::Outcome FirmwareCore::configure_input(const Frame& frame) {
   protocol::ConfigureInput request{};
   frame.get(request);
   if (request.channel >= hal_.input_channels() || request.channel >= kMaxInputChannels) {
-    send_error(frame.seq, static_cast<uint8_t>(frame.type), ErrorCode::bad_channel, request.channel);
-    return;
+    return {ErrorCode::bad_channel, request.channel};
   }
   if ((request.edges & ~protocol::kEdgesBoth) != 0) {
-    send_error(frame.seq, static_cast<uint8_t>(frame.type), ErrorCode::bad_argument, request.edges);
-    return;
+    return {ErrorCode::bad_argument, request.edges};
   }
   input_edges_[request.channel] = request.edges;
   hal_.configure_capture(request.channel, request.edges);
-  send_ack(frame);
+  return {};
 }
 
-void FirmwareCore::handle_set_counter(const Frame& frame) {
+FirmwareCore::Outcome FirmwareCore::set_counter(const Frame& frame) {
   protocol::SetCounter request{};
   frame.get(request);
   // Pulses and edges stamped on the old count would land at nonsense times on the new one.
-  PulseScheduler::Report reports[kMaxOutputChannels * kPulsesPerChannel];
-  const uint32_t cancelled = pulses_.cancel_all(reports, kMaxOutputChannels * kPulsesPerChannel);
+  cancelled_count_ = pulses_.cancel_all(cancelled_, kMaxOutputChannels * kPulsesPerChannel);
   edges_.clear();
   const uint32_t raw = clock_.raw_of(request.ticks);
   hal_.set_counter(raw);
   clock_.set(request.ticks, raw);
-  send_ack(frame);
-  report_pulses(reports, cancelled);
+  return {};
+}
+
+void FirmwareCore::after_command(const Frame& frame) {
+  if (frame.type == MsgType::schedule_pulse) {
+    // Arm right away when the channel is idle, so a pulse requested just ahead of time is not late.
+    PulseScheduler::Report reports[kReportBatch];
+    report_pulses(reports, pulses_.service(now_ticks(), reports, kReportBatch));
+  } else if (frame.type == MsgType::set_counter) {
+    report_pulses(cancelled_, cancelled_count_);
+    cancelled_count_ = 0;
+  }
 }
 
 void FirmwareCore::send_identify(uint32_t nonce) {
@@ -159,6 +186,7 @@ void FirmwareCore::send_identify(uint32_t nonce) {
   id.output_channels = hal_.output_channels() < kMaxOutputChannels ? hal_.output_channels() : kMaxOutputChannels;
   id.input_channels = hal_.input_channels() < kMaxInputChannels ? hal_.input_channels() : kMaxInputChannels;
   id.edge_log_capacity = static_cast<uint16_t>(kEdgeLogCapacity);
+  id.clock_source = static_cast<uint8_t>(hal_.clock_source());
   id.now_ticks = now_ticks();
   send(id);
 }
@@ -167,15 +195,22 @@ void FirmwareCore::send_status() {
   protocol::Status status{};
   status.now_ticks = now_ticks();
   status.boot_counter = hal_.boot_counter();
-  status.edges_dropped = edges_.dropped();
+  status.edges_dropped = edges_dropped();
   status.frames_rejected = frames_rejected_;
   status.pulses_late = pulses_.late_count();
   status.pulses_pending = pulses_.pending();
   status.edges_pending = static_cast<uint16_t>(edges_.size());
+  status.capture_lost = capture_lost();
+  status.commands_repeated = commands_repeated_;
+  status.clock_source = static_cast<uint8_t>(hal_.clock_source());
   send(status);
 }
 
-void FirmwareCore::send_ack(const Frame& request) {
+void FirmwareCore::send_outcome(const Frame& request, Outcome outcome) {
+  if (outcome.code != ErrorCode::none) {
+    send_error(request.seq, static_cast<uint8_t>(request.type), outcome.code, outcome.detail);
+    return;
+  }
   protocol::Ack ack{};
   ack.request_seq = request.seq;
   ack.request_type = static_cast<uint8_t>(request.type);
@@ -202,7 +237,7 @@ void FirmwareCore::drain_edges() {
   while (edges_.pop(edge)) {
     protocol::EdgeEvent event{};
     event.stamp_ticks = clock_.extend(edge.raw);
-    event.dropped = edges_.dropped();
+    event.dropped = edges_dropped();
     event.edge_seq = edge_seq_++;
     event.channel = edge.channel;
     event.edge = edge.edge;

@@ -1,12 +1,14 @@
 #pragma once
 // The rig's firmware, portable over the Hal: it answers the host's protocol (hello, timesync,
 // schedule pulse, configure input, status, set counter), reports fired pulses and captured edges,
-// and rejects garbage with error replies. No heap, no OS, no exceptions; the same object runs on the
-// MCU, under QEMU and inside the host-side sim rig.
+// and rejects garbage with error replies. A command that arrives again with its sequence number (the
+// host retries until it hears an answer) gets the first answer again and is not run twice. No heap,
+// no OS, no exceptions; the same object runs on the MCU, under QEMU and inside the host-side sim rig.
 
 #include <stddef.h>
 #include <stdint.h>
 
+#include "rig/firmware/core/command_history.hpp"
 #include "rig/firmware/core/counter_extender.hpp"
 #include "rig/firmware/core/hal.hpp"
 #include "rig/firmware/core/pulse_scheduler.hpp"
@@ -38,6 +40,8 @@ class FirmwareCore {
   void on_pulse_fired(uint8_t channel, uint32_t at_raw, uint32_t width) { pulses_.fired(channel, at_raw, width); }
   /// Interrupt side: an input edge was captured at `counter` (protocol::Edge in `edge`).
   void on_capture(uint8_t channel, uint8_t edge, uint32_t counter);
+  /// Interrupt side: the capture hardware of `channel` lost at least `count` edges.
+  void on_capture_lost(uint8_t channel, uint32_t count);
 
   /// Main loop: extends the counter, arms pulses, reports fired pulses and logged edges.
   void poll();
@@ -48,7 +52,10 @@ class FirmwareCore {
   /// The extended counter as of the last hardware read (no new read: for simulators' ground truth).
   [[nodiscard]] uint64_t last_extended_ticks() const { return clock_.last(); }
   [[nodiscard]] uint32_t frames_rejected() const { return frames_rejected_; }
-  [[nodiscard]] uint32_t edges_dropped() const { return edges_.dropped(); }
+  /// Edges lost since boot: to a full log, or in the capture hardware.
+  [[nodiscard]] uint32_t edges_dropped() const { return edges_.dropped() + capture_lost(); }
+  [[nodiscard]] uint32_t capture_lost() const { return __atomic_load_n(&capture_lost_, __ATOMIC_RELAXED); }
+  [[nodiscard]] uint32_t commands_repeated() const { return commands_repeated_; }
   [[nodiscard]] uint32_t edges_pending() const { return edges_.size(); }
   [[nodiscard]] uint16_t pulses_pending() const { return pulses_.pending(); }
 
@@ -59,14 +66,20 @@ class FirmwareCore {
     uint8_t edge;
   };
 
+  using Outcome = CommandHistory::Outcome;
+
   void handle(const protocol::Frame& frame, uint32_t counter_at_arrival);
+  /// Runs a command once: a repeat of one already run gets the same answer again.
+  void handle_command(const protocol::Frame& frame);
   void handle_timesync(const protocol::Frame& frame, uint32_t counter_at_arrival);
-  void handle_schedule(const protocol::Frame& frame);
-  void handle_configure_input(const protocol::Frame& frame);
-  void handle_set_counter(const protocol::Frame& frame);
+  Outcome schedule(const protocol::Frame& frame);
+  Outcome configure_input(const protocol::Frame& frame);
+  Outcome set_counter(const protocol::Frame& frame);
+  /// What a command leaves to do after its answer went out (arm a pulse, report cancelled ones).
+  void after_command(const protocol::Frame& frame);
   void send_identify(uint32_t nonce);
   void send_status();
-  void send_ack(const protocol::Frame& request);
+  void send_outcome(const protocol::Frame& request, Outcome outcome);
   void send_error(uint16_t seq, uint8_t type, protocol::ErrorCode code, uint32_t detail = 0);
   void report_pulses(const PulseScheduler::Report* reports, uint32_t n);
   void drain_edges();
@@ -83,7 +96,12 @@ class FirmwareCore {
   CounterExtender clock_;
   PulseScheduler pulses_;
   SpscRing<CapturedEdge, kEdgeLogCapacity> edges_;
+  CommandHistory commands_;
+  PulseScheduler::Report cancelled_[kMaxOutputChannels * kPulsesPerChannel];
+  uint32_t cancelled_count_ = 0;
   uint8_t input_edges_[kMaxInputChannels] = {};
+  uint32_t capture_lost_ = 0;  // written by the capture interrupt
+  uint32_t commands_repeated_ = 0;
   protocol::FrameDecoder decoder_;
   uint16_t tx_seq_ = 0;
   uint16_t edge_seq_ = 0;

@@ -8,6 +8,7 @@
 //                                  arrived (per byte on a UART, per packet on USB)
 //   on_pulse_fired(ch, at, width)  may be an interrupt; the edge the timer really produced
 //   on_capture(ch, edge, counter)  may be an interrupt; the captured counter value of an input edge
+//   on_capture_lost(ch, count)     may be an interrupt; edges the capture hardware lost (at least)
 //   poll()                         main loop, at least once per half counter period
 //
 // Freestanding: no heap, no exceptions, no RTTI. The destructor is protected and non-virtual so
@@ -15,6 +16,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+#include "rig/protocol/messages.hpp"
 
 namespace timerig::rig::firmware {
 
@@ -34,9 +37,11 @@ class Hal {
   // --- outputs (LED, camera trigger) ----------------------------------------------------------
   [[nodiscard]] virtual uint8_t output_channels() const = 0;
   /// Arms one pulse on `channel`: active edge when the counter reaches `at_counter`, inactive edge
-  /// `width_ticks` later. At most one pulse per channel is armed at a time; the core guarantees
-  /// `at_counter` is at least min_lead_ticks() ahead and less than half a counter period away.
-  /// Returns false if the hardware refused (the core reports the pulse cancelled).
+  /// `width_ticks` later. At most one pulse per channel is armed at a time; the core asks for
+  /// `at_counter` at least min_lead_ticks() ahead and less than half a counter period away. Should
+  /// the counter pass `at_counter` before the compare is set up, the port fires at once and reports
+  /// the achieved edge (which the core flags late): it never waits for the counter to wrap.
+  /// Returns false if the hardware refused (the core tries again on a later poll).
   virtual bool arm_pulse(uint8_t channel, uint32_t at_counter, uint32_t width_ticks, bool active_low) = 0;
   /// Cancels an armed pulse that has not fired yet.
   virtual void disarm_pulse(uint8_t channel) = 0;
@@ -58,6 +63,8 @@ class Hal {
   [[nodiscard]] virtual uint32_t boot_counter() const = 0;
   /// The unit's serial, NUL-padded to kSerialLength.
   virtual void serial(char out[kSerialLength]) const = 0;
+  /// What the timer counts (crystal, or the internal RC oscillator after a fallback).
+  [[nodiscard]] virtual protocol::ClockSource clock_source() const = 0;
 
  protected:
   Hal() = default;

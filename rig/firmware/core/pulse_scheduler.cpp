@@ -81,10 +81,13 @@ uint32_t PulseScheduler::service(uint64_t now, Report* out, uint32_t capacity) {
       }
       __atomic_store_n(&ch.fired_flag, 0, __ATOMIC_RELAXED);
       const Pulse& p = ch.armed_pulse;
-      if (p.late) {
+      const uint64_t fired_at = clock_.extend(ch.fired_raw);
+      // Late when armed too close to its time, or when the hardware had to fire it after it.
+      const bool late = p.late || fired_at > p.at;
+      if (late) {
         ++late_count_;
       }
-      out[n++] = make_report(c, p, clock_.extend(ch.fired_raw), ch.fired_width, p.late ? protocol::kPulseLate : 0);
+      out[n++] = make_report(c, p, fired_at, ch.fired_width, late ? protocol::kPulseLate : 0);
       ch.armed = false;
     }
     arm_next(c, now);

@@ -2,7 +2,8 @@
 // Output pulses requested ahead of time, per channel, in extended rig ticks. The hardware arms one
 // pulse per channel at a time; the scheduler keeps the rest in time order and arms the next when the
 // previous one has fired. A pulse whose time is already too close (or past) is fired as soon as the
-// hardware allows and reported late; one too far ahead for an unambiguous compare waits.
+// hardware allows, and any pulse whose achieved active edge came after its requested time is
+// reported late; one too far ahead for an unambiguous compare waits.
 
 #include <stdint.h>
 

@@ -74,6 +74,7 @@ class SimRig final : public firmware::Hal {
   void link_write(const std::uint8_t* data, std::size_t length) override;
   [[nodiscard]] std::uint32_t boot_counter() const override { return boots_; }
   void serial(char out[firmware::kSerialLength]) const override;
+  [[nodiscard]] protocol::ClockSource clock_source() const override { return protocol::ClockSource::emulated; }
 
  private:
   friend class SimLink;

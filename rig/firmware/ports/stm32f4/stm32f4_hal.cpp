@@ -45,6 +45,14 @@ void Stm32f4Hal::link_write(const uint8_t* data, size_t length) { usart_link::wr
 
 uint32_t Stm32f4Hal::boot_counter() const { return g_boot_record.count; }
 
+rig::protocol::ClockSource Stm32f4Hal::clock_source() const {
+#if defined(TIMERIG_QEMU)
+  return rig::protocol::ClockSource::emulated;
+#else
+  return rig::protocol::ClockSource::crystal;
+#endif
+}
+
 void Stm32f4Hal::serial(char out[rig::firmware::kSerialLength]) const {
   for (size_t i = 0; i < rig::firmware::kSerialLength; ++i) out[i] = 0;
 #if defined(TIMERIG_QEMU)

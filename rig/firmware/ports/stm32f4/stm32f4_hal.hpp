@@ -32,6 +32,7 @@ class Stm32f4Hal final : public rig::firmware::Hal {
   /// "F4-" and the 96-bit unique device ID folded to 12 hex digits; "QEMU-F405" under QEMU, which
   /// does not model the ID registers.
   void serial(char out[rig::firmware::kSerialLength]) const override;
+  [[nodiscard]] rig::protocol::ClockSource clock_source() const override;
 };
 
 }  // namespace timerig::stm32f4
