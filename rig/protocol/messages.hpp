@@ -173,7 +173,7 @@ struct EdgeEvent {
   /// Edges lost since boot, cumulative (gaps show where): to a full log, or in the capture hardware
   /// (an edge overwritten before it was read, or a both-edge capture whose direction was lost).
   uint32_t dropped;
-  uint16_t edge_seq;     ///< per-rig edge counter, wraps
+  uint16_t edge_seq;  ///< per-rig edge counter, wraps
   uint8_t channel;
   uint8_t edge;  ///< Edge
 };

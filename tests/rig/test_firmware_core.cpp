@@ -119,13 +119,13 @@ TEST_CASE("pulses arm in time order, report their achieved stamps, and late ones
   // Pulse 2 was armed before pulse 1 arrived; pulse 1 waits its turn.
   REQUIRE(hal.armed.at(0).at == 30000);
   hal.raw = 30002;
-  core.on_pulse_fired(0, 30001, 100);
+  core.on_pulse_fired(0, 30000, 100);
   hal.armed.erase(0);
   core.poll();
   auto fired = messages<PulseFired>(hal.take_frames());
   REQUIRE(fired.size() == 1);
   REQUIRE(+fired[0].pulse_id == 2);
-  REQUIRE(+fired[0].fired_ticks == 30001);
+  REQUIRE(+fired[0].fired_ticks == 30000);
   REQUIRE(+fired[0].flags == 0);
   // Pulse 1's time has passed: armed at the earliest possible moment, reported late.
   REQUIRE(hal.armed.at(0).at == 30002 + hal.min_lead_ticks());
@@ -263,4 +263,108 @@ TEST_CASE("garbage, truncated and misdirected frames get error replies and are c
   for (std::size_t i = 1; i < frames.size(); ++i) {
     REQUIRE(frames[i].seq == static_cast<std::uint16_t>(frames[i - 1].seq + 1));
   }
+}
+
+TEST_CASE("a pulse the hardware fired after its requested time is reported late, with the achieved stamp") {
+  FakeHal hal;
+  FirmwareCore core(hal, {});
+  hal.raw = 1000;
+  core.poll();
+  send(core, hal, request(SchedulePulse{7, 5000, 100, 1, 0}, 1));
+  REQUIRE(hal.armed.at(1).at == 5000);
+  hal.raw = 9000;
+  core.on_pulse_fired(1, 8000, 100);  // the port found the time passed and fired at once
+  hal.armed.clear();
+  core.poll();
+  const auto fired = messages<PulseFired>(hal.take_frames());
+  REQUIRE(fired.size() == 1);
+  CHECK(+fired[0].fired_ticks == 8000);
+  CHECK(+fired[0].flags == kPulseLate);
+  send(core, hal, request(StatusRequest{}, 2));
+  const auto status = messages<Status>(hal.take_frames());
+  REQUIRE(status.size() == 1);
+  CHECK(+status[0].pulses_late == 1);
+}
+
+TEST_CASE("a command repeated with its sequence number gets the same answer and does not run twice") {
+  FakeHal hal;
+  FirmwareCore core(hal, {});
+  hal.raw = 1000;
+  core.poll();
+  const auto configure = request(ConfigureInput{0, static_cast<std::uint8_t>(Edge::rising)}, 5);
+  const auto pulse = request(SchedulePulse{42, 50000, 100, 0, 0}, 6);
+  const auto load = request(SetCounter{1ULL << 33U}, 7);
+  const auto refused = request(SchedulePulse{43, 50000, 100, 9, 0}, 8);  // no output 9
+  for (int round = 0; round < 3; ++round) {                              // the first time, then two retries of each
+    hal.raw += 1000;                                                     // time passes between the retries
+    send(core, hal, configure);
+    send(core, hal, pulse);
+    send(core, hal, load);
+    send(core, hal, refused);
+    const auto frames = hal.take_frames();
+    const auto acks = messages<Ack>(frames);
+    REQUIRE(acks.size() == 3);
+    CHECK(+acks[0].request_seq == 5);
+    CHECK(+acks[1].request_seq == 6);
+    CHECK(+acks[2].request_seq == 7);
+    const auto errors = messages<Error>(frames);
+    REQUIRE(errors.size() == 1);
+    CHECK(+errors[0].request_seq == 8);
+    CHECK(+errors[0].code == static_cast<std::uint8_t>(ErrorCode::bad_channel));
+    // The load ran once: it cancelled the pulse armed before it, and only then.
+    CHECK(messages<PulseFired>(frames).size() == (round == 0 ? 1U : 0U));
+  }
+  CHECK(hal.configure_calls == 1);
+  CHECK(hal.arm_calls == 1);                        // no second pulse
+  CHECK(core.pulses_pending() == 0);                // the one pulse was cancelled by the load, not re-queued
+  CHECK(core.now_ticks() == (1ULL << 33U) + 2000);  // loaded once: the retries did not set it back
+  send(core, hal, request(StatusRequest{}, 9));
+  auto status = messages<Status>(hal.take_frames());
+  REQUIRE(status.size() == 1);
+  CHECK(+status[0].commands_repeated == 8);
+
+  SECTION("a different command under a used sequence number runs") {
+    send(core, hal, request(ConfigureInput{1, kEdgesBoth}, 5));
+    CHECK(messages<Ack>(hal.take_frames()).size() == 1);
+    CHECK(hal.configure_calls == 2);
+  }
+  SECTION("a hello starts a new session whose commands run afresh") {
+    send(core, hal, request(Hello{1}, 0));
+    hal.take_frames();
+    send(core, hal, configure);
+    CHECK(messages<Ack>(hal.take_frames()).size() == 1);
+    CHECK(hal.configure_calls == 2);
+  }
+  SECTION("a sequence number seen 128 commands ago is no longer remembered") {
+    send(core, hal, request(ConfigureInput{1, kEdgesBoth}, 5 + kCommandWindow));
+    hal.take_frames();
+    send(core, hal, configure);  // its slot now holds the newer command
+    CHECK(messages<Ack>(hal.take_frames()).size() == 1);
+    CHECK(hal.configure_calls == 3);
+  }
+}
+
+TEST_CASE("edges lost in the capture hardware count into the edges dropped; identify and status name the clock") {
+  FakeHal hal;
+  hal.clock = ClockSource::internal_rc;
+  FirmwareCore core(hal, {});
+  core.boot();
+  auto ids = messages<Identify>(hal.take_frames());
+  REQUIRE(ids.size() == 1);
+  CHECK(+ids[0].clock_source == static_cast<std::uint8_t>(ClockSource::internal_rc));
+  send(core, hal, request(ConfigureInput{0, static_cast<std::uint8_t>(Edge::rising)}, 1));
+  hal.take_frames();
+  core.on_capture_lost(0, 2);
+  core.on_capture_lost(1, 5);  // input 1 is not enabled: nothing it says counts
+  core.on_capture(0, static_cast<std::uint8_t>(Edge::rising), 1234);
+  core.poll();
+  const auto edges = messages<EdgeEvent>(hal.take_frames());
+  REQUIRE(edges.size() == 1);
+  CHECK(+edges[0].dropped == 2);
+  send(core, hal, request(StatusRequest{}, 2));
+  const auto status = messages<Status>(hal.take_frames());
+  REQUIRE(status.size() == 1);
+  CHECK(+status[0].edges_dropped == 2);
+  CHECK(+status[0].capture_lost == 2);
+  CHECK(+status[0].clock_source == static_cast<std::uint8_t>(ClockSource::internal_rc));
 }

@@ -105,6 +105,8 @@ void FirmwareCore::handle_command(const Frame& frame) {
     send_outcome(frame, outcome);
     return;
   }
+  PulseScheduler::Report cancelled[kMaxOutputChannels * kPulsesPerChannel];
+  uint32_t cancelled_count = 0;
   switch (frame.type) {
     case MsgType::schedule_pulse:
       outcome = schedule(frame);
@@ -113,12 +115,17 @@ void FirmwareCore::handle_command(const Frame& frame) {
       outcome = configure_input(frame);
       break;
     default:
-      outcome = set_counter(frame);
+      outcome = set_counter(frame, cancelled, cancelled_count);
       break;
   }
   commands_.remember(frame, outcome);
   send_outcome(frame, outcome);
-  after_command(frame);
+  if (frame.type == MsgType::schedule_pulse) {
+    // Arm right away when the channel is idle, so a pulse requested just ahead of time is not late.
+    PulseScheduler::Report reports[kReportBatch];
+    report_pulses(reports, pulses_.service(now_ticks(), reports, kReportBatch));
+  }
+  report_pulses(cancelled, cancelled_count);
 }
 
 FirmwareCore::Outcome FirmwareCore::schedule(const Frame& frame) {
@@ -150,27 +157,17 @@ FirmwareCore::Outcome FirmwareCore::configure_input(const Frame& frame) {
   return {};
 }
 
-FirmwareCore::Outcome FirmwareCore::set_counter(const Frame& frame) {
+FirmwareCore::Outcome FirmwareCore::set_counter(const Frame& frame, PulseScheduler::Report* cancelled,
+                                                uint32_t& cancelled_count) {
   protocol::SetCounter request{};
   frame.get(request);
   // Pulses and edges stamped on the old count would land at nonsense times on the new one.
-  cancelled_count_ = pulses_.cancel_all(cancelled_, kMaxOutputChannels * kPulsesPerChannel);
+  cancelled_count = pulses_.cancel_all(cancelled, kMaxOutputChannels * kPulsesPerChannel);
   edges_.clear();
   const uint32_t raw = clock_.raw_of(request.ticks);
   hal_.set_counter(raw);
   clock_.set(request.ticks, raw);
   return {};
-}
-
-void FirmwareCore::after_command(const Frame& frame) {
-  if (frame.type == MsgType::schedule_pulse) {
-    // Arm right away when the channel is idle, so a pulse requested just ahead of time is not late.
-    PulseScheduler::Report reports[kReportBatch];
-    report_pulses(reports, pulses_.service(now_ticks(), reports, kReportBatch));
-  } else if (frame.type == MsgType::set_counter) {
-    report_pulses(cancelled_, cancelled_count_);
-    cancelled_count_ = 0;
-  }
 }
 
 void FirmwareCore::send_identify(uint32_t nonce) {

@@ -74,9 +74,8 @@ class FirmwareCore {
   void handle_timesync(const protocol::Frame& frame, uint32_t counter_at_arrival);
   Outcome schedule(const protocol::Frame& frame);
   Outcome configure_input(const protocol::Frame& frame);
-  Outcome set_counter(const protocol::Frame& frame);
-  /// What a command leaves to do after its answer went out (arm a pulse, report cancelled ones).
-  void after_command(const protocol::Frame& frame);
+  /// Loads the counter; the pulses it cancels go to `cancelled`, to be reported after the ack.
+  Outcome set_counter(const protocol::Frame& frame, PulseScheduler::Report* cancelled, uint32_t& cancelled_count);
   void send_identify(uint32_t nonce);
   void send_status();
   void send_outcome(const protocol::Frame& request, Outcome outcome);
@@ -97,8 +96,6 @@ class FirmwareCore {
   PulseScheduler pulses_;
   SpscRing<CapturedEdge, kEdgeLogCapacity> edges_;
   CommandHistory commands_;
-  PulseScheduler::Report cancelled_[kMaxOutputChannels * kPulsesPerChannel];
-  uint32_t cancelled_count_ = 0;
   uint8_t input_edges_[kMaxInputChannels] = {};
   uint32_t capture_lost_ = 0;  // written by the capture interrupt
   uint32_t commands_repeated_ = 0;
