@@ -6,10 +6,12 @@
 #   timerig_fw_selftest.elf   on-target checks for QEMU, exit code through semihosting
 #
 # Inside the host build (a subdirectory of the timerig project) this file only sets up that
-# ExternalProject; standing alone with the toolchain file, it is the firmware project.
+# ExternalProject and the board code's host build for its tests (host_build.cmake); standing alone
+# with the toolchain file, it is the firmware project.
 cmake_minimum_required(VERSION 3.25)
 if(DEFINED PROJECT_NAME)
   include(${CMAKE_CURRENT_LIST_DIR}/cross_build.cmake)
+  include(${CMAKE_CURRENT_LIST_DIR}/host_build.cmake)
   return()
 endif()
 project(timerig_firmware LANGUAGES C CXX ASM)

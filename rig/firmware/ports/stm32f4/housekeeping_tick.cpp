@@ -7,7 +7,7 @@
 namespace timerig::stm32f4 {
 namespace {
 
-uint32_t systick_input_hz() {
+uint32_t systick_input_hz([[maybe_unused]] uint32_t cpu_hz) {
 #if defined(TIMERIG_QEMU)
   // Let SysTick count down freely for 5 ms of rig time and see how far it got.
   reg(base::SYSTICK, SysTick::RVR) = 0x00FF'FFFF;
@@ -26,14 +26,14 @@ uint32_t systick_input_hz() {
   const uint32_t counted = (c0 - c1) & 0x00FF'FFFF;
   return static_cast<uint32_t>(uint64_t{counted} * kRigClockHz / (t1 - t0));
 #else
-  return kSysclkHz;
+  return cpu_hz;
 #endif
 }
 
 }  // namespace
 
-void housekeeping_tick_start(uint32_t hz) {
-  const uint32_t input_hz = systick_input_hz();
+void housekeeping_tick_start(uint32_t hz, uint32_t cpu_hz) {
+  const uint32_t input_hz = systick_input_hz(cpu_hz);
   uint32_t reload = input_hz / hz;
   if (reload < 2) reload = 2;
   if (reload > 0x0100'0000) reload = 0x0100'0000;

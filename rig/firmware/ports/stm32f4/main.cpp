@@ -32,6 +32,10 @@ void captured(void* core, uint8_t channel, uint8_t edge, uint32_t counter) {
   static_cast<FirmwareCore*>(core)->on_capture(channel, edge, counter);
 }
 
+void capture_lost(void* core, uint8_t channel, uint32_t count) {
+  static_cast<FirmwareCore*>(core)->on_capture_lost(channel, count);
+}
+
 /// Between two checks of a spinning main loop under QEMU (a compare due within two housekeeping
 /// ticks): every read of an emulated peripheral takes QEMU's global lock, and a loop that does
 /// nothing but read the counter starves QEMU's I/O thread of it, which then delivers serial bytes
@@ -48,20 +52,21 @@ void let_the_emulator_breathe() {
 extern "C" void SysTick_Handler() { g_housekeeping_ticks = g_housekeeping_ticks + 1; }
 
 int main() {
-  clock_init();
-  rig_timer_init();
-  static Stm32f4Hal hal;
+  const ClockTree clocks = clock_init();
+  rig_timer_init(clocks.tim2_hz);
+  static Stm32f4Hal hal(clocks.source);
   static FirmwareCore core(hal, {TIMERIG_FW_VERSION_MAJOR, TIMERIG_FW_VERSION_MINOR, TIMERIG_FW_VERSION_PATCH});
   timing_io::Sinks sinks;
   sinks.context = &core;
   sinks.pulse_fired = fired;
   sinks.captured = captured;
+  sinks.capture_lost = capture_lost;
   timing_io::init(sinks);
-  usart_link::init(pins::kLinkBaud, kClockPlan.apb2_hz);
+  usart_link::init(pins::kLinkBaud, clocks.apb2_hz);
   // Housekeeping only: it wakes the main loop so the core's poll() reads the counter far more often
   // than the half wrap period (35.8 min) its extension needs, and (QEMU build) so an armed software
   // compare is looked at again.
-  housekeeping_tick_start(timing_io::kHousekeepingHz);
+  housekeeping_tick_start(timing_io::kHousekeepingHz, clocks.sysclk_hz);
   core.boot();
 
   while (true) {

@@ -3,29 +3,36 @@
 // captures and compares share one counter, the rig clock. README "Rig firmware: wiring" shows the same
 // table for the bench.
 //
-//   signal          pin    function                 QEMU netduinoplus2
-//   PPS in          PA0    TIM2_CH1 capture (AF1)   EXTI0, qtest syscfg gpio-in 0
-//   photodiode in   PA1    TIM2_CH2 capture (AF1)   EXTI1, qtest syscfg gpio-in 1
-//   LED out         PA2    TIM2_CH3 compare (AF1)   compare polled in software, no pin
-//   trigger out     PA3    TIM2_CH4 compare (AF1)   compare polled in software, no pin
-//   link TX         PA9    USART1_TX (AF7)          -serial chardev 0
-//   link RX         PA10   USART1_RX (AF7)          -serial chardev 0
+//   signal          pin    function                 pull       QEMU netduinoplus2
+//   PPS in          PA0    TIM2_CH1 capture (AF1)   down       EXTI0, qtest syscfg gpio-in 0
+//   photodiode in   PA1    TIM2_CH2 capture (AF1)   down       EXTI1, qtest syscfg gpio-in 1
+//   LED out         PA2    TIM2_CH3 compare (AF1)   -          compare polled in software, no pin
+//   trigger out     PA3    TIM2_CH4 compare (AF1)   -          compare polled in software, no pin
+//   link TX         PA9    USART1_TX (AF7)          -          -serial chardev 0
+//   link RX         PA10   USART1_RX (AF7)          up         -serial chardev 0
+//
+// The inputs' pull-downs (about 40 kOhm) keep an unconnected input quiet; an open-collector source
+// needs its own pull-up, which overrides them. The outputs are not driven at all until their first
+// pulse (only then is their inactive level known), so the device's own pull sets its idle level.
 
 #include <stdint.h>
+
+#include "registers.hpp"
 
 namespace timerig::stm32f4::pins {
 
 struct Pin {
   uint8_t number;  ///< pin within GPIOA
   uint8_t alternate_function;
+  uint8_t pull;  ///< gpio_pull
 };
 
-constexpr Pin kPpsIn{0, 1};
-constexpr Pin kPhotodiodeIn{1, 1};
-constexpr Pin kLedOut{2, 1};
-constexpr Pin kTriggerOut{3, 1};
-constexpr Pin kLinkTx{9, 7};
-constexpr Pin kLinkRx{10, 7};
+constexpr Pin kPpsIn{0, 1, gpio_pull::DOWN};
+constexpr Pin kPhotodiodeIn{1, 1, gpio_pull::DOWN};
+constexpr Pin kLedOut{2, 1, gpio_pull::NONE};
+constexpr Pin kTriggerOut{3, 1, gpio_pull::NONE};
+constexpr Pin kLinkTx{9, 7, gpio_pull::NONE};
+constexpr Pin kLinkRx{10, 7, gpio_pull::UP};  // an unplugged bridge reads as an idle line, not noise
 
 /// Input channels in protocol order, and the TIM2 channel (0-based) each one captures on.
 constexpr Pin kInputs[] = {kPpsIn, kPhotodiodeIn};

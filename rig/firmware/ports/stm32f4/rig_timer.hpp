@@ -9,7 +9,8 @@
 
 namespace timerig::stm32f4 {
 
-void rig_timer_init();
+/// Starts TIM2 counting at 1 MHz from `tim2_input_hz` (ClockTree::tim2_hz).
+void rig_timer_init(uint32_t tim2_input_hz);
 
 inline uint32_t rig_timer_now() { return reg(base::TIM2, Tim::CNT); }
 

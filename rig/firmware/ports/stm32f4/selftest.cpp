@@ -78,7 +78,7 @@ volatile uint32_t g_systicks = 0;
 
 void test_housekeeping_tick() {
   // 1 kHz: the rate the QEMU build's main loop relies on to wake.
-  housekeeping_tick_start(1000);
+  housekeeping_tick_start(1000, kQemuClocks.sysclk_hz);
   const uint32_t start = rig_timer_now();
   const uint32_t ticks0 = g_systicks;
   // QEMU runs SysTick from its main loop, which needs its global lock: a loop that only read the
@@ -182,8 +182,8 @@ void test_protocol_on_target() {
 extern "C" void SysTick_Handler() { g_systicks = g_systicks + 1; }
 
 int main() {
-  clock_init();
-  rig_timer_init();
+  const ClockTree clocks = clock_init();
+  rig_timer_init(clocks.tim2_hz);
   sh::write("timerig firmware self-test\n");
   test_rig_clock_rate();
   test_housekeeping_tick();

@@ -19,7 +19,7 @@ __attribute__((section(".noinit"))) BootRecord g_boot_record;
 
 }  // namespace
 
-Stm32f4Hal::Stm32f4Hal() {
+Stm32f4Hal::Stm32f4Hal(rig::protocol::ClockSource clock_source) : clock_source_(clock_source) {
   if (g_boot_record.magic != kBootMagic) {
     g_boot_record.magic = kBootMagic;
     g_boot_record.count = 0;
@@ -44,14 +44,6 @@ void Stm32f4Hal::configure_capture(uint8_t channel, uint8_t edges) { timing_io::
 void Stm32f4Hal::link_write(const uint8_t* data, size_t length) { usart_link::write(data, length); }
 
 uint32_t Stm32f4Hal::boot_counter() const { return g_boot_record.count; }
-
-rig::protocol::ClockSource Stm32f4Hal::clock_source() const {
-#if defined(TIMERIG_QEMU)
-  return rig::protocol::ClockSource::emulated;
-#else
-  return rig::protocol::ClockSource::crystal;
-#endif
-}
 
 void Stm32f4Hal::serial(char out[rig::firmware::kSerialLength]) const {
   for (size_t i = 0; i < rig::firmware::kSerialLength; ++i) out[i] = 0;

@@ -8,8 +8,8 @@ namespace timerig::stm32f4 {
 
 class Stm32f4Hal final : public rig::firmware::Hal {
  public:
-  /// Counts this boot (see boot_counter()).
-  Stm32f4Hal();
+  /// Counts this boot (see boot_counter()); `clock_source` is what clock_init() achieved.
+  explicit Stm32f4Hal(rig::protocol::ClockSource clock_source);
 
   uint32_t counter() override;
   void set_counter(uint32_t value) override;
@@ -32,7 +32,10 @@ class Stm32f4Hal final : public rig::firmware::Hal {
   /// "F4-" and the 96-bit unique device ID folded to 12 hex digits; "QEMU-F405" under QEMU, which
   /// does not model the ID registers.
   void serial(char out[rig::firmware::kSerialLength]) const override;
-  [[nodiscard]] rig::protocol::ClockSource clock_source() const override;
+  [[nodiscard]] rig::protocol::ClockSource clock_source() const override { return clock_source_; }
+
+ private:
+  rig::protocol::ClockSource clock_source_;
 };
 
 }  // namespace timerig::stm32f4

@@ -16,6 +16,9 @@ struct Sinks {
   void (*pulse_fired)(void* context, uint8_t channel, uint32_t at, uint32_t width) = nullptr;
   /// An input edge (protocol::Edge value) at counter value `counter`.
   void (*captured)(void* context, uint8_t channel, uint8_t edge, uint32_t counter) = nullptr;
+  /// At least `count` edges of an input were lost in the capture hardware (overwritten before they
+  /// were read, or caught in both-edge mode with their direction unknown).
+  void (*capture_lost)(void* context, uint8_t channel, uint32_t count) = nullptr;
 };
 
 void init(const Sinks& sinks);

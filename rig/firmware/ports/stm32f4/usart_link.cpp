@@ -32,52 +32,75 @@ uint32_t g_tx_sent_since_anchor = 0;
 bool g_tx_idle = true;
 #endif
 
-volatile uint32_t& usart(Usart r) { return reg(base::USART1, r); }
+decltype(auto) usart(Usart r) { return reg(base::USART1, r); }
+
+/// CR1 while running: the transmit interrupt is switched on only while bytes wait. CR1 is only ever
+/// written whole (never read-modify-written), so the main loop and the interrupt cannot undo each
+/// other's change.
+constexpr uint32_t kCr1Running = CR1_UE | CR1_TE | CR1_RE | CR1_RXNEIE;
 
 void configure_pin(pins::Pin pin) {
   const unsigned n = pin.number;
-  reg(base::GPIOA, Gpio::MODER) =
-      (reg(base::GPIOA, Gpio::MODER) & ~(0b11u << (2 * n))) | (gpio_mode::ALTERNATE << (2 * n));
+  reg(base::GPIOA, Gpio::PUPDR) =
+      (reg(base::GPIOA, Gpio::PUPDR) & ~(0b11u << (2 * n))) | (uint32_t{pin.pull} << (2 * n));
   const auto afr = n < 8 ? Gpio::AFRL : Gpio::AFRH;
   const unsigned shift = (n % 8) * 4;
   reg(base::GPIOA, afr) = (reg(base::GPIOA, afr) & ~(0xFu << shift)) | (uint32_t{pin.alternate_function} << shift);
+  reg(base::GPIOA, Gpio::MODER) =
+      (reg(base::GPIOA, Gpio::MODER) & ~(0b11u << (2 * n))) | (gpio_mode::ALTERNATE << (2 * n));
+}
+
+/// Makes sure queued bytes are on their way: the TXE interrupt sends them (board), or the paced
+/// sender does (QEMU).
+void start_sending() {
+#if defined(TIMERIG_QEMU)
+  service();
+#else
+  usart(Usart::CR1) = kCr1Running | CR1_TXEIE;
+#endif
 }
 
 }  // namespace
 
 void init(uint32_t baud, uint32_t peripheral_hz) {
+  g_rx_head = 0;
+  g_rx_tail = 0;
+  g_tx_head = 0;
+  g_tx_tail = 0;
+  g_overruns = 0;
   reg(base::RCC, Rcc::AHB1ENR) |= rcc_bits::AHB1ENR_GPIOAEN;
   reg(base::RCC, Rcc::APB2ENR) |= rcc_bits::APB2ENR_USART1EN;
+  (void)static_cast<uint32_t>(reg(base::RCC, Rcc::APB2ENR));  // two bus cycles before they answer (errata 2.1.13)
   configure_pin(pins::kLinkTx);
   configure_pin(pins::kLinkRx);
   // Oversampling by 16: BRR holds fck/baud as 12.4 fixed point, which is fck/baud rounded.
   g_baud = baud;
   usart(Usart::BRR) = (peripheral_hz + baud / 2) / baud;
-  usart(Usart::CR1) = CR1_UE | CR1_TE | CR1_RE | CR1_RXNEIE;
-  nvic_enable(Irq::USART1, 0x10);  // above the timer's capture/compare so no byte is overrun
+  usart(Usart::CR1) = kCr1Running;
+  nvic_enable(Irq::USART1, kUsartPriority);  // above the timer's capture/compare so no byte is overrun
 }
 
 void write(const uint8_t* data, size_t length) {
   for (size_t i = 0; i < length; ++i) {
     const size_t next = (g_tx_head + 1) % kTxSize;
     while (next == g_tx_tail) {
-      // Full: the TX interrupt (board) or the paced sender (QEMU) is draining it. Under QEMU, plain
-      // instructions between counter reads keep the emulator's I/O thread from being starved of its
-      // lock (see main.cpp).
+      // Full: what is queued must be moving before there is anything to wait for.
+      start_sending();
 #if defined(TIMERIG_QEMU)
-      service();
+      // Plain instructions between counter reads keep the emulator's I/O thread from being starved
+      // of its lock (see main.cpp).
       for (int k = 0; k < 2000; ++k) asm volatile("");
+#else
+      // Each byte sent is a TXE interrupt, which ends the wait (one that came just before it is
+      // followed by the next byte's, the queue being full).
+      wait_for_interrupt();
 #endif
     }
     g_tx[g_tx_head] = data[i];
     compiler_barrier();
     g_tx_head = next;
   }
-#if defined(TIMERIG_QEMU)
-  service();
-#else
-  usart(Usart::CR1) |= CR1_TXEIE;
-#endif
+  start_sending();
 }
 
 bool service() {
@@ -154,7 +177,7 @@ extern "C" void USART1_IRQHandler() {
       reg(base::USART1, Usart::DR) = usart_link::g_tx[usart_link::g_tx_tail];
       usart_link::g_tx_tail = (usart_link::g_tx_tail + 1) % usart_link::kTxSize;
     } else {
-      reg(base::USART1, Usart::CR1) &= ~CR1_TXEIE;
+      reg(base::USART1, Usart::CR1) = usart_link::kCr1Running;  // all sent: transmit interrupt off
     }
   }
 }

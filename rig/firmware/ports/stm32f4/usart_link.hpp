@@ -10,7 +10,8 @@ namespace timerig::stm32f4::usart_link {
 
 void init(uint32_t baud, uint32_t peripheral_hz);
 
-/// Queues bytes for transmission; waits for room when the queue is full (main context only).
+/// Queues bytes for transmission; waits for room when the queue is full, however long the write
+/// (main context only, with the USART interrupt unmasked).
 void write(const uint8_t* data, size_t length);
 
 /// Moves received bytes into `out`, up to and including the first frame delimiter (0x00), at most
