@@ -11,19 +11,155 @@ namespace timerig::rig::host {
 using protocol::Frame;
 using protocol::MsgType;
 
+namespace {
+constexpr Duration kDefaultCommandDeadline = milliseconds(500);
+constexpr Duration kFirstRetryInterval = milliseconds(50);
+constexpr Duration kMinRetryInterval = milliseconds(20);
+constexpr Duration kMaxRetryInterval = milliseconds(200);
+constexpr std::size_t kRoundTripWindow = 16;
+}  // namespace
+
 RigClient::RigClient(Link& link, Runtime& runtime) : link_(link), runtime_(runtime) {
   link_.on_receive([this](HostTime arrival, std::span<const std::uint8_t> bytes) { receive(arrival, bytes); });
+  if (auto* real = dynamic_cast<RealRuntime*>(&runtime_)) {
+    pump_ = real->add_pump([this](Duration /*max_wait*/) { resend_due(); });
+  }
 }
 
-RigClient::~RigClient() { link_.on_receive({}); }
+RigClient::~RigClient() {
+  pump_.reset();
+  *alive_ = false;
+  link_.on_receive({});
+}
+
+std::uint16_t RigClient::next_seq() {
+  // kUnknownSeq is what the rig's errors about unreadable frames carry: never a request's own.
+  if (tx_seq_ == protocol::kUnknownSeq) {
+    tx_seq_ = 0;
+  }
+  return tx_seq_++;
+}
 
 template <class Msg>
 std::uint16_t RigClient::send(const Msg& msg) {
   std::uint8_t wire[protocol::kMaxWireFrame];
-  const std::uint16_t seq = tx_seq_++;
+  const std::uint16_t seq = next_seq();
   const std::size_t n = protocol::encode_message(msg, seq, wire, sizeof wire);
   link_.write(std::span<const std::uint8_t>(wire, n));
   return seq;
+}
+
+template <class Msg>
+std::uint16_t RigClient::send_command(const Msg& msg, HostTime deadline) {
+  PendingCommand command;
+  command.wire.resize(protocol::kMaxWireFrame);
+  const std::uint16_t seq = next_seq();
+  command.wire.resize(protocol::encode_message(msg, seq, command.wire.data(), command.wire.size()));
+  command.type = Msg::kType;
+  command.first_sent = runtime_.now();
+  command.next_send = command.first_sent + retry_interval();
+  command.deadline = deadline;
+  link_.write(command.wire);
+  check_retries_at(std::min(command.next_send, command.deadline));
+  pending_[seq] = std::move(command);
+  return seq;
+}
+
+Duration RigClient::retry_interval() const {
+  if (round_trips_.empty()) {
+    return kFirstRetryInterval;
+  }
+  const Duration longest = *std::max_element(round_trips_.begin(), round_trips_.end());
+  return std::clamp(longest * 2, kMinRetryInterval, kMaxRetryInterval);
+}
+
+void RigClient::note_round_trip(Duration rtt) {
+  round_trips_.push_back(rtt);
+  if (round_trips_.size() > kRoundTripWindow) {
+    round_trips_.pop_front();
+  }
+}
+
+void RigClient::check_retries_at(HostTime when) {
+  auto* world = runtime_.world();
+  if (world == nullptr) {
+    return;  // a real runtime runs resend_due() from its pump
+  }
+  world->scheduler().schedule_at(sim::to_sim(when), [this, alive = std::weak_ptr<bool>(alive_)] {
+    if (!alive.expired()) {
+      resend_due();
+    }
+  });
+}
+
+void RigClient::resend_due() {
+  if (!link_.is_open()) {
+    return;
+  }
+  const HostTime now = runtime_.now();
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    const std::uint16_t seq = it->first;
+    PendingCommand& c = it->second;
+    // The rig remembers only the last kCommandWindow sequence numbers: a repeat from further back
+    // could run twice.
+    const bool beyond_window = static_cast<std::uint16_t>(tx_seq_ - seq) >= protocol::kCommandWindow;
+    if (!(now < c.deadline) || beyond_window) {
+      ++stats_.commands_expired;
+      spdlog::debug("{}: {} seq {} got no answer in {} sends", link_.name(), protocol::msg_type_name(c.type), seq,
+                    c.sends);
+      if (awaited_.count(seq) != 0) {
+        expired_[seq] = c.sends;
+      }
+      it = pending_.erase(it);
+      continue;
+    }
+    if (!(now < c.next_send)) {
+      link_.write(c.wire);
+      ++c.sends;
+      ++stats_.commands_resent;
+      c.next_send = now + retry_interval();
+      check_retries_at(std::min(c.next_send, c.deadline));
+    }
+    ++it;
+  }
+}
+
+void RigClient::answered(std::uint16_t seq, HostTime arrival) {
+  const auto it = pending_.find(seq);
+  if (it == pending_.end()) {
+    return;  // the answer to a repeat, or to a command given up on
+  }
+  if (it->second.sends == 1) {
+    note_round_trip(arrival - it->second.first_sent);  // only unambiguous round trips (Karn)
+  }
+  pending_.erase(it);
+  answered_.push_back(seq);
+  if (answered_.size() > protocol::kCommandWindow) {
+    answered_.pop_front();
+  }
+}
+
+void RigClient::await_answer(std::uint16_t seq, const std::string& what) {
+  awaited_.insert(seq);
+  const auto it = pending_.find(seq);
+  const Duration until_deadline = it == pending_.end() ? Duration{0} : it->second.deadline - runtime_.now();
+  wait([this, seq] { return pending_.count(seq) == 0; }, until_deadline + milliseconds(1));
+  awaited_.erase(seq);
+  const auto expired = expired_.find(seq);
+  if (expired != expired_.end() || pending_.count(seq) != 0) {
+    const int sends = expired != expired_.end() ? expired->second : pending_.at(seq).sends;
+    expired_.erase(seq);
+    pending_.erase(seq);
+    throw DeviceError(fmt::format("{}: no answer to {} ({} sends in {} ms)", link_.name(), what, sends,
+                                  to_milliseconds(until_deadline)),
+                      !link_.is_open());
+  }
+  for (const auto& e : errors_) {
+    if (e.request_seq == seq) {
+      throw DeviceError(fmt::format("{}: rig refused {}: {}", link_.name(), what,
+                                    protocol::error_code_name(static_cast<protocol::ErrorCode>(e.code))));
+    }
+  }
 }
 
 bool RigClient::wait(const std::function<bool()>& done, Duration timeout) {
@@ -44,6 +180,7 @@ const RigIdentity& RigClient::hello(Duration timeout, int attempts) {
   for (int attempt = 0; attempt < attempts; ++attempt) {
     identified_ = false;
     hello_nonce_ = static_cast<std::uint32_t>(0x5A000000U + attempt + 1U);
+    hello_sent_ = runtime_.now();
     send(protocol::Hello{hello_nonce_});
     if (wait([this] { return identified_; }, timeout)) {
       return identity_;
@@ -71,47 +208,45 @@ std::optional<SyncExchange> RigClient::timesync(Duration timeout) {
   return last_exchange_;
 }
 
-std::uint32_t RigClient::schedule_pulse(std::uint8_t channel, RigTime at, Duration width, protocol::Polarity polarity) {
+std::uint32_t RigClient::schedule_pulse(std::uint8_t channel, RigTime at, Duration width, protocol::Polarity polarity,
+                                        std::optional<HostTime> deadline) {
   protocol::SchedulePulse request{};
   request.pulse_id = next_pulse_id_++;
   request.at_ticks = rig_to_ticks(at);
   request.width_ticks = static_cast<std::uint32_t>(std::max<std::uint64_t>(1, rig_to_ticks(RigTime{} + width)));
   request.channel = channel;
   request.polarity = static_cast<std::uint8_t>(polarity);
-  acks_[send(request)] = static_cast<std::uint8_t>(MsgType::schedule_pulse);
+  send_command(request, deadline.value_or(runtime_.now() + kDefaultCommandDeadline));
   return request.pulse_id;
 }
 
 void RigClient::configure_input(std::uint8_t channel, std::uint8_t edges, Duration timeout) {
   configured_inputs_[channel] = edges;
-  const std::uint16_t seq = send(protocol::ConfigureInput{channel, edges});
-  acks_[seq] = static_cast<std::uint8_t>(MsgType::configure_input);
-  if (!wait([this, seq] { return acks_.count(seq) == 0; }, timeout)) {
-    throw DeviceError(fmt::format("{}: no answer to configure input {}", link_.name(), channel), !link_.is_open());
-  }
-  for (const auto& e : errors_) {
-    if (e.request_seq == seq) {
-      throw DeviceError(fmt::format("{}: rig refused input {}: {}", link_.name(), channel,
-                                    protocol::error_code_name(static_cast<protocol::ErrorCode>(e.code))));
-    }
-  }
+  const std::uint16_t seq = send_command(protocol::ConfigureInput{channel, edges}, runtime_.now() + timeout);
+  await_answer(seq, fmt::format("configure input {}", channel));
 }
 
 std::optional<protocol::Status> RigClient::status(Duration timeout) {
+  // A status request changes nothing on the rig, so a retry is just another request.
   const std::uint64_t before = status_replies_;
-  send(protocol::StatusRequest{});
-  if (!wait([this, before] { return status_replies_ != before; }, timeout)) {
-    return std::nullopt;
+  const HostTime deadline = runtime_.now() + timeout;
+  while (runtime_.now() < deadline) {
+    const HostTime sent = runtime_.now();
+    send(protocol::StatusRequest{});
+    const Duration wait_for = std::min(retry_interval(), deadline - sent);
+    if (wait([this, before] { return status_replies_ != before; }, wait_for)) {
+      return last_status_;
+    }
+    if (!link_.is_open() || runtime_.stop_requested()) {
+      break;
+    }
   }
-  return last_status_;
+  return std::nullopt;
 }
 
 void RigClient::set_counter(std::uint64_t ticks, Duration timeout) {
-  const std::uint16_t seq = send(protocol::SetCounter{ticks});
-  acks_[seq] = static_cast<std::uint8_t>(MsgType::set_counter);
-  if (!wait([this, seq] { return acks_.count(seq) == 0; }, timeout)) {
-    throw DeviceError(fmt::format("{}: no answer to set counter", link_.name()), !link_.is_open());
-  }
+  const std::uint16_t seq = send_command(protocol::SetCounter{ticks}, runtime_.now() + timeout);
+  await_answer(seq, "set counter");
 }
 
 std::vector<RigPulseReport> RigClient::take_pulses() {
@@ -174,9 +309,20 @@ void RigClient::note_boot_counter(std::uint32_t boot_counter) {
   ++stats_.resets_seen;
   last_edge_seq_.reset();  // the new boot numbers its edges from the start
   spdlog::info("{}: rig reset detected (boot counter {})", link_.name(), boot_counter);
+  // Pulses and counter loads still being retried were meant for the counter that is gone.
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    if (it->second.type == MsgType::configure_input) {
+      ++it;
+      continue;
+    }
+    if (awaited_.count(it->first) != 0) {
+      expired_[it->first] = it->second.sends;
+    }
+    it = pending_.erase(it);
+  }
   // The rig forgot its configuration and its counter restarted: restore the one, report the other.
   for (const auto& [channel, edges] : configured_inputs_) {
-    acks_[send(protocol::ConfigureInput{channel, edges})] = static_cast<std::uint8_t>(MsgType::configure_input);
+    send_command(protocol::ConfigureInput{channel, edges}, runtime_.now() + kDefaultCommandDeadline);
   }
   for (const auto& handler : reset_handlers_) {
     handler(identity_);
@@ -202,6 +348,16 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
       fresh.output_channels = id.output_channels;
       fresh.input_channels = id.input_channels;
       fresh.edge_log_capacity = id.edge_log_capacity;
+      fresh.clock_source = id.clock_source < protocol::kClockSourceCount
+                               ? static_cast<protocol::ClockSource>(id.clock_source)
+                               : protocol::ClockSource::crystal;
+      if (fresh.clock_source == protocol::ClockSource::internal_rc ||
+          fresh.clock_source == protocol::ClockSource::internal_rc_no_pll) {
+        spdlog::warn(
+            "{}: rig {} runs on its internal RC oscillator ({}): its crystal did not start, so its clock is "
+            "good to about 1 % instead of tens of ppm; check the 8 MHz crystal",
+            link_.name(), fresh.serial, protocol::clock_source_name(fresh.clock_source));
+      }
       if (id.nonce == 0) {
         // The announcement of a boot: if we knew the rig already, it has reset.
         if (!identified_) {
@@ -214,6 +370,7 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
           note_boot_counter(boots);
         }
       } else if (id.nonce == hello_nonce_) {
+        note_round_trip(arrival - hello_sent_);
         const bool known = identified_ || identity_.timer_hz != 0;
         const std::uint32_t old_boots = identity_.boot_counter;
         identity_ = fresh;
@@ -230,6 +387,7 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
       frame.get(r);
       note_boot_counter(r.boot_counter);
       SyncExchange x{HostTime::from_ns(r.t1_ns), ticks_to_rig(r.t2_ticks), ticks_to_rig(r.t3_ticks), arrival};
+      note_round_trip(arrival - x.t1);
       ++stats_.exchanges;
       last_exchange_ = x;
       for (const auto& handler : exchange_handlers_) {
@@ -268,15 +426,21 @@ void RigClient::handle(const Frame& frame, HostTime arrival) {
     case MsgType::ack: {
       protocol::Ack a{};
       frame.get(a);
-      acks_.erase(static_cast<std::uint16_t>(a.request_seq));  // a copy: packed members do not bind to references
+      answered(static_cast<std::uint16_t>(a.request_seq), arrival);  // a copy: packed members do not bind to references
       break;
     }
     case MsgType::error: {
       protocol::Error e{};
       frame.get(e);
-      ++stats_.errors_from_rig;
-      errors_.push_back(e);
-      acks_.erase(static_cast<std::uint16_t>(e.request_seq));
+      const auto seq = static_cast<std::uint16_t>(e.request_seq);
+      // A repeated command gets its refusal again: kept once.
+      if (std::find(answered_.begin(), answered_.end(), seq) == answered_.end() || seq == protocol::kUnknownSeq) {
+        ++stats_.errors_from_rig;
+        errors_.push_back(e);
+      }
+      if (seq != protocol::kUnknownSeq) {
+        answered(seq, arrival);
+      }
       spdlog::debug("{}: rig error {} for request seq {}", link_.name(),
                     protocol::error_code_name(static_cast<protocol::ErrorCode>(e.code)),
                     static_cast<unsigned>(e.request_seq));

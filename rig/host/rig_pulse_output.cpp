@@ -17,7 +17,8 @@ std::uint32_t RigPulseOutput::schedule(HostTime at, Duration width) {
   if (estimate.empty) {
     throw DeviceError(name_ + ": cannot schedule a pulse before the rig clock has been synchronised");
   }
-  return rig_.client().schedule_pulse(channel_, estimate.model.convert(at), width);
+  // Worth sending again until the pulse's own time: a late request still fires (reported late).
+  return rig_.client().schedule_pulse(channel_, estimate.model.convert(at), width, protocol::Polarity::active_high, at);
 }
 
 std::vector<drivers::FiredPulse> RigPulseOutput::take_fired() {

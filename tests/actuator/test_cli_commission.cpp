@@ -84,3 +84,22 @@ TEST_CASE("cli: commission twice, both in db history, a changed tau shows in db 
   CHECK(named == std::vector<std::string>{"MOT-A1003"});
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("cli: commission on the demo bench rides out frames its sim link loses (seeds 501 and 511)") {
+  // Under these seeds the link loses a configure-input command or its answer; the client sends it
+  // again until it is answered, and the rig runs it once.
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("timerig-cli-commission-loss-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const int seed : {501, 511}) {
+    const Run r =
+        run(dir, fmt::format("commission --bench {} --airframe {} --out {} --seed {} --yes",
+                             test::source_path("fixtures/benches/mock.yaml"),
+                             test::source_path("fixtures/airframes/quad-mock.yaml"), (dir / "out").string(), seed));
+    INFO("seed " << seed << ": " << r.out);
+    CHECK(r.status == 0);
+    CHECK_THAT(r.out, !Catch::Contains("no answer"));
+  }
+  std::filesystem::remove_all(dir);
+}

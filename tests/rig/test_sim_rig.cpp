@@ -1,7 +1,8 @@
 // The simulated rig behind the host driver: its YAML keys and errors, and the protocol client
 // against it — identify, timesync stamps against the simulator's truth, pulses that drive the world's
 // wires at the requested rig time, edges of the world's wires stamped in rig time, counter wraps,
-// resets with reconnection, and a lossy, corrupting link.
+// resets with reconnection, a lossy, corrupting link, and commands retried through lost frames and
+// lost acknowledgements without running twice.
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "rig/firmware/ports/sim/sim_rig.hpp"
 #include "rig/host/rig_client.hpp"
 #include "tests/rig/sim_bench.hpp"
+#include "tests/support/faulty_link.hpp"
 
 using namespace timerig;
 using namespace timerig::rig;
@@ -252,4 +254,87 @@ TEST_CASE("a lossy, corrupting link loses exchanges but never delivers a wrong o
   REQUIRE(answered < 120);
   REQUIRE(f.client->stats().frames_rejected > 0);
   REQUIRE(f.client->take_errors().size() > 0);  // the rig complained about frames corrupted on the way in
+}
+
+namespace {
+
+/// Rising edges the world's output wire `channel` made so far.
+int pulses_on_wire(sim::SimWorld& world, std::uint8_t channel) {
+  int n = 0;
+  for (const auto& [when, level] : world.line(sim::rig_output_line(channel)).transitions(SimTime{}, world.now())) {
+    n += level == 1.0 ? 1 : 0;
+  }
+  return n;
+}
+
+/// The rig time `ahead` from now, from one exchange (good to the link's latency).
+RigTime rig_time_ahead(Runtime& runtime, const SyncExchange& x, Duration ahead) {
+  return x.t3 + (runtime.now() - x.t4) + ahead;
+}
+
+}  // namespace
+
+TEST_CASE("commands on a link losing 5 % of frames each way are retried until answered: every pulse fires once") {
+  Fixture f("  driver: sim\n  mock:\n    offset_s: 1\n    link: {latency_us: 300, jitter_us: 50, loss_prob: 0.05}\n");
+  f.client->hello(milliseconds(100), 20);
+  for (std::uint8_t ch = 0; ch < 8; ++ch) {
+    f.client->configure_input(ch, static_cast<std::uint8_t>(protocol::Edge::rising));  // each one answered
+  }
+  std::optional<SyncExchange> x;
+  while (!x) x = f.client->timesync();
+  constexpr int kPulses = 120;
+  for (int i = 0; i < kPulses; ++i) {
+    const auto ch = static_cast<std::uint8_t>(i % 4);
+    f.client->schedule_pulse(ch, rig_time_ahead(f.runtime, *x, milliseconds(100)), microseconds(200));
+    f.runtime.wait_for(milliseconds(5));
+  }
+  f.runtime.wait_for(seconds(1));
+  int on_wires = 0;
+  for (std::uint8_t ch = 0; ch < 4; ++ch) on_wires += pulses_on_wire(f.world, ch);
+  CHECK(on_wires == kPulses);  // none lost with its command, none doubled by a retry
+  const auto& stats = f.client->stats();
+  INFO(stats.commands_resent << " commands sent again");
+  CHECK(stats.commands_resent > 0);
+  CHECK(stats.commands_expired == 0);
+  CHECK(f.client->commands_pending() == 0);
+  CHECK(f.client->take_errors().empty());
+  const auto status = f.client->status(seconds(1));
+  REQUIRE(status.has_value());
+  CHECK(+status->commands_repeated > 0);  // some answers were lost, not the commands
+}
+
+TEST_CASE("an acknowledgement lost rather than its command: the retry gets the answer, nothing runs twice") {
+  sim::SimWorld world(7);
+  SimRuntime runtime(world);
+  SimRig rig(world, params_of(kQuiet));
+  auto sim_link = rig.make_link();
+  test::FaultyLink link(*sim_link, 3);
+  host::RigClient client(link, runtime);
+  client.hello();
+  link.drop_from_rig = test::drop_first_ack_of_each_command();
+  client.configure_input(0, static_cast<std::uint8_t>(protocol::Edge::rising));
+  const std::uint64_t loaded = 5'000'000'000ULL;
+  const HostTime load_sent = runtime.now();
+  client.set_counter(loaded);
+  std::optional<SyncExchange> x;
+  while (!x) x = client.timesync();
+  // Run once: the counter counts from the first arrival of the load, not from a retry's.
+  const double ran_for_us = to_microseconds(x->t1 - load_sent);
+  CHECK(static_cast<double>(client.rig_to_ticks(x->t2)) - static_cast<double>(loaded) ==
+        Approx(ran_for_us).margin(1000.0));
+  constexpr int kPulses = 10;
+  for (int i = 0; i < kPulses; ++i) {
+    client.schedule_pulse(1, rig_time_ahead(runtime, *x, milliseconds(100 + 20 * i)), microseconds(100));
+  }
+  runtime.wait_for(seconds(1));
+  CHECK(pulses_on_wire(world, 1) == kPulses);
+  CHECK(link.frames_dropped() == 2 + kPulses);  // every command's first answer
+  CHECK(client.stats().commands_resent >= 2 + kPulses);
+  CHECK(client.stats().commands_expired == 0);
+  const auto pulses = client.take_pulses();
+  CHECK(pulses.size() == static_cast<std::size_t>(kPulses));  // one report each
+  link.drop_from_rig = nullptr;
+  const auto status = client.status();
+  REQUIRE(status.has_value());
+  CHECK(+status->commands_repeated == 2 + kPulses);
 }
