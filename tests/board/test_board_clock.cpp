@@ -6,6 +6,7 @@
 
 #include "board_clock.hpp"
 #include "rig_timer.hpp"
+#include "tests/board/register_addresses.hpp"
 #include "tests/board/simulated_stm32.hpp"
 #include "usart_link.hpp"
 
@@ -14,11 +15,7 @@ using timerig::rig::protocol::ClockSource;
 namespace stm32f4 = timerig::stm32f4;
 
 namespace {
-constexpr std::uintptr_t kRccCr = 0x4002'3800;
-constexpr std::uintptr_t kRccPllcfgr = 0x4002'3804;
-constexpr std::uintptr_t kPwrCr = 0x4000'7000;
-constexpr std::uintptr_t kTim2Psc = 0x4000'0028;
-constexpr std::uintptr_t kUsart1Brr = 0x4001'1008;
+using namespace timerig::test::board::address;
 constexpr std::uint32_t kHseon = 1U << 16;
 constexpr std::uint32_t kPllsrcHse = 1U << 22;
 }  // namespace

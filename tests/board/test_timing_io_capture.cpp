@@ -7,15 +7,16 @@
 #include <catch2/catch.hpp>
 
 #include "tests/board/board_fixture.hpp"
+#include "tests/board/register_addresses.hpp"
 
 using namespace timerig::test::board;
 namespace timing_io = timerig::stm32f4::timing_io;
 
 namespace {
+using timerig::test::board::address::kGpioaPupdr;
 constexpr std::uint8_t kRising = 1;
 constexpr std::uint8_t kFalling = 2;
 constexpr std::uint8_t kBoth = 3;
-constexpr std::uintptr_t kGpioaPupdr = 0x4002'000C;
 }  // namespace
 
 TEST_CASE("board TIM2: a capture overwritten before the interrupt read it is reported lost") {

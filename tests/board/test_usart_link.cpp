@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "tests/board/register_addresses.hpp"
 #include "tests/board/simulated_stm32.hpp"
 #include "usart_link.hpp"
 
@@ -16,7 +17,7 @@ using namespace timerig::test::board;
 namespace usart_link = timerig::stm32f4::usart_link;
 
 namespace {
-constexpr std::uintptr_t kUsart1Brr = 0x4001'1008;
+using timerig::test::board::address::kUsart1Brr;
 
 /// Runs `work` on its own thread and gives up on it after `limit`: a board-code wait that nothing
 /// can end spins on RAM, where no simulated register access could notice it.

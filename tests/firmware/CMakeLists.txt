@@ -20,6 +20,7 @@ timerig_add_test_suite(serial_link_tests
 if(_skip_reason STREQUAL "")
   timerig_add_test_suite(qemu_firmware_tests
     SOURCES test_qemu_firmware.cpp test_qemu_machine.cpp test_qemu_rig_edges.cpp test_qemu_trigger_sync.cpp
+            test_qemu_lossy_commands.cpp
     LIBS timerig_rig_qemu timerig_rig_qemu_driver timerig_rig_sync timerig_trigger_sync
     LABELS qemu
     PROPERTIES RUN_SERIAL TRUE TIMEOUT 30)
