@@ -13,5 +13,6 @@ add_library(timerig_core STATIC
   stats/distribution.cpp
   stats/latency_histogram.cpp
   stats/normal_quantile.cpp
+  time/realtime_stamps.cpp
 )
 target_link_libraries(timerig_core PUBLIC yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog Threads::Threads)

@@ -8,6 +8,7 @@ timerig_add_test_suite(core_tests
     test_io_pumps.cpp
     test_latency_histogram.cpp
     test_oscillator.cpp
+    test_realtime_stamps.cpp
     test_record.cpp
     test_sim_line.cpp
     test_timestamp.cpp
