@@ -3,6 +3,7 @@ add_library(timerig_core STATIC
   config/bench.cpp
   config/config_error.cpp
   config/config_node.cpp
+  device/access_hint.cpp
   progress/progress.cpp
   record/record.cpp
   runtime/io_pumps.cpp
