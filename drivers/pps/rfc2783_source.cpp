@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <climits>
 #include <cstring>
 #include <ctime>
 
+#include <fmt/format.h>
+
+#include "core/device/access_hint.hpp"
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
 
@@ -19,11 +21,30 @@ namespace {
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
   throw DeviceError(path + ": " + what + ": " + std::strerror(errno), errno == ENODEV);
 }
+
+std::string capture_names(int mode) {
+  const bool a = (mode & PPS_CAPTUREASSERT) != 0;
+  const bool c = (mode & PPS_CAPTURECLEAR) != 0;
+  return a && c ? "assert and clear capture" : a ? "assert capture" : "clear capture";
+}
 }  // namespace
 
 TimeppsApi::TimeppsApi(const std::string& device_path) : path_(device_path) {
+  // Fetching and reading the parameters need only read access: a group that may read the device
+  // (the README's udev rule) is enough.
   fd_ = ::open(device_path.c_str(), O_RDWR);
+  if (fd_ < 0 && errno == EACCES) {
+    fd_ = ::open(device_path.c_str(), O_RDONLY);
+  }
   if (fd_ < 0) {
+    if (errno == EACCES || errno == EPERM) {
+      const int err = errno;
+      const std::string hint = device_access_hint(device_path);
+      throw DeviceError(
+          fmt::format("{}: cannot open: {}{}: add this user to the device's group, or install the "
+                      "udev rule for /dev/pps* (see the README's rig section)",
+                      path_, std::strerror(err), hint.empty() ? "" : " (" + hint + ")"));
+    }
     fail(path_, "cannot open");
   }
   if (time_pps_create(fd_, &handle_) != 0) {
@@ -46,15 +67,17 @@ int TimeppsApi::capabilities() {
   return mode;
 }
 
-void TimeppsApi::set_mode(int mode) {
+pps_params_t TimeppsApi::params() {
   pps_params_t params{};
   if (time_pps_getparams(handle_, &params) != 0) {
     fail(path_, "time_pps_getparams");
   }
-  params.mode = mode | PPS_TSFMT_TSPEC;
-  if (time_pps_setparams(handle_, &params) != 0) {
-    fail(path_, "time_pps_setparams");
-  }
+  return params;
+}
+
+int TimeppsApi::set_params(const pps_params_t& params) {
+  pps_params_t copy = params;
+  return time_pps_setparams(handle_, &copy) == 0 ? 0 : errno;
 }
 
 std::optional<pps_info_t> TimeppsApi::fetch(Duration timeout) {
@@ -70,27 +93,13 @@ std::optional<pps_info_t> TimeppsApi::fetch(Duration timeout) {
 }
 
 Duration measure_realtime_minus_monotonic() {
-  auto ns = [](const timespec& ts) { return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec; };
-  std::int64_t best_width = INT64_MAX;
-  std::int64_t best = 0;
-  for (int i = 0; i < 5; ++i) {
-    timespec m0{};
-    timespec r{};
-    timespec m1{};
-    clock_gettime(CLOCK_MONOTONIC, &m0);
-    clock_gettime(CLOCK_REALTIME, &r);
-    clock_gettime(CLOCK_MONOTONIC, &m1);
-    const std::int64_t width = ns(m1) - ns(m0);
-    if (width < best_width) {
-      best_width = width;
-      best = ns(r) - (ns(m0) + width / 2);
-    }
-  }
-  return Duration{best};
+  const MonotonicHostClock monotonic;
+  return SystemRealtimeClock(monotonic).read().realtime_minus_host;
 }
 
-Rfc2783Source::Rfc2783Source(std::string name, std::unique_ptr<PpsApi> api, Rfc2783Options options)
-    : name_(std::move(name)), api_(std::move(api)), options_(options) {
+Rfc2783Source::Rfc2783Source(std::string name, std::unique_ptr<PpsApi> api, Rfc2783Options options,
+                             std::unique_ptr<RealtimeClock> realtime)
+    : name_(std::move(name)), api_(std::move(api)), options_(options), realtime_(std::move(realtime)) {
   int wanted = 0;
   if (options_.capture_assert) {
     wanted |= PPS_CAPTUREASSERT;
@@ -100,14 +109,34 @@ Rfc2783Source::Rfc2783Source(std::string name, std::unique_ptr<PpsApi> api, Rfc2
   }
   const int caps = api_->capabilities();
   if ((caps & wanted) != wanted) {
-    throw DeviceError(name_ + ": the PPS source cannot capture the requested edges (caps 0x" + std::to_string(caps) +
-                      ")");
+    throw DeviceError(fmt::format("{}: the PPS source cannot do {} (capabilities 0x{:x})", name_, capture_names(wanted),
+                                  static_cast<unsigned>(caps)));
   }
-  api_->set_mode(wanted);
+  // chrony or gpsd may be using this device: when it already captures what we need, its
+  // parameters stay exactly as they are.
+  pps_params_t params = api_->params();
+  if ((params.mode & wanted) == wanted) {
+    return;
+  }
+  const int missing = wanted & ~params.mode;
+  params.mode |= wanted | PPS_TSFMT_TSPEC;  // adds our edges, keeps every bit another consumer set
+  if (const int err = api_->set_params(params); err != 0) {
+    if (err == EPERM || err == EACCES) {
+      throw DeviceError(fmt::format(
+          "{}: {} is off on this device, and turning it on (PPS_SETPARAMS) needs CAP_SYS_TIME, which this "
+          "process lacks: let the time daemon that uses this PPS turn it on (chrony's refclock PPS, gpsd), or "
+          "grant the capability (setcap cap_sys_time+ep timerig), or enable it once as root (ppstest {})",
+          name_, capture_names(missing), name_));
+    }
+    throw DeviceError(
+        fmt::format("{}: setting the capture mode (PPS_SETPARAMS) failed: {}", name_, std::strerror(err)));
+  }
+  set_capture_mode_ = true;
 }
 
 void Rfc2783Source::accept(unsigned long sequence, const timespec& stamp, bool is_assert,
-                           std::optional<unsigned long>& last) {
+                           std::optional<unsigned long>& last, const RealtimeReading& before,
+                           const RealtimeReading& after) {
   if (last && sequence == *last) {
     return;  // nothing new on this edge
   }
@@ -119,7 +148,7 @@ void Rfc2783Source::accept(unsigned long sequence, const timespec& stamp, bool i
   lost_ += sequence - *last - 1;  // the kernel overwrote these before we fetched
   last = sequence;
   HostEdge e;
-  e.canonical = host_time_from_timespec(stamp) - options_.realtime_minus_monotonic;
+  e.canonical = host_time_from_realtime(stamp, before, after);
   e.source = e.canonical;
   e.canonical_valid = true;
   e.uncertainty = options_.stamp_sigma;
@@ -130,15 +159,17 @@ void Rfc2783Source::accept(unsigned long sequence, const timespec& stamp, bool i
 }
 
 void Rfc2783Source::poll(Duration timeout) {
+  const RealtimeReading before = realtime_->read();
   const auto info = api_->fetch(timeout);
   if (!info) {
     return;
   }
+  const RealtimeReading after = realtime_->read();
   if (options_.capture_assert) {
-    accept(info->assert_sequence, info->assert_timestamp, true, last_assert_);
+    accept(info->assert_sequence, info->assert_timestamp, true, last_assert_, before, after);
   }
   if (options_.capture_clear) {
-    accept(info->clear_sequence, info->clear_timestamp, false, last_clear_);
+    accept(info->clear_sequence, info->clear_timestamp, false, last_clear_, before, after);
   }
 }
 

@@ -106,9 +106,10 @@ HostObserver open_host_observer(Session& session) {
     o.capture_assert = edges != "clear";
     o.capture_clear = edges != "assert";
     o.assert_is_rising = node.boolean_or("assert_is_rising", true);
-    o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
     const auto path = node.string("device");
-    auto source = std::make_shared<drivers::Rfc2783Source>(path, std::make_unique<drivers::TimeppsApi>(path), o);
+    auto source =
+        std::make_shared<drivers::Rfc2783Source>(path, std::make_unique<drivers::TimeppsApi>(path), o,
+                                                 std::make_unique<SystemRealtimeClock>(session.runtime().clock()));
     h.pump = pump_with(session, source, "rfc2783");
     h.source = source;
     h.name = path;
