@@ -2,6 +2,7 @@
 # simulated ESCs with their motors, and the optical tachometer's edge input.
 add_library(timerig_can STATIC
   can_frame.cpp
+  can_socket.cpp
   socketcan_bus.cpp
   mock_can_bus.cpp
   dronecan/bit_stream.cpp

@@ -3,15 +3,9 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
-#include <net/if.h>
-#include <poll.h>
-#include <sys/ioctl.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 
 #include <fmt/format.h>
 
@@ -21,68 +15,43 @@ namespace timerig::can {
 
 namespace {
 std::string errno_text(int err) { return std::strerror(err); }
-
-std::int64_t clock_ns(clockid_t id) {
-  timespec ts{};
-  clock_gettime(id, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 }  // namespace
 
-bool socketcan_available(std::string* why_not) {
-  const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
-  if (fd < 0) {
-    if (why_not != nullptr) {
-      *why_not = fmt::format("socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: {}", errno_text(errno));
-    }
-    return false;
-  }
-  ::close(fd);
-  return true;
+SocketCanOptions parse_socketcan_options(const config::ConfigNode& node) {
+  SocketCanOptions o;
+  o.interface = node.string_or("interface", o.interface);
+  o.send_timeout = from_milliseconds(node.number_or("send_timeout_ms", 10.0, config::Range::positive()));
+  return o;
 }
 
-SocketCanBus::SocketCanBus(std::string interface, const HostClock& clock)
-    : interface_(std::move(interface)), clock_(clock) {
-  fd_ = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
-  if (fd_ < 0) {
-    throw DeviceError(
-        fmt::format("socketcan: cannot open a CAN socket: {} (does this kernel have CAN?)", errno_text(errno)));
-  }
-  ifreq ifr{};
-  std::snprintf(ifr.ifr_name, IFNAMSIZ, "%s", interface_.c_str());
-  if (::ioctl(fd_, SIOCGIFINDEX, &ifr) < 0) {
-    const int err = errno;
-    ::close(fd_);
-    throw DeviceError(fmt::format("socketcan: no interface '{}': {}", interface_, errno_text(err)));
-  }
+SocketCanBus::SocketCanBus(const SocketCanOptions& options, const HostClock& clock)
+    : SocketCanBus(options, open_kernel_can_socket(options.interface), clock,
+                   std::make_unique<SystemRealtimeClock>(clock)) {}
+
+SocketCanBus::SocketCanBus(const SocketCanOptions& options, std::unique_ptr<CanSocket> socket, const HostClock& clock,
+                           std::unique_ptr<RealtimeClock> realtime)
+    : options_(options), socket_(std::move(socket)), clock_(clock), realtime_(std::move(realtime)) {
   const int on = 1;
   // Kernel receive stamps: taken when the driver hands the frame to the stack, not when we read it.
-  ::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on));
-  // Error frames carry the controller state changes (warning, passive, bus-off, restarted).
+  enable(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on), "kernel receive stamps (SO_TIMESTAMPNS)");
+  // Every frame carries the socket's count of frames dropped for a full receive queue.
+  enable(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on), "receive drop counts (SO_RXQ_OVFL)");
   // Our own frames come back once sent (flagged MSG_CONFIRM): their stamp is when a command left.
-  ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof(on));
+  enable(SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof(on), "own-frame echoes (CAN_RAW_RECV_OWN_MSGS)");
+  // Error frames carry the controller state changes (warning, passive, bus-off, restarted).
   const can_err_mask_t err_mask = CAN_ERR_MASK;
-  ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask));
-  sockaddr_can addr{};
-  addr.can_family = AF_CAN;
-  addr.can_ifindex = ifr.ifr_ifindex;
-  if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) < 0) {
-    const int err = errno;
-    ::close(fd_);
-    throw DeviceError(fmt::format("socketcan: cannot bind to '{}': {}", interface_, errno_text(err)));
-  }
-  realtime_to_host_ns_ = clock_.now().ns() - clock_ns(CLOCK_REALTIME);
+  enable(SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask), "error frames (CAN_RAW_ERR_FILTER)");
 }
 
-SocketCanBus::~SocketCanBus() {
-  if (fd_ >= 0) {
-    ::close(fd_);
+void SocketCanBus::enable(int level, int option, const void* value, socklen_t size, const char* what) {
+  if (socket_->set_option(level, option, value, size) != 0) {
+    throw DeviceError(fmt::format("socketcan: {}: cannot enable {}: {}", options_.interface, what, errno_text(errno)));
   }
 }
 
 void SocketCanBus::send(const CanFrame& frame) {
   if (state_ == BusState::bus_off) {
-    throw DeviceError(fmt::format("socketcan: {} is bus-off, cannot send", interface_), /*lost=*/true);
+    throw DeviceError(fmt::format("socketcan: {} is bus-off, cannot send", options_.interface), /*lost=*/true);
   }
   can_frame raw{};
   raw.can_id = frame.id & (frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
@@ -94,17 +63,27 @@ void SocketCanBus::send(const CanFrame& frame) {
   }
   raw.len = frame.len;
   std::memcpy(raw.data, frame.data.data(), frame.len);
-  const ssize_t n = ::write(fd_, &raw, sizeof(raw));
-  if (n != static_cast<ssize_t>(sizeof(raw))) {
-    const int err = errno;
-    if (err == ENOBUFS || err == EAGAIN) {
-      ++counters_.dropped;  // transmit queue full: the frame is lost, like on a saturated bus
+  const HostTime deadline = clock_.now() + options_.send_timeout;
+  for (;;) {
+    if (socket_->send(&raw, sizeof(raw)) == static_cast<ssize_t>(sizeof(raw))) {
+      ++counters_.frames_sent;
       return;
     }
-    throw DeviceError(fmt::format("socketcan: write on {} failed: {}", interface_, errno_text(err)),
-                      err == ENETDOWN || err == ENODEV);
+    const int err = errno;
+    if (err != ENOBUFS && err != EAGAIN) {
+      throw DeviceError(fmt::format("socketcan: write on {} failed: {}", options_.interface, errno_text(err)),
+                        err == ENETDOWN || err == ENODEV);
+    }
+    // The interface's transmit queue is full: frames ahead of ours are still waiting for the bus.
+    const HostTime now = clock_.now();
+    if (now >= deadline) {
+      throw DeviceError(fmt::format(
+          "socketcan: {}: the transmit queue stayed full for {:.1f} ms ({}): the bus is saturated or no other "
+          "node acknowledges frames (are the ESCs powered, the bus terminated, the bitrate right?)",
+          options_.interface, to_milliseconds(options_.send_timeout), errno_text(err)));
+    }
+    socket_->pause_before_retry(deadline - now);
   }
-  ++counters_.frames_sent;
 }
 
 std::optional<CanFrame> SocketCanBus::receive() {
@@ -133,25 +112,24 @@ void SocketCanBus::set_filters(std::vector<CanFilter> filters) {
     can_filter all{};
     raw.push_back(all);
   }
-  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, raw.data(),
-                   static_cast<socklen_t>(raw.size() * sizeof(can_filter))) < 0) {
-    throw DeviceError(fmt::format("socketcan: setting filters on {} failed: {}", interface_, errno_text(errno)));
+  if (socket_->set_option(SOL_CAN_RAW, CAN_RAW_FILTER, raw.data(),
+                          static_cast<socklen_t>(raw.size() * sizeof(can_filter))) != 0) {
+    throw DeviceError(
+        fmt::format("socketcan: setting filters on {} failed: {}", options_.interface, errno_text(errno)));
   }
 }
 
 void SocketCanBus::pump(Duration max_wait) {
-  pollfd pfd{fd_, POLLIN, 0};
-  const int timeout_ms = static_cast<int>(max_wait.count() / 1000000);
-  if (::poll(&pfd, 1, timeout_ms) <= 0) {
+  // Read before waiting: the frames this pump reads were stamped after it (or queued before it).
+  const RealtimeReading before = realtime_->read();
+  if (!socket_->wait_readable(max_wait)) {
     return;
   }
-  do {
-    read_one();
-    pfd.revents = 0;
-  } while (::poll(&pfd, 1, 0) > 0 && (pfd.revents & POLLIN) != 0);
+  while (read_one(before)) {
+  }
 }
 
-void SocketCanBus::read_one() {
+bool SocketCanBus::read_one(const RealtimeReading& before) {
   can_frame raw{};
   iovec iov{&raw, sizeof(raw)};
   alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
@@ -160,26 +138,37 @@ void SocketCanBus::read_one() {
   msg.msg_iovlen = 1;
   msg.msg_control = control;
   msg.msg_controllen = sizeof(control);
-  const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+  const ssize_t n = socket_->receive(&msg);
   if (n < 0) {
-    if (errno == EAGAIN || errno == EWOULDBLOCK) {
-      return;
+    const int err = errno;
+    if (err == EAGAIN || err == EWOULDBLOCK) {
+      return false;
     }
-    throw DeviceError(fmt::format("socketcan: read on {} failed: {}", interface_, errno_text(errno)),
-                      errno == ENETDOWN || errno == ENODEV);
+    throw DeviceError(fmt::format("socketcan: read on {} failed: {}", options_.interface, errno_text(err)),
+                      err == ENETDOWN || err == ENODEV);
   }
-  HostTime stamp = clock_.now();
+  const RealtimeReading after = realtime_->read();
+  HostTime stamp = after.host;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
+    if (c->cmsg_level != SOL_SOCKET) {
+      continue;
+    }
+    if (c->cmsg_type == SO_TIMESTAMPNS) {
       timespec ts{};
       std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-      stamp = HostTime::from_ns(static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec + realtime_to_host_ns_);
+      stamp = host_time_from_realtime(ts, before, after);
+    } else if (c->cmsg_type == SO_RXQ_OVFL) {
+      // The socket's running count of frames dropped since it opened (a 32-bit counter that wraps).
+      std::uint32_t drops = 0;
+      std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
+      counters_.dropped += static_cast<std::uint32_t>(drops - kernel_drops_);
+      kernel_drops_ = drops;
     }
   }
   if ((raw.can_id & CAN_ERR_FLAG) != 0U) {
     ++counters_.error_frames;
     handle_error_frame(raw.can_id & CAN_ERR_MASK, raw.data);
-    return;
+    return true;
   }
   CanFrame f;
   f.extended = (raw.can_id & CAN_EFF_FLAG) != 0U;
@@ -191,6 +180,7 @@ void SocketCanBus::read_one() {
   f.echo = (msg.msg_flags & MSG_CONFIRM) != 0;
   ++counters_.frames_received;
   rx_.push_back(f);
+  return true;
 }
 
 void SocketCanBus::handle_error_frame(std::uint32_t id, const std::uint8_t* data) {

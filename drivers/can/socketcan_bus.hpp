@@ -1,24 +1,48 @@
 #pragma once
 // SocketCAN backend: a raw CAN socket bound to one interface, receive stamps from the kernel
-// (SO_TIMESTAMPNS, taken when the driver queued the frame, on CLOCK_REALTIME and mapped onto the
-// host's monotonic clock once at open), kernel-side filters, and error frames turned into the
-// controller state. A bus-off controller refuses to send until the kernel reports it restarted.
+// (SO_TIMESTAMPNS, taken when the driver queued the frame, on CLOCK_REALTIME: each converted with
+// the realtime offset read around the read that returned it, so a clock step or leap second moves
+// no stamp), receive drops counted from the socket's SO_RXQ_OVFL counter, kernel-side filters, and
+// error frames turned into the controller state. A bus-off controller refuses to send until the
+// kernel reports it restarted. A full transmit queue (ENOBUFS) is retried until the frame goes or
+// the send deadline passes, which is an error: a frame is never dropped in silence.
+//
+//   can: {driver: socketcan, interface: can0, send_timeout_ms: 10}
+//     send_timeout_ms  how long a frame may wait for the transmit queue (default 10: one period of
+//                      the 100 Hz RawCommand stream, after which the next command supersedes it)
 
 #include <deque>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "core/config/config_node.hpp"
 #include "core/time/clock.hpp"
+#include "core/time/realtime_stamps.hpp"
 #include "drivers/can/can_bus.hpp"
+#include "drivers/can/can_socket.hpp"
 
 namespace timerig::can {
 
+struct SocketCanOptions {
+  std::string interface = "can0";
+  Duration send_timeout = milliseconds(10);
+};
+
+/// The keys a `can:` section of driver socketcan takes beside `driver`, for ConfigNode::expect_keys.
+inline const std::vector<std::string> kSocketCanKeys = {"interface", "send_timeout_ms"};
+/// Reads SocketCanOptions from a `can:` section (file:line:key errors for bad values).
+SocketCanOptions parse_socketcan_options(const config::ConfigNode& node);
+
 class SocketCanBus final : public CanBus {
  public:
-  /// Opens and binds `interface` ("can0"). Throws DeviceError when the kernel has no CAN support or
-  /// the interface does not exist; the message says which.
-  SocketCanBus(std::string interface, const HostClock& clock);
-  ~SocketCanBus() override;
+  /// Opens and binds the kernel socket of `options.interface`. Throws DeviceError when the kernel
+  /// has no CAN support, the interface does not exist, or a socket option is refused.
+  SocketCanBus(const SocketCanOptions& options, const HostClock& clock);
+  /// The same on a given socket (a scripted one in tests), with CLOCK_REALTIME read from `realtime`.
+  SocketCanBus(const SocketCanOptions& options, std::unique_ptr<CanSocket> socket, const HostClock& clock,
+               std::unique_ptr<RealtimeClock> realtime);
+  ~SocketCanBus() override = default;
   SocketCanBus(const SocketCanBus&) = delete;
   SocketCanBus& operator=(const SocketCanBus&) = delete;
 
@@ -27,27 +51,26 @@ class SocketCanBus final : public CanBus {
   void set_filters(std::vector<CanFilter> filters) override;
   [[nodiscard]] BusState state() const override { return state_; }
   [[nodiscard]] BusCounters counters() const override { return counters_; }
-  [[nodiscard]] std::string name() const override { return "socketcan:" + interface_; }
+  [[nodiscard]] std::string name() const override { return "socketcan:" + options_.interface; }
 
   /// Reads whatever the socket holds, waiting at most `max_wait` for the first frame: the I/O pump
   /// a RealRuntime calls while a procedure waits.
   void pump(Duration max_wait);
 
  private:
-  void read_one();
+  void enable(int level, int option, const void* value, socklen_t size, const char* what);
+  /// Reads one frame; false when none was queued.
+  bool read_one(const RealtimeReading& before);
   void handle_error_frame(std::uint32_t id, const std::uint8_t* data);
 
-  std::string interface_;
+  SocketCanOptions options_;
+  std::unique_ptr<CanSocket> socket_;
   const HostClock& clock_;
-  int fd_ = -1;
+  std::unique_ptr<RealtimeClock> realtime_;
   std::deque<CanFrame> rx_;
   BusState state_ = BusState::active;
   BusCounters counters_;
-  // CLOCK_MONOTONIC - CLOCK_REALTIME at open, to bring kernel stamps into the host domain.
-  std::int64_t realtime_to_host_ns_ = 0;
+  std::uint32_t kernel_drops_ = 0;  // the socket's SO_RXQ_OVFL counter when last seen
 };
-
-/// Whether this kernel can open a CAN socket at all (false with EAFNOSUPPORT), and why not.
-bool socketcan_available(std::string* why_not);
 
 }  // namespace timerig::can

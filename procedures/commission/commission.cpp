@@ -74,7 +74,9 @@ void open_tachometers(Session& session, int first, CommissionHardware& hw) {
 CommissionHardware open_hardware(Session& session, const config::Airframe& airframe) {
   CommissionHardware hw;
   const auto& can_dev = session.bench().device("can");
-  can_dev.node.expect_keys({"driver", "interface", "node_id", "bitrate", "mock"});
+  std::vector<std::string> keys = {"driver", "node_id", "bitrate", "mock"};
+  keys.insert(keys.end(), can::kSocketCanKeys.begin(), can::kSocketCanKeys.end());
+  can_dev.node.expect_keys(keys);
   hw.local_node_id = static_cast<std::uint8_t>(can_dev.node.integer_or("node_id", 127, config::Range::between(1, 127)));
   const double bitrate = can_dev.node.number_or("bitrate", 1e6, config::Range::between(10e3, 1e6));
   std::optional<int> tacho_first;
@@ -109,7 +111,7 @@ CommissionHardware open_hardware(Session& session, const config::Airframe& airfr
     if (real == nullptr) {
       can_dev.node.fail("driver", "mock on a simulated bench (socketcan needs real devices)");
     }
-    auto bus = std::make_unique<can::SocketCanBus>(can_dev.node.string_or("interface", "can0"), real->clock());
+    auto bus = std::make_unique<can::SocketCanBus>(can::parse_socketcan_options(can_dev.node), real->clock());
     auto* raw = bus.get();
     hw.bus_pump = real->add_pump([raw](Duration max_wait) { raw->pump(max_wait); });
     hw.bus = std::move(bus);

@@ -8,6 +8,7 @@ timerig_add_test_suite(actuator_tests
     test_fopdt_fit.cpp
     test_mock_can_bus.cpp
     test_mock_motor.cpp
+    test_socketcan_scripted.cpp
   LIBS timerig_commission util
   LABELS actuator)
 # The CLI test runs the built binary.

@@ -17,7 +17,7 @@ int main() {
   }
   MonotonicHostClock clock;
   try {
-    can::SocketCanBus bus("vcan0", clock);
+    can::SocketCanBus bus(can::SocketCanOptions{.interface = "vcan0"}, clock);
     can::CanFrame f;
     f.id = 0x123456;
     f.len = 3;
