@@ -147,6 +147,9 @@ nlohmann::json Record::to_json() const {
   j["bench"] = {{"name", provenance_.bench_name}, {"file", provenance_.bench_file}};
   j["subject"] = {{"kind", subject_.kind}, {"model", subject_.model}, {"unit", subject_.unit}};
   j["rig"] = {{"serial", provenance_.rig_serial}, {"firmware_version", provenance_.rig_firmware}};
+  if (!provenance_.rig_link.empty()) {
+    j["rig"]["link"] = provenance_.rig_link;
+  }
   j["backends"] = provenance_.backends;
   j["conditions"] = provenance_.conditions;
   j["software_version"] = provenance_.software_version;

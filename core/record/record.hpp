@@ -64,6 +64,9 @@ struct Provenance {
   std::string software_version;
   std::string rig_serial;
   std::string rig_firmware;
+  /// The rig link's settings that shape its timing (a serial bridge's latency timer); empty when
+  /// the link has none.
+  nlohmann::json rig_link = nlohmann::json::object();
   std::map<std::string, std::string> backends;  ///< device kind -> driver name
   std::optional<std::uint64_t> seed;
   bool simulated = false;

@@ -173,6 +173,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     const auto& id = rig->client().identity();
     rec.provenance().rig_serial = id.serial;
     rec.provenance().rig_firmware = id.firmware;
+    rec.provenance().rig_link = rig->link().provenance();
     rec.subject() = record::Subject{"rig", "timerig-rig", id.serial};
     rig->sync().observe([&](const rig::SyncExchange& x, bool accepted) {
       ++exchanges;

@@ -436,6 +436,7 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
     const auto& id = hw.rig->client().identity();
     rec.provenance().rig_serial = id.serial;
     rec.provenance().rig_firmware = id.firmware;
+    rec.provenance().rig_link = hw.rig->link().provenance();
   }
   json plots = json::array();
   Controller ctl(session, airframe, hw);

@@ -42,6 +42,7 @@ struct Acquired {
   std::size_t exchanges_rejected = 0;
   std::string rig_serial;
   std::string rig_firmware;
+  json rig_link = json::object();
   std::uint64_t rig_lost = 0;  ///< edges the rig's capture lost (log overflow, link)
   bool has_rig = false;
   bool reports_quantization = false;
@@ -155,6 +156,7 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
     a.rig_name = capture->name();
     a.rig_serial = rig->client().identity().serial;
     a.rig_firmware = rig->client().identity().firmware;
+    a.rig_link = rig->link().provenance();
     a.has_rig = true;
   }
 
@@ -375,6 +377,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   }
   rec.provenance().rig_serial = a.rig_serial;
   rec.provenance().rig_firmware = a.rig_firmware;
+  rec.provenance().rig_link = a.rig_link;
 
   std::vector<SourceAnalysis> sources;
   std::optional<TruthCheckResult> truth;

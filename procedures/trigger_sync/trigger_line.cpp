@@ -70,6 +70,7 @@ void TriggerLine::name_rig_in(Acquisition& acquisition) const {
   if (rig_) {
     acquisition.rig_serial = rig_->client().identity().serial;
     acquisition.rig_firmware = rig_->client().identity().firmware;
+    acquisition.rig_link = rig_->link().provenance();
   }
 }
 

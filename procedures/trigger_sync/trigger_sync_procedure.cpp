@@ -56,6 +56,7 @@ void analyse_into(record::Record& rec, Session& session, const Acquisition& a, c
   if (!a.rig_serial.empty()) {
     rec.provenance().rig_serial = a.rig_serial;
     rec.provenance().rig_firmware = a.rig_firmware;
+    rec.provenance().rig_link = a.rig_link;
   }
   auto clock_s = [&session] { return session.elapsed_s(); };
   MatchResult m;

@@ -32,6 +32,7 @@ struct Acquisition {
   std::optional<std::size_t> untriggered_frames;
   std::string rig_serial;  ///< the rig that fired the triggers (empty for a host-triggered camera)
   std::string rig_firmware;
+  nlohmann::json rig_link = nlohmann::json::object();  ///< the rig link's timing settings
 };
 
 /// Matches, fits and measures an acquisition into a record (exposed for backends tested apart).

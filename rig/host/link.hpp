@@ -17,6 +17,8 @@
 #include <string>
 #include <utility>
 
+#include <nlohmann/json.hpp>
+
 #include "core/errors.hpp"
 #include "core/time/timestamp.hpp"
 
@@ -37,6 +39,9 @@ class Link {
   [[nodiscard]] virtual std::string name() const = 0;
   /// Largest write the transport carries in one piece (64 for HID reports); 0 for a byte stream.
   [[nodiscard]] virtual std::size_t max_chunk() const { return 0; }
+  /// The link's settings that shape its timing, for the record's provenance (a serial port's
+  /// latency timer); an empty object for links without any.
+  [[nodiscard]] virtual nlohmann::json provenance() const { return nlohmann::json::object(); }
 
   void on_receive(Receiver receiver) { receiver_ = std::move(receiver); }
   void on_lost(LostHandler handler) { lost_handler_ = std::move(handler); }
