@@ -7,6 +7,7 @@ add_library(timerig_rig_host STATIC
   rig_edge_source.cpp
   rig_pulse_output.cpp
   rig_sync.cpp
+  serial_latency.cpp
   usb_link.cpp
 )
 target_link_libraries(timerig_rig_host PUBLIC timerig_rig_protocol timerig_rig_sim timerig_rig_sync timerig_core

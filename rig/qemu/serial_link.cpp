@@ -9,6 +9,10 @@
 #include <cerrno>
 #include <cstring>
 
+#include <spdlog/spdlog.h>
+
+#include "core/device/access_hint.hpp"
+
 namespace timerig::rig::host {
 namespace {
 
@@ -42,11 +46,18 @@ speed_t termios_speed(std::uint32_t baud) {
 }  // namespace
 
 SerialLink::SerialLink(const std::string& path, std::uint32_t baud, const HostClock& clock)
-    : path_(path), byte_time_(nanoseconds(10'000'000'000LL / baud)), clock_(clock) {
+    : path_(path), baud_(baud), byte_time_(nanoseconds(10'000'000'000LL / baud)), clock_(clock) {
   const speed_t speed = termios_speed(baud);
   fd_ = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) {
-    throw DeviceError("serial:" + path + ": cannot open: " + std::strerror(errno));
+    const int err = errno;
+    std::string why = std::strerror(err);
+    if (err == EACCES || err == EPERM) {
+      const std::string hint = device_access_hint(path);
+      why += (hint.empty() ? "" : " (" + hint + ")") +
+             std::string(": add this user to the device's group, or install the udev rule from the README");
+    }
+    throw DeviceError("serial:" + path + ": cannot open: " + why);
   }
   termios tio{};
   if (::tcgetattr(fd_, &tio) != 0) {
@@ -67,6 +78,16 @@ SerialLink::SerialLink(const std::string& path, std::uint32_t baud, const HostCl
     throw DeviceError("serial:" + path + ": cannot configure: " + why);
   }
   ::tcflush(fd_, TCIOFLUSH);
+  latency_ = lower_serial_latency(fd_, path_);
+  if (!latency_.warning.empty()) {
+    spdlog::warn("{}", latency_.warning);
+  }
+}
+
+nlohmann::json SerialLink::provenance() const {
+  nlohmann::json j = {{"link", name()}, {"baud", baud_}};
+  j.update(latency_.to_json());
+  return j;
 }
 
 SerialLink::~SerialLink() { close(); }

@@ -5,12 +5,17 @@
 // byte has just arrived, and every byte before it arrived one byte time (10 bits / baud) earlier.
 // The chunk is handed on in pieces that end at each frame delimiter (0x00), each stamped with when
 // its delimiter arrived, so a frame's stamp does not include the bytes that followed it.
+//
+// On open the port is made to deliver short replies at once (ASYNC_LOW_LATENCY, and a USB-UART
+// bridge's latency timer lowered to 1 ms where permitted: serial_latency.hpp); what was found and
+// done is the link's provenance, and a timer that stays high is warned about.
 
 #include <memory>
 #include <string>
 
 #include "core/time/clock.hpp"
 #include "rig/host/link.hpp"
+#include "rig/host/serial_latency.hpp"
 
 namespace timerig::rig::host {
 
@@ -23,6 +28,8 @@ class SerialLink final : public Link {
 
   [[nodiscard]] std::string name() const override { return "serial:" + path_; }
   [[nodiscard]] Duration byte_time() const { return byte_time_; }
+  [[nodiscard]] const SerialLatencySettings& latency_settings() const { return latency_; }
+  [[nodiscard]] nlohmann::json provenance() const override;
 
  protected:
   void do_write(std::span<const std::uint8_t> bytes) override;
@@ -31,8 +38,10 @@ class SerialLink final : public Link {
 
  private:
   std::string path_;
+  std::uint32_t baud_;
   int fd_ = -1;
   Duration byte_time_;
+  SerialLatencySettings latency_;
   const HostClock& clock_;
 };
 

@@ -77,3 +77,21 @@ TEST_CASE("serial link: an unknown baud rate is bad input, a missing device a de
   CHECK_THROWS_AS(SerialLink(pty.slave_name, 12345, clock), BadInput);
   CHECK_THROWS_AS(SerialLink("/dev/nonexistent-serial", 115200, clock), DeviceError);
 }
+
+TEST_CASE("serial link: a pseudo-terminal refuses TIOCSSERIAL, and that is recorded, not an error") {
+  Pty pty;
+  FixedClock clock;
+  SerialLink link(pty.slave_name, 460'800, clock);
+  const auto& s = link.latency_settings();
+  CHECK_FALSE(s.low_latency);
+  CHECK_THAT(s.low_latency_error, Catch::Contains("TIOCGSERIAL"));
+  // Not a USB bridge: no latency timer to lower, nothing to warn about.
+  CHECK(s.usb_device.empty());
+  CHECK_FALSE(s.latency_timer_ms.has_value());
+  CHECK(s.warning.empty());
+  const auto p = link.provenance();
+  CHECK(p["link"] == "serial:" + pty.slave_name);
+  CHECK(p["low_latency"] == false);
+  CHECK(p["latency_timer_ms"].is_null());
+  CHECK_FALSE(p.contains("warning"));
+}
