@@ -3,6 +3,7 @@
 #include <gpiod.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <utility>
 
@@ -53,12 +54,33 @@ GpiodEdgeSource::~GpiodEdgeSource() {
   }
 }
 
+EdgeLosses GpiodEdgeSource::losses() const {
+  return EdgeLosses{std::nullopt,
+                    "libgpiod v1: the kernel's event FIFO (16 events per line) drops events while full and "
+                    "reports nothing; gaps in a periodic train may be this observer's losses",
+                    train_gaps_};
+}
+
+void GpiodEdgeSource::count_train_gap(HostTime stamp, Polarity polarity) {
+  auto& last = last_of_polarity_[polarity == Polarity::rising ? 0 : 1];
+  if (options_.expected_period && last) {
+    const double periods = to_seconds(stamp - *last) / to_seconds(*options_.expected_period);
+    const double whole = std::round(periods);
+    // Within a quarter period of a whole number of periods, two or more: the edges between are missing.
+    if (whole >= 2 && std::abs(periods - whole) < 0.25) {
+      train_gaps_ += static_cast<std::uint64_t>(whole) - 1;
+    }
+  }
+  last = stamp;
+}
+
 void GpiodEdgeSource::accept(HostTime stamp, Polarity polarity) {
   if (last_accepted_ && stamp - *last_accepted_ < options_.debounce) {
     ++bounces_;
     return;
   }
   last_accepted_ = stamp;
+  count_train_gap(stamp, polarity);
   HostEdge e;
   e.source = stamp;
   e.canonical = stamp;

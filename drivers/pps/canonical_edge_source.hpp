@@ -32,6 +32,13 @@ class CanonicalEdgeSource final : public HostEdgeSource {
     return out;
   }
   [[nodiscard]] std::uint64_t lost_edges() const override { return source_->lost_edges() + unplaced_; }
+  [[nodiscard]] EdgeLosses losses() const override {
+    EdgeLosses l = source_->losses();
+    if (l.count) {
+      *l.count += unplaced_;
+    }
+    return l;
+  }
 
  private:
   std::unique_ptr<EdgeSource<SourceDomain>> source_;

@@ -5,6 +5,7 @@
 // physical instant in two clocks: the ground truth of the rig <-> host offset.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,15 @@ struct Edge {
 using HostEdge = Edge<domain::Host>;
 using RigEdge = Edge<domain::Rig>;
 
+/// What an observer knows of the edges it lost. `count` is null when its interface cannot see
+/// its own losses, and `unknown_because` then says why. `train_gaps` counts edges missing from a
+/// train of known period (a PPS): lost by the observer or never sent, which it cannot tell apart.
+struct EdgeLosses {
+  std::optional<std::uint64_t> count;
+  std::string unknown_because;
+  std::uint64_t train_gaps = 0;
+};
+
 /// Something that stamps edges of one line. Backends: RFC 2783 /dev/ppsN, libgpiod line events,
 /// the rig's input capture, and the simulated observers of mock lines.
 template <class SourceDomain>
@@ -41,6 +51,8 @@ class EdgeSource {
   virtual std::vector<Edge<SourceDomain>> take_edges() = 0;
   /// Edges the backend knows it lost (sequence gaps, overflowed queues) since it was opened.
   [[nodiscard]] virtual std::uint64_t lost_edges() const = 0;
+  /// The same, or unknown with the reason on an interface that cannot see its losses.
+  [[nodiscard]] virtual EdgeLosses losses() const { return EdgeLosses{lost_edges(), {}, 0}; }
 };
 
 using HostEdgeSource = EdgeSource<domain::Host>;

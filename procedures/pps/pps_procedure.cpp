@@ -32,7 +32,7 @@ constexpr Duration kStep = milliseconds(500);
 struct Acquired {
   std::string host_name;
   std::vector<drivers::HostEdge> host_edges;
-  std::uint64_t host_lost = 0;
+  drivers::EdgeLosses host_lost;
   std::string rig_name;
   std::vector<drivers::RigEdge> rig_edges;
   std::vector<drivers::QuantizationReport> reports;
@@ -43,7 +43,7 @@ struct Acquired {
   std::string rig_serial;
   std::string rig_firmware;
   json rig_link = json::object();
-  std::uint64_t rig_lost = 0;  ///< edges the rig's capture lost (log overflow, link)
+  drivers::EdgeLosses rig_lost;  ///< edges the rig's capture lost (log overflow, link)
   bool has_rig = false;
   bool reports_quantization = false;
 };
@@ -121,6 +121,7 @@ HostObserver open_host_observer(Session& session) {
     o.offset = static_cast<unsigned>(node.integer("line", config::Range::between(0, 4095)));
     o.edges = drivers::EdgeRequest::rising;
     o.debounce = from_microseconds(node.number_or("debounce_us", 0.0, config::Range::non_negative()));
+    o.expected_period = seconds(1);
     // Kernels before 5.7 stamp GPIO events on CLOCK_REALTIME.
     if (node.choice_or("kernel_stamps", {"monotonic", "realtime"}, "monotonic") == "realtime") {
       o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
@@ -164,12 +165,12 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
   // The counts and the final model are kept however the acquisition ends: a device lost mid-run
   // leaves its edges so far for the analysis, and the record says it is partial.
   const auto finish = [&] {
-    a.host_lost = host.source->lost_edges();
+    a.host_lost = host.source->losses();
     if (rig) {
       rig->sync().stop();
       a.exchanges = rig->sync().accepted() + rig->sync().rejected();
       a.exchanges_rejected = rig->sync().rejected();
-      a.rig_lost = capture->lost_edges();
+      a.rig_lost = capture->losses();
       if (const auto est = rig->sync().estimate(runtime.now()); est.converged) {
         a.final_model = est.model;
       }
@@ -231,7 +232,7 @@ struct SourceAnalysis {
   std::string clock;
   PulseTrainResult raw;
   std::optional<PulseTrainResult> corrected;
-  std::uint64_t lost = 0;
+  drivers::EdgeLosses lost;
   std::uint64_t pulses_lost = 0;  ///< gaps in the train that the observer lost (not the source's misses)
   [[nodiscard]] const PulseTrainResult& best() const { return corrected ? *corrected : raw; }
 };
@@ -276,7 +277,7 @@ json source_json(const SourceAnalysis& s) {
             {"pulses", r.pulses.size()},
             {"missed_pulses", r.missed},
             {"spurious_pulses", r.spurious},
-            {"lost_edges", s.lost},
+            {"lost_edges", s.lost.count ? json(*s.lost.count) : json(nullptr)},
             {"pulses_lost_by_observer", s.pulses_lost},
             {"period_ns", r.period_ns},
             {"period_sigma_ns", r.period_sigma_ns},
@@ -285,6 +286,9 @@ json source_json(const SourceAnalysis& s) {
             {"jitter_rms_ns", r.jitter_rms_ns},
             {"quantization_corrected", s.corrected.has_value()},
             {"adev", adev}};
+  if (!s.lost.count) {
+    j["lost_edges_unknown"] = s.lost.unknown_because;
+  }
   if (s.corrected) {
     j["jitter_uncorrected_ns"] = s.raw.abs_jitter.summary_json(1.0);
     j["jitter_rms_uncorrected_ns"] = s.raw.jitter_rms_ns;

@@ -9,6 +9,7 @@ if(UMOCKDEV_FOUND AND UMOCKDEV_WRAPPER)
   foreach(name
       "gpiod edges: kernel stamps, both polarities, debounce lockout"
       "gpiod edges: stamps of a CLOCK_REALTIME kernel are moved onto the canonical clock"
+      "gpiod edges: v1 cannot see its kernel FIFO overflow; losses are unknown and a PPS train shows the gap"
       "gpiod output: a host-driven trigger pulse sets the line high then low at the scheduled times"
       "trigger line: a bench's gpiod trigger drives each camera trigger pulse on the host line"
       "gpiod: a line the chip does not have is a device error")

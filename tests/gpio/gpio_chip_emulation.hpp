@@ -8,6 +8,7 @@
 
 #include <fcntl.h>
 #include <linux/gpio.h>
+#include <sys/ioctl.h>
 #include <umockdev.h>
 #include <unistd.h>
 
@@ -51,8 +52,21 @@ class GpioChipEmulation {
   GpioChipEmulation(const GpioChipEmulation&) = delete;
   GpioChipEmulation& operator=(const GpioChipEmulation&) = delete;
 
-  /// Queues one kernel event on the requested line (stamp in ns, as the kernel reports it).
+  /// The v1 uAPI's per-line event FIFO: while it holds this many unread events, the kernel drops
+  /// each new one (and tells nobody).
+  static constexpr int kKernelFifoEvents = 16;
+
+  /// Queues one kernel event on the requested line (stamp in ns, as the kernel reports it), or
+  /// drops it as the kernel does when the line's FIFO is full.
   void push_event(std::uint64_t stamp_ns, bool rising) {
+    int queued_bytes = 0;
+    if (::ioctl(event_pipe_[0], FIONREAD, &queued_bytes) != 0) {
+      throw std::runtime_error("FIONREAD");
+    }
+    if (queued_bytes / static_cast<int>(sizeof(gpioevent_data)) >= kKernelFifoEvents) {
+      ++dropped_by_kernel;
+      return;
+    }
     gpioevent_data ev{};
     ev.timestamp = stamp_ns;
     ev.id = rising ? GPIOEVENT_EVENT_RISING_EDGE : GPIOEVENT_EVENT_FALLING_EDGE;
@@ -61,6 +75,7 @@ class GpioChipEmulation {
     }
   }
 
+  std::atomic<unsigned> dropped_by_kernel{0};
   std::atomic<unsigned> event_offset{~0U};
   std::atomic<unsigned> event_flags{0};
   std::atomic<unsigned> handle_offset{~0U};

@@ -73,6 +73,34 @@ TEST_CASE("gpiod edges: stamps of a CLOCK_REALTIME kernel are moved onto the can
   CHECK(edges[0].canonical.ns() == static_cast<std::int64_t>(42 * kS + 5));
 }
 
+TEST_CASE("gpiod edges: v1 cannot see its kernel FIFO overflow; losses are unknown and a PPS train shows the gap") {
+  test::GpioChipEmulation chip;
+  GpiodEdgeOptions o;
+  o.chip = "gpiochip0";
+  o.offset = 2;
+  o.edges = EdgeRequest::rising;
+  o.expected_period = seconds(1);
+  GpiodEdgeSource src(o);
+  // 20 pulses while nobody reads: the kernel keeps 16 and drops 4.
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    chip.push_event((200 + k) * kS, true);
+  }
+  REQUIRE(chip.dropped_by_kernel == 4);
+  src.poll(milliseconds(100));
+  CHECK(src.take_edges().size() == 16);
+  chip.push_event(220 * kS, true);  // the next pulse, read in time
+  src.poll(milliseconds(100));
+  const auto edges = src.take_edges();
+  REQUIRE(edges.size() == 1);
+  CHECK(edges[0].canonical.ns() == static_cast<std::int64_t>(220 * kS));
+  // The API has no counter: a count of 0 would claim nothing was lost.
+  const EdgeLosses losses = src.losses();
+  CHECK_FALSE(losses.count.has_value());
+  CHECK_THAT(losses.unknown_because, Catch::Contains("libgpiod v1") && Catch::Contains("16 events"));
+  // What can be seen: the 1 s train came back 5 s after its 16th pulse.
+  CHECK(losses.train_gaps == chip.dropped_by_kernel);
+}
+
 TEST_CASE("gpiod output: a host-driven trigger pulse sets the line high then low at the scheduled times") {
   test::GpioChipEmulation chip;
   GpiodOutputLine line("/dev/gpiochip0", 5);
