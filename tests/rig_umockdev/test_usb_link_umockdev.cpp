@@ -1,22 +1,28 @@
 // The USB bulk link (libusb-1.0) against a umockdev-emulated device: sysfs carries the device's
 // descriptors (vendor-specific interface 0, bulk OUT 0x01, bulk IN 0x81) and an in-process usbdevfs
 // handler plays the rig: URBs submitted to OUT feed the real firmware core on a fake HAL, its replies
-// complete the URBs submitted to IN, and a discarded (timed-out) IN URB is reaped as cancelled, as
-// the kernel does. Runs under umockdev-wrapper.
+// complete the URBs submitted to IN, and a discarded (cancelled) IN URB is reaped as cancelled, as
+// the kernel does. Packets can also arrive from the rig's side at chosen times, on their own thread:
+// the emulated arrival is when the packet is ready, and a pending IN URB completes with it at the
+// host's next reap. Runs under umockdev-wrapper.
 
 #include <linux/usbdevice_fs.h>
 #include <sys/ioctl.h>
 #include <umockdev.h>
 
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "rig/firmware/core/firmware_core.hpp"
 #include "rig/host/usb_link.hpp"
@@ -55,6 +61,15 @@ class UsbRig {
   [[nodiscard]] bool attached() const { return io_->attached(); }
   [[nodiscard]] std::size_t bytes_received() const { return bytes_out_.load(); }
   [[nodiscard]] int discarded() const { return discarded_.load(); }
+
+  /// A packet the rig sends on its own (a captured edge's report): ready now, stamped on `clock`.
+  /// Returns its emulated arrival.
+  HostTime arrive(std::vector<std::uint8_t> packet, const HostClock& clock) {
+    std::lock_guard lock(arrivals_mutex_);
+    const HostTime at = clock.now();
+    arrivals_.push_back(std::move(packet));
+    return at;
+  }
 
  private:
   struct Urb {
@@ -96,6 +111,7 @@ class UsbRig {
         return true;
       case USBDEVFS_REAPURBNDELAY:
       case USBDEVFS_REAPURB:
+        complete_pending_in();
         reap(client, arg);
         return true;
       default:
@@ -151,8 +167,22 @@ class UsbRig {
     umockdev_ioctl_data_unref(u.urb);
   }
 
-  /// Completes pending IN URBs with the rig's transmitted bytes, one frame per packet.
+  /// Completes pending IN URBs with the rig's transmitted bytes, one frame per packet, then with
+  /// the packets that arrived on their own.
   void complete_pending_in() {
+    {
+      std::lock_guard lock(arrivals_mutex_);
+      while (!pending_in_.empty() && !arrivals_.empty()) {
+        Urb u = pending_in_.front();
+        pending_in_.pop_front();
+        const auto& packet = arrivals_.front();
+        const auto n = std::min(packet.size(), static_cast<std::size_t>(u.buffer->data_len));
+        umockdev_ioctl_data_update(u.buffer, 0, const_cast<guint8*>(packet.data()), n);
+        set_result(u.urb, 0, static_cast<int>(n));
+        done_.push_back(u);
+        arrivals_.pop_front();
+      }
+    }
     while (!pending_in_.empty() && tx_offset_ < hal_.tx.size()) {
       Urb u = pending_in_.front();
       pending_in_.pop_front();
@@ -190,6 +220,8 @@ class UsbRig {
   std::deque<Urb> done_;
   std::atomic<std::size_t> bytes_out_{0};
   std::atomic<int> discarded_{0};
+  std::mutex arrivals_mutex_;
+  std::deque<std::vector<std::uint8_t>> arrivals_;
   std::optional<test::IoctlHandlerThread> io_;
 };
 
@@ -241,7 +273,6 @@ TEST_CASE("USB bulk link: frames of our protocol travel as URBs to the rig's cor
   const auto hello = testing::request(Hello{0xCAFE}, 0);
   link.write(hello);
   REQUIRE(rig.bytes_received() == hello.size());
-  clock.ns += 2000000;
   for (int i = 0; i < 20 && received.empty(); ++i) {
     link.poll(milliseconds(5));
   }
@@ -262,11 +293,68 @@ TEST_CASE("USB bulk link: frames of our protocol travel as URBs to the rig's cor
   REQUIRE(+ts.t1_ns == 123456789);
   REQUIRE(+ts.t2_ticks == 4244000);
 
-  // Nothing more to read: the IN transfer times out, is discarded, and nothing is delivered.
+  // Nothing more to read: the IN transfers stay pending and nothing is delivered; closing the
+  // link cancels every one of them.
   link.poll(milliseconds(20));
   REQUIRE(received.size() == 2);
-  REQUIRE(rig.discarded() >= 1);
+  REQUIRE(rig.discarded() == 0);
   link.close();
   REQUIRE_FALSE(link.is_open());
+  REQUIRE(rig.discarded() == static_cast<int>(host::UsbLink::kPendingIn));
+  g_object_unref(testbed);
+}
+
+TEST_CASE("USB bulk link: a packet is stamped when it arrives, not when the runtime next pumps the link") {
+  UMockdevTestbed* testbed = umockdev_testbed_new();
+  GError* error = nullptr;
+  REQUIRE(umockdev_testbed_add_from_string(testbed, kDevice, &error));
+  UsbRig rig(testbed, "/dev/bus/usb/001/002");
+  REQUIRE(rig.attached());
+
+  const MonotonicHostClock clock;
+  host::UsbLinkOptions options;
+  options.vid = 0x1209;
+  options.pid = 0x7453;
+  host::UsbLink link(options, clock);
+  std::vector<HostTime> stamps;
+  link.on_receive([&](HostTime at, std::span<const std::uint8_t> /*bytes*/) { stamps.push_back(at); });
+
+  // The rig sends 20 packets 3.3 ms apart from its own side, while the runtime pumps the link for
+  // 1 ms of every 5 ms slice (the other devices' pumps and the procedure take the rest).
+  constexpr int kPackets = 20;
+  std::vector<HostTime> arrivals(kPackets);
+  std::thread rig_side([&] {
+    const HostTime start = clock.now() + milliseconds(10);
+    for (int k = 0; k < kPackets; ++k) {
+      const HostTime due = start + microseconds(3300) * k;
+      std::this_thread::sleep_for(std::chrono::nanoseconds(std::max<std::int64_t>(0, (due - clock.now()).count())));
+      arrivals[static_cast<std::size_t>(k)] = rig.arrive({static_cast<std::uint8_t>(k + 1), 0}, clock);
+    }
+  });
+  const HostTime give_up = clock.now() + seconds(2);
+  while (stamps.size() < kPackets && clock.now() < give_up) {
+    link.poll(milliseconds(1));
+    std::this_thread::sleep_for(std::chrono::milliseconds(4));
+  }
+  rig_side.join();
+  REQUIRE(stamps.size() == kPackets);
+  std::vector<Duration> late;
+  for (std::size_t k = 0; k < stamps.size(); ++k) {
+    CAPTURE(k);
+    late.push_back(stamps[k] - arrivals[k]);
+    CHECK(late.back() >= Duration{0});
+  }
+  std::sort(late.begin(), late.end());
+  const auto within_1ms = std::count_if(late.begin(), late.end(), [](Duration d) { return d < milliseconds(1); });
+  std::printf("USB bulk link: arrival stamp delay p50 %.0f us, max %.0f us, %d of %d within 1 ms\n",
+              to_microseconds(late[late.size() / 2]), to_microseconds(late.back()), static_cast<int>(within_1ms),
+              kPackets);
+  // Stamped in the completion callback, a packet's stamp is within 1 ms of its arrival (the
+  // emulation's own ioctl round trips take ~0.2 ms). A loaded host deschedules the event thread
+  // now and then, so a few may be later; stamps taken at the next pump would be late by up to the
+  // 4 ms gap between pumps for most packets.
+  CHECK(late[late.size() / 2] < microseconds(500));
+  CHECK(within_1ms >= kPackets * 3 / 4);
+  link.close();
   g_object_unref(testbed);
 }
