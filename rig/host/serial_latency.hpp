@@ -3,10 +3,9 @@
 // until its packet fills or its latency timer expires (16 ms by default on FTDI parts), so each
 // short rig reply arrives late by up to that much, and the clock-sync offset is biased by up to half
 // of it while its uncertainty stays small. Two knobs exist: the tty's ASYNC_LOW_LATENCY flag
-// (TIOCSSERIAL; on ftdi_sio it also sets the timer to 1 ms) and the bridge's `latency_timer`
-// attribute in sysfs, found by walking up from the tty's device to its USB device. What was found
-// and done goes into the record's provenance; when the timer stays high a warning says so and how
-// to fix it.
+// (TIOCSSERIAL; older ftdi_sio kernels also set the timer to 1 ms with it, current ones do not) and
+// the bridge's `latency_timer` attribute in sysfs, found by walking up from the tty's device to its USB device. What
+// was found and done goes into the record's provenance; when the timer stays high a warning says so and how to fix it.
 
 #include <optional>
 #include <string>

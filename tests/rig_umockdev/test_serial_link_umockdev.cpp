@@ -1,7 +1,8 @@
 // The serial link on an emulated USB-UART bridge. umockdev's testbed holds the bridge's sysfs tree
 // (USB device 0403:6001, its interface, the usb-serial port carrying `latency_timer`, the tty) and a
 // pseudo-terminal behind /dev/ttyUSB0; an ioctl handler plays the bridge driver's TIOCGSERIAL and
-// TIOCSSERIAL (ftdi_sio sets the latency timer to 1 ms when ASYNC_LOW_LATENCY is set). Without the
+// TIOCSSERIAL (older ftdi_sio kernels set the latency timer to 1 ms with ASYNC_LOW_LATENCY, current
+// ones leave it alone). Without the
 // handler the pseudo-terminal refuses both, as it does on a real pty. Runs under umockdev-wrapper.
 
 #include <fcntl.h>
@@ -75,8 +76,8 @@ std::optional<int> latency_timer() {
   return v;
 }
 
-/// The bridge driver's serial ioctls: flags kept, and (like ftdi_sio) a latency timer that follows
-/// ASYNC_LOW_LATENCY when `ties_timer`.
+/// The bridge driver's serial ioctls: flags kept, and (like older ftdi_sio kernels) a latency timer
+/// that follows ASYNC_LOW_LATENCY when `ties_timer`.
 struct BridgeDriver {
   bool ties_timer = true;
   std::atomic<int> flags{0};
@@ -197,7 +198,7 @@ TEST_CASE("serial link on an FTDI bridge: ASYNC_LOW_LATENCY lowers the latency t
   io.stop();
 }
 
-TEST_CASE("serial link on a bridge whose driver keeps its timer: the timer is lowered through sysfs") {
+TEST_CASE("serial link on a bridge whose driver keeps its timer (current ftdi_sio): it is lowered through sysfs") {
   Testbed bed;
   BridgeDriver driver;
   driver.ties_timer = false;

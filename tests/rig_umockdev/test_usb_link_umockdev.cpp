@@ -245,20 +245,38 @@ constexpr const char* kDevice =
     "H: descriptors=120100020000004009125374000100000001"
     "0902200001010080320904000002FF000000070501024000000705810240000000\n";
 
+/// The testbed holding the rig's USB device, and the rig serving it.
+class EmulatedRig {
+ public:
+  EmulatedRig() {
+    GError* error = nullptr;
+    REQUIRE(umockdev_testbed_add_from_string(testbed_, kDevice, &error));
+    rig_.emplace(testbed_, "/dev/bus/usb/001/002");
+    REQUIRE(rig_->attached());
+  }
+  ~EmulatedRig() {
+    rig_.reset();
+    g_object_unref(testbed_);
+  }
+  EmulatedRig(const EmulatedRig&) = delete;
+  EmulatedRig& operator=(const EmulatedRig&) = delete;
+  UsbRig& rig() { return *rig_; }
+
+ private:
+  UMockdevTestbed* testbed_ = umockdev_testbed_new();
+  std::optional<UsbRig> rig_;
+};
+
+const host::UsbLinkOptions kRigOptions{.vid = 0x1209, .pid = 0x7453};
+
 }  // namespace
 
 TEST_CASE("USB bulk link: frames of our protocol travel as URBs to the rig's core and back") {
-  UMockdevTestbed* testbed = umockdev_testbed_new();
-  GError* error = nullptr;
-  REQUIRE(umockdev_testbed_add_from_string(testbed, kDevice, &error));
-  UsbRig rig(testbed, "/dev/bus/usb/001/002");
-  REQUIRE(rig.attached());
+  EmulatedRig emulated;
+  UsbRig& rig = emulated.rig();
 
   TestClock clock;
-  host::UsbLinkOptions options;
-  options.vid = 0x1209;
-  options.pid = 0x7453;
-  host::UsbLink link(options, clock);
+  host::UsbLink link(kRigOptions, clock);
   REQUIRE(link.name() == "usb:1209:7453");
   std::vector<std::pair<HostTime, Frame>> received;
   FrameDecoder decoder;
@@ -301,21 +319,14 @@ TEST_CASE("USB bulk link: frames of our protocol travel as URBs to the rig's cor
   link.close();
   REQUIRE_FALSE(link.is_open());
   REQUIRE(rig.discarded() == static_cast<int>(host::UsbLink::kPendingIn));
-  g_object_unref(testbed);
 }
 
 TEST_CASE("USB bulk link: a packet is stamped when it arrives, not when the runtime next pumps the link") {
-  UMockdevTestbed* testbed = umockdev_testbed_new();
-  GError* error = nullptr;
-  REQUIRE(umockdev_testbed_add_from_string(testbed, kDevice, &error));
-  UsbRig rig(testbed, "/dev/bus/usb/001/002");
-  REQUIRE(rig.attached());
+  EmulatedRig emulated;
+  UsbRig& rig = emulated.rig();
 
   const MonotonicHostClock clock;
-  host::UsbLinkOptions options;
-  options.vid = 0x1209;
-  options.pid = 0x7453;
-  host::UsbLink link(options, clock);
+  host::UsbLink link(kRigOptions, clock);
   std::vector<HostTime> stamps;
   link.on_receive([&](HostTime at, std::span<const std::uint8_t> /*bytes*/) { stamps.push_back(at); });
 
@@ -356,5 +367,4 @@ TEST_CASE("USB bulk link: a packet is stamped when it arrives, not when the runt
   CHECK(late[late.size() / 2] < microseconds(500));
   CHECK(within_1ms >= kPackets * 3 / 4);
   link.close();
-  g_object_unref(testbed);
 }
