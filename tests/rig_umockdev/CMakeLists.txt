@@ -13,7 +13,8 @@ if(TARGET PkgConfig::UMOCKDEV AND UMOCKDEV_WRAPPER)
                                                        PkgConfig::UMOCKDEV)
   add_test(NAME "rig_umockdev: USB bulk link over emulated usbdevfs"
            COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:rig_usb_umockdev_tests>)
-  set_tests_properties("rig_umockdev: USB bulk link over emulated usbdevfs" PROPERTIES LABELS rig)
+  # Alone: it measures how soon packets are stamped after they arrive.
+  set_tests_properties("rig_umockdev: USB bulk link over emulated usbdevfs" PROPERTIES LABELS rig RUN_SERIAL TRUE)
   add_executable(rig_serial_umockdev_tests test_serial_link_umockdev.cpp)
   target_link_libraries(rig_serial_umockdev_tests PRIVATE timerig_test_main timerig_rig_qemu PkgConfig::UMOCKDEV)
   add_test(NAME "rig_umockdev: serial link on an emulated USB-UART bridge"
