@@ -12,6 +12,7 @@
 #include "cli/commands.hpp"
 #include "core/errors.hpp"
 #include "procedures/clock_sync/clock_sync.hpp"
+#include "rig/sync/exchange_csv.hpp"
 #include "rig/sync/make_estimator.hpp"
 
 namespace timerig::cli {
@@ -21,8 +22,8 @@ namespace {
 struct SyncCliOptions {
   SessionOptions session;
   std::string duration = "600s";
-  double rate_hz = 1.0;
-  int burst = 1;
+  double rate_hz = rig::kDefaultSyncSchedule.rate_hz;
+  int burst = rig::kDefaultSyncSchedule.burst;
   double acquisition_rate_hz = rig::host::kAcquisitionRateHz;
   std::string estimator = "robust";
   std::string json_lines;
@@ -52,7 +53,7 @@ int run_sync(const SyncCliOptions& o) {
   }
   if (!o.exchanges_csv.empty()) {
     csv = open_output(o.exchanges_csv, "--exchanges-csv");
-    csv << "t1_ns,t2_ticks,t3_ticks,t4_ns\n";
+    csv << rig::kExchangesCsvHeader << '\n';
     options.on_exchange = [&csv](const procedures::ExchangeRow& x) {
       csv << x.t1_ns << ',' << x.t2_ticks << ',' << x.t3_ticks << ',' << x.t4_ns << '\n';
     };
@@ -63,17 +64,23 @@ int run_sync(const SyncCliOptions& o) {
       nlohmann::json j = {{"t_host_s", s.t_host_s},
                           {"offset_us", s.offset_us},
                           {"drift_ppm", s.drift_ppm},
+                          {"drift_sigma_ppm", s.drift_sigma_ppm},
                           {"uncertainty_us", s.uncertainty_us},
                           {"converged", s.converged}};
+      j["error_bound_us"] = s.error_bound_us ? nlohmann::json(*s.error_bound_us) : nlohmann::json(nullptr);
       j["rtt_us"] = s.rtt_us ? nlohmann::json(*s.rtt_us) : nlohmann::json(nullptr);
       if (s.truth_offset_us) {
         j["truth_offset_us"] = *s.truth_offset_us;
       }
+      if (s.truth_drift_ppm) {
+        j["truth_drift_ppm"] = *s.truth_drift_ppm;
+      }
       json_lines << j.dump() << '\n';
     }
     if (!quiet) {
-      fmt::print("t={:8.1f} s  offset={:18.3f} us  drift={:+9.4f} ppm  +/-{:9.3f} us  {:<10}  rtt={}\n", s.t_host_s,
-                 s.offset_us, s.drift_ppm, s.uncertainty_us,
+      fmt::print("t={:8.1f} s  offset={:18.3f} us  drift={:+9.4f} ppm  +/-{:9.3f} us  bound {:>11}  {:<10}  rtt={}\n",
+                 s.t_host_s, s.offset_us, s.drift_ppm, s.uncertainty_us,
+                 s.error_bound_us ? fmt::format("{:.1f} us", *s.error_bound_us) : std::string("-"),
                  s.empty ? "no-data" : (s.converged ? "converged" : "settling"),
                  s.rtt_us ? fmt::format("{:.1f} us", *s.rtt_us) : std::string("-"));
     }
@@ -87,8 +94,8 @@ int run_sync(const SyncCliOptions& o) {
     if (sum.p99_error_us) {
       fmt::print(
           "vs simulator truth: p99 |error| {:.2f} us, max {:.2f} us, {} of {} converged seconds outside the "
-          "band\n",
-          *sum.p99_error_us, *sum.max_error_us, sum.band_violations, sum.band_checked);
+          "band, {} above the error bound\n",
+          *sum.p99_error_us, *sum.max_error_us, sum.band_violations, sum.band_checked, sum.bound_violations);
     }
   }
   write_outputs(run.record, *session);
@@ -103,8 +110,9 @@ void register_sync(CLI::App& app, Runner& run) {
       app.add_subcommand("sync", "Synchronise with the rig's clock; print offset, drift and uncertainty at 1 Hz");
   add_session_options(*sub, o->session);
   sub->add_option("--duration", o->duration, "How long to run (600s, 10m, ...)")->capture_default_str();
-  sub->add_option("--rate", o->rate_hz, "Exchanges per second")->capture_default_str();
-  sub->add_option("--burst", o->burst, "Exchanges per tick, 5 ms apart")->capture_default_str();
+  sub->add_option("--rate", o->rate_hz, "Bursts of exchanges per second")->capture_default_str();
+  sub->add_option("--burst", o->burst, "Exchanges per burst, 5 ms apart (the fastest of each is used)")
+      ->capture_default_str();
   sub->add_option("--acquire-rate", o->acquisition_rate_hz,
                   "Exchanges per second until converged (start, after a rig reset); 0: always --rate")
       ->capture_default_str();

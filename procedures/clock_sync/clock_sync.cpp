@@ -8,6 +8,7 @@
 #include "core/stats/latency_histogram.hpp"
 #include "rig/firmware/ports/sim/sim_rig.hpp"
 #include "rig/host/rig_device.hpp"
+#include "rig/sync/error_bound.hpp"
 #include "rig/sync/make_estimator.hpp"
 
 namespace timerig::procedures {
@@ -15,7 +16,10 @@ namespace timerig::procedures {
 namespace {
 
 constexpr const char* kProcedure = "clock_sync";
-constexpr const char* kVersion = "1";
+constexpr const char* kVersion = "2";
+constexpr const char* kUncertaintyNote =
+    "uncertainty_us is one sigma of the offset's scatter about what a symmetric path gives: it excludes the "
+    "link asymmetry, which no ping-pong exchange can see; error_bound_us holds whatever the asymmetry";
 
 double quantile(std::vector<double> values, double q) {
   if (values.empty()) {
@@ -29,12 +33,20 @@ double quantile(std::vector<double> values, double q) {
 }
 
 nlohmann::json second_json(const SyncSecond& s) {
-  nlohmann::json j = {{"t_host_s", s.t_host_s},   {"offset_us", s.offset_us},
-                      {"drift_ppm", s.drift_ppm}, {"uncertainty_us", s.uncertainty_us},
-                      {"converged", s.converged}, {"samples_used", s.samples_used}};
+  nlohmann::json j = {{"t_host_s", s.t_host_s},
+                      {"offset_us", s.offset_us},
+                      {"drift_ppm", s.drift_ppm},
+                      {"drift_sigma_ppm", s.drift_sigma_ppm},
+                      {"uncertainty_us", s.uncertainty_us},
+                      {"converged", s.converged},
+                      {"samples_used", s.samples_used}};
+  j["error_bound_us"] = s.error_bound_us ? nlohmann::json(*s.error_bound_us) : nlohmann::json(nullptr);
   j["rtt_us"] = s.rtt_us ? nlohmann::json(*s.rtt_us) : nlohmann::json(nullptr);
   if (s.truth_offset_us) {
     j["truth_offset_us"] = *s.truth_offset_us;
+  }
+  if (s.truth_drift_ppm) {
+    j["truth_drift_ppm"] = *s.truth_drift_ppm;
   }
   return j;
 }
@@ -58,6 +70,9 @@ SyncSummary summarise(const std::vector<SyncSecond>& seconds, const std::vector<
       ++s.band_checked;
       if (e > band_sigmas * sec.uncertainty_us) {
         ++s.band_violations;
+      }
+      if (!sec.error_bound_us || e > *sec.error_bound_us) {
+        ++s.bound_violations;
       }
     }
   }
@@ -167,6 +182,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
   // Convergence is tracked per exchange, not per published second, so its time is not rounded up.
   std::vector<std::pair<double, bool>> convergence_changes;
   bool was_converged = false;
+  rig::SyncErrorBound error_bound;
 
   const bool connected = rec.phase("connect", clock_s, [&] {
     rig = rig::host::open_rig(session.bench(), runtime, std::move(estimator));
@@ -174,8 +190,10 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     rec.provenance().rig_serial = id.serial;
     rec.provenance().rig_firmware = id.firmware;
     rec.subject() = record::Subject{"rig", "timerig-rig", id.serial};
+    error_bound.set_timer_hz(id.timer_hz);
     rig->sync().observe([&](const rig::SyncExchange& x, bool accepted) {
       ++exchanges;
+      error_bound.add(x);
       last_rtt_us = to_microseconds(x.rtt());
       const bool converged = rig->sync().estimate(x.t4).converged;
       if (converged != was_converged) {
@@ -189,6 +207,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
       }
     });
     rig->client().on_reset([&](const rig::host::RigIdentity&) {
+      error_bound.clear();
       reset_times.push_back(runtime.now().seconds());
       if (was_converged) {
         convergence_changes.emplace_back(runtime.now().seconds(), false);
@@ -216,7 +235,11 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
         s.empty = e.empty;
         s.offset_us = e.empty ? 0.0 : to_microseconds(e.model.offset_at(now));
         s.drift_ppm = e.model.rate_ppm();
+        s.drift_sigma_ppm = e.model.rate_sigma() * 1e6;
         s.uncertainty_us = to_microseconds(e.uncertainty);
+        if (const auto bound = error_bound.at(e, now)) {
+          s.error_bound_us = to_microseconds(*bound);
+        }
         s.converged = e.converged;
         s.samples_used = e.samples_used;
         s.rtt_us = last_rtt_us;
@@ -224,6 +247,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
         // While the simulated rig is off (before boot, during a reset) it has no clock to be true to.
         if (sim_rig != nullptr && sim_rig->mock_running()) {
           s.truth_offset_us = sim_rig->mock_truth_offset_ns(now) / 1000.0;
+          s.truth_drift_ppm = sim_rig->mock_truth_rate_ppm(now);
         }
         seconds.push_back(s);
         if (options.on_second) {
@@ -245,6 +269,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
   const bool simulated = rig && rig->mock_sim_rig() != nullptr;
 
   if (!seconds.empty()) {
+    rec.note(kUncertaintyNote);
     rec.measure({.name = "offset_us",
                  .value = last.offset_us,
                  .unit = "us",
@@ -253,16 +278,31 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     rec.measure({.name = "drift_ppm",
                  .value = last.drift_ppm,
                  .unit = "ppm",
+                 .uncertainty = last.drift_sigma_ppm,
                  .description = "rig oscillator frequency error against the host clock"});
     rec.measure({.name = "uncertainty_us",
                  .value = last.uncertainty_us,
                  .unit = "us",
-                 .description = "one-sigma uncertainty of the final offset"});
-    rec.measure({.name = "convergence_time_s",
-                 .value = summary.convergence_time_s ? *summary.convergence_time_s : to_seconds(options.duration),
-                 .unit = "s",
-                 .limits = record::Limits{std::nullopt, 30.0},
-                 .description = "time from the first exchange until the estimate was published as converged"});
+                 .description = "one-sigma uncertainty of the final offset, excluding the link asymmetry"});
+    if (last.error_bound_us) {
+      rec.measure({.name = "error_bound_us",
+                   .value = *last.error_bound_us,
+                   .unit = "us",
+                   .description = "bound on |offset - truth| at the end of the run, whatever the link asymmetry"});
+    }
+    // A run that never converged has no convergence time to judge: it fails on its own account.
+    rec.measure({.name = "converged",
+                 .value = summary.convergence_time_s ? 1.0 : 0.0,
+                 .unit = "bool",
+                 .limits = record::Limits{1.0, std::nullopt},
+                 .description = "the estimate was published as converged during the run"});
+    if (summary.convergence_time_s) {
+      rec.measure({.name = "convergence_time_s",
+                   .value = *summary.convergence_time_s,
+                   .unit = "s",
+                   .limits = record::Limits{std::nullopt, 30.0},
+                   .description = "time from the first exchange until the estimate was published as converged"});
+    }
     if (simulated && summary.p99_error_us) {
       rec.measure({.name = "p99_error_us",
                    .value = *summary.p99_error_us,
@@ -275,17 +315,30 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
            .unit = "count",
            .limits = record::Limits{std::nullopt, 0.0},
            .description = fmt::format("converged seconds with |offset - truth| > {} sigma", options.band_sigmas)});
+      rec.measure({.name = "bound_violations",
+                   .value = static_cast<double>(summary.bound_violations),
+                   .unit = "count",
+                   .limits = record::Limits{std::nullopt, 0.0},
+                   .description = "converged seconds with |offset - truth| > error_bound_us"});
     }
   }
 
   auto& r = rec.results();
   r["estimator"] = options.estimator;
   r["rate_hz"] = options.rate_hz;
+  r["burst"] = options.burst;
   r["duration_s"] = to_seconds(options.duration);
   r["offset_us"] = last.offset_us;
   r["drift_ppm"] = last.drift_ppm;
+  r["drift_sigma_ppm"] = last.drift_sigma_ppm;
   r["uncertainty_us"] = last.uncertainty_us;
-  r["converged"] = last.converged;
+  r["uncertainty_excludes_asymmetry"] = true;
+  r["uncertainty_note"] = kUncertaintyNote;
+  r["error_bound_us"] = last.error_bound_us ? nlohmann::json(*last.error_bound_us) : nullptr;
+  // Whether the estimate converged during the run (a run that never did fails); the last second's
+  // own flag is `final_converged`.
+  r["converged"] = summary.convergence_time_s.has_value();
+  r["final_converged"] = last.converged;
   r["convergence_time_s"] = summary.convergence_time_s ? nlohmann::json(*summary.convergence_time_s) : nullptr;
   r["exchanges"] = summary.exchanges;
   r["accepted"] = summary.accepted;
@@ -303,6 +356,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
     r["band_sigmas"] = options.band_sigmas;
     r["band_checked"] = summary.band_checked;
     r["band_violations"] = summary.band_violations;
+    r["bound_violations"] = summary.bound_violations;
   }
   r["calibration"] = nlohmann::json::array();
   // The rig unit's oscillator against the host clock, from the last converged estimate: what the DB

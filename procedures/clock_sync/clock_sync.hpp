@@ -16,6 +16,7 @@
 #include "procedures/session.hpp"
 #include "rig/host/rig_sync.hpp"
 #include "rig/sync/clock_sync_estimator.hpp"
+#include "rig/sync/sync_schedule.hpp"
 
 namespace timerig::procedures {
 
@@ -23,10 +24,17 @@ struct SyncSecond {
   double t_host_s = 0;
   double offset_us = 0;  ///< rig time - canonical host time
   double drift_ppm = 0;
-  double uncertainty_us = 0;  ///< one sigma
+  double drift_sigma_ppm = 0;  ///< one sigma of the drift
+  /// One sigma of the offset's scatter about what a symmetric path gives: it excludes the path
+  /// asymmetry, which no ping-pong exchange can see.
+  double uncertainty_us = 0;
+  /// |offset - truth| is at most this whatever the asymmetry (rig::SyncErrorBound); none before
+  /// the first exchange.
+  std::optional<double> error_bound_us;
   bool converged = false;
   std::optional<double> rtt_us;           ///< the last exchange's RTT in this second, if any
   std::optional<double> truth_offset_us;  ///< simulated rigs only
+  std::optional<double> truth_drift_ppm;  ///< simulated rigs only
   std::size_t samples_used = 0;
   bool empty = true;
 };
@@ -42,8 +50,9 @@ struct ExchangeRow {
 
 struct SyncOptions {
   Duration duration = seconds(600);
-  double rate_hz = 1.0;
-  int burst = 1;
+  double rate_hz = rig::kDefaultSyncSchedule.rate_hz;
+  /// Exchanges per tick; the fastest of each goes to the estimator.
+  int burst = rig::kDefaultSyncSchedule.burst;
   /// Exchange rate while not converged (start, after a reset); 0 keeps `rate_hz` throughout.
   double acquisition_rate_hz = rig::host::kAcquisitionRateHz;
   std::string estimator = "robust";
@@ -67,6 +76,8 @@ struct SyncSummary {
   std::optional<double> max_error_us;
   std::size_t band_checked = 0;
   std::size_t band_violations = 0;
+  /// Converged seconds with |offset - truth| above their error bound (simulated rigs only).
+  std::size_t bound_violations = 0;
   SyncSecond final;
 };
 
@@ -76,7 +87,8 @@ struct SyncRun {
   std::vector<SyncSecond> seconds;
 };
 
-/// Runs the procedure on the session's rig. Device failures end it with a partial record.
+/// Runs the procedure on the session's rig. Device failures end it with a partial record; a run
+/// whose estimate never converged fails.
 SyncRun run_clock_sync(Session& session, const SyncOptions& options);
 
 }  // namespace timerig::procedures

@@ -10,10 +10,8 @@ RigSync::RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimato
     if (alive.expired()) {
       return;
     }
-    const bool accepted = estimator_->add(x);
-    ++(accepted ? accepted_ : rejected_);
-    for (const auto& observer : observers_) {
-      observer(x, accepted);
+    for (const BurstPick& pick : bursts_.offer(x)) {
+      feed(pick);
     }
   });
   client_.on_reset([this, alive = std::weak_ptr<bool>(alive_)](const RigIdentity&) {
@@ -22,6 +20,7 @@ RigSync::RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimato
     }
     // The rig's counter restarted: every earlier exchange describes a clock that no longer exists.
     estimator_->reset();
+    bursts_.clear();
     ++resets_;
   });
   if (auto* real = dynamic_cast<RealRuntime*>(&client_.runtime())) {
@@ -38,10 +37,22 @@ RigSync::~RigSync() {
   *alive_ = false;
 }
 
+void RigSync::feed(const BurstPick& pick) {
+  const bool accepted = estimator_->add(pick.fastest);
+  for (const SyncExchange& x : pick.members) {
+    const bool used = accepted && x.t1 == pick.fastest.t1 && x.t4 == pick.fastest.t4;
+    ++(used ? accepted_ : rejected_);
+    for (const auto& observer : observers_) {
+      observer(x, used);
+    }
+  }
+}
+
 void RigSync::start(double rate_hz, int burst, Duration burst_gap) {
   period_ = from_seconds(1.0 / rate_hz);
   burst_ = std::max(1, burst);
   burst_gap_ = burst_gap;
+  bursts_ = BurstSelector(burst_, burst_gap_);
   running_ = true;
   ++epoch_;
   next_due_ = client_.runtime().now();
@@ -51,6 +62,9 @@ void RigSync::start(double rate_hz, int burst, Duration burst_gap) {
 }
 
 void RigSync::stop() {
+  if (const auto pick = bursts_.flush()) {
+    feed(*pick);
+  }
   running_ = false;
   ++epoch_;
 }
@@ -71,6 +85,10 @@ void RigSync::tick() {
   if (!client_.link().is_open()) {
     running_ = false;
     return;
+  }
+  // The previous burst's replies are in by now, or lost.
+  if (const auto pick = bursts_.flush()) {
+    feed(*pick);
   }
   client_.send_timesync();
   auto* world = client_.runtime().world();

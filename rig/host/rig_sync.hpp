@@ -10,7 +10,9 @@
 
 #include "core/runtime/runtime.hpp"
 #include "rig/host/rig_client.hpp"
+#include "rig/sync/burst_selector.hpp"
 #include "rig/sync/clock_sync_estimator.hpp"
+#include "rig/sync/sync_schedule.hpp"
 
 namespace timerig::rig::host {
 
@@ -20,7 +22,8 @@ inline constexpr double kAcquisitionRateHz = 4.0;
 
 class RigSync {
  public:
-  /// Called for every exchange with whether the estimator accepted it.
+  /// Called for every exchange with whether the estimator used it (of a burst, only the fastest
+  /// exchange is offered to it), once its burst is finished.
   using Observer = std::function<void(const SyncExchange&, bool accepted)>;
 
   RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimator);
@@ -28,8 +31,10 @@ class RigSync {
   RigSync(const RigSync&) = delete;
   RigSync& operator=(const RigSync&) = delete;
 
-  /// Starts periodic exchanges at `rate_hz`, `burst` exchanges each time, spaced `burst_gap` apart.
-  void start(double rate_hz, int burst = 1, Duration burst_gap = milliseconds(5));
+  /// Starts periodic exchanges at `rate_hz`, `burst` exchanges each time, spaced `burst_gap` apart;
+  /// the fastest exchange of each burst goes to the estimator.
+  void start(double rate_hz, int burst = 1, Duration burst_gap = kDefaultSyncSchedule.burst_gap);
+  void start(const SyncSchedule& schedule) { start(schedule.rate_hz, schedule.burst, schedule.burst_gap); }
   /// While the estimate is not converged (at start and after a reset), exchange at this faster
   /// rate instead, as chrony's iburst does: convergence then takes seconds of exchanges, not
   /// tens. 0 (or a rate not above the normal one) keeps the normal rate throughout.
@@ -42,6 +47,7 @@ class RigSync {
   [[nodiscard]] SyncEstimate estimate(HostTime at) const { return estimator_->estimate(at); }
   [[nodiscard]] const ClockSyncEstimator& estimator() const { return *estimator_; }
   void observe(Observer observer) { observers_.push_back(std::move(observer)); }
+  /// Exchanges the estimator used, and the others (rejected, or not the fastest of their burst).
   [[nodiscard]] std::uint64_t accepted() const { return accepted_; }
   [[nodiscard]] std::uint64_t rejected() const { return rejected_; }
   [[nodiscard]] std::uint64_t resets() const { return resets_; }
@@ -49,10 +55,12 @@ class RigSync {
  private:
   void tick();
   void schedule_next(HostTime when);
+  void feed(const BurstPick& pick);
 
   RigClient& client_;
   std::unique_ptr<ClockSyncEstimator> estimator_;
   std::vector<Observer> observers_;
+  BurstSelector bursts_{1, kDefaultSyncSchedule.burst_gap};
   Duration period_{seconds(1)};
   Duration acquisition_period_{0};
   Duration burst_gap_{milliseconds(5)};

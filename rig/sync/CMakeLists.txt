@@ -1,7 +1,10 @@
 # Clock-sync estimators: rig time -> canonical host time from ping-pong exchanges, the baselines they
 # are benchmarked against, and a synthetic exchange-trace generator for tests and benchmarks.
 add_library(timerig_rig_sync STATIC
+  burst_selector.cpp
   delay_filter.cpp
+  error_bound.cpp
+  exchange_csv.cpp
   exchange_trace.cpp
   lowpass_estimator.cpp
   make_estimator.cpp

@@ -21,7 +21,7 @@
 namespace timerig::rig {
 
 struct DelayFilterConfig {
-  std::size_t window = 64;               ///< exchanges over which the minimum RTT is taken
+  std::size_t window = 256;              ///< exchanges over which the minimum RTT is taken
   double max_dev_ratio = 10.0;           ///< spike when excess RTT > ratio * median excess
   Duration min_gate = microseconds(50);  ///< never reject below this excess (a quiet, fast link)
   std::size_t warmup = 8;                ///< exchanges before the test starts rejecting

@@ -5,7 +5,8 @@
 // link adds per direction a base latency plus a non-negative queueing delay (exponential with mean
 // `jitter`), occasionally a spike on one direction, a constant extra host->rig delay (asymmetry,
 // which no estimator can observe) and losses. Bursts multiply both directions' delays for a while;
-// resets restart the rig's counter at zero. Everything is drawn from one seeded stream.
+// resets restart the rig's counter at zero. Exchanges go `burst` at a time, `rate_hz` times a second.
+// Everything is drawn from one seeded stream.
 
 #include <cstdint>
 #include <vector>
@@ -37,6 +38,9 @@ struct TraceParams {
   sim::OscillatorParams clock;
   LinkParams link;
   double rate_hz = 1.0;
+  /// Exchanges per tick, `burst_gap` apart (the host's sync schedule; 1: one per tick).
+  int burst = 1;
+  Duration burst_gap = milliseconds(5);
   Duration length = seconds(600);
   Duration start = seconds(1);  ///< host time of the first exchange
   std::vector<DelayBurst> bursts;
@@ -66,6 +70,7 @@ class ExchangeTrace {
   [[nodiscard]] double truth_ns(HostTime t) const;
 
  private:
+  void add_exchange(sim::Rng& rng, HostTime t1);
   [[nodiscard]] double counter_base_ns(HostTime t) const;
   std::int64_t rig_ns(HostTime t) const;
 

@@ -18,6 +18,12 @@ constexpr std::size_t kMinScoredFit = 4;
 constexpr std::size_t kLostTrackFactor = 3;
 // Fewest points of a shorter window whose disagreement counts as evidence of lag.
 constexpr std::size_t kMinLagWitness = 16;
+// A frequency that walks at random makes a line fit lag, in offset at its newest point and in rate.
+// For least squares over a random walk of frequency (by simulation): the offset lag's variance is
+// 1.6 times that of the fit's disagreement with the fit over the newer half of its window, and
+// the rate lag's variance 39 times the offset lag's over the window's span squared.
+constexpr double kOffsetLagPerDisagreement = 1.6;
+constexpr double kRateLagPerOffsetLag = 39.2;
 
 double square(double v) { return v * v; }
 
@@ -228,6 +234,7 @@ void RobustEstimator::refit() {
     while (next_window < windows_.size() && acc.count() == windows_[next_window].size) {
       windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
       windows_[next_window].valid = true;
+      windows_[next_window].span_s = -pt.x;
       ++next_window;
     }
     if (next_window == windows_.size()) {
@@ -237,6 +244,7 @@ void RobustEstimator::refit() {
   for (; next_window < windows_.size(); ++next_window) {
     windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
     windows_[next_window].valid = acc.count() > 0;
+    windows_[next_window].span_s = acc.count() > 0 ? -points_[acc.count() - 1].x : 0.0;
   }
   if (warm_prior_ && !warm_prior_holds(acc)) {
     warm_prior_ = false;
@@ -258,6 +266,8 @@ void RobustEstimator::refit() {
     w.fit.scale = chi_square_scale(chi2, w.fit.n);
   }
 
+  track_lag();
+
   // Publish the longest window that agrees with every shorter one (the shortest always qualifies).
   chosen_ = 0;
   for (std::size_t i = 1; i < windows_.size(); ++i) {
@@ -266,6 +276,32 @@ void RobustEstimator::refit() {
     }
   }
   lag_variance_ = lag_variance(chosen_);
+}
+
+void RobustEstimator::track_lag() {
+  // A wandering frequency makes a long window lag by an amount that comes and goes; averaged over
+  // the window's own length, the squared disagreement with a shorter window, less what their noise
+  // explains, estimates the lag's variance.
+  for (std::size_t i = 1; i < windows_.size(); ++i) {
+    Window& longer = windows_[i];
+    // The witness is the longest shorter window with fewer points (until the samples fill them,
+    // longer windows hold the same points as a shorter one, and the same fit).
+    std::size_t j = i;
+    while (j > 0 && windows_[j - 1].valid && windows_[j - 1].fit.n >= longer.fit.n) {
+      --j;
+    }
+    if (!longer.valid || j == 0 || !windows_[j - 1].valid || windows_[j - 1].fit.n < kMinLagWitness) {
+      continue;
+    }
+    const Window& shorter = windows_[j - 1];
+    const double diff = shorter.fit.at(0) - longer.fit.at(0);
+    const double diff_var = std::max(shorter.fit.variance_at(0) - longer.fit.variance_at(0), 0.0);
+    // Weighted running sums over about the window's own length, normalised by their weight so
+    // that a young estimator's mean is not pulled towards zero.
+    const double keep = 1.0 - 1.0 / static_cast<double>(longer.size);
+    longer.lag_mean_sq = keep * longer.lag_mean_sq + (diff * diff - diff_var);
+    longer.lag_weight = keep * longer.lag_weight + 1.0;
+  }
 }
 
 double RobustEstimator::lag_variance(std::size_t index) const {
@@ -286,7 +322,8 @@ double RobustEstimator::lag_variance(std::size_t index) const {
     // Beyond two sigmas of the difference: below that the short windows' own noise dominates.
     lag = std::max(lag, diff * diff - 4.0 * diff_var);
   }
-  return lag;
+  return longer.lag_weight > 0 ? std::max(lag, kOffsetLagPerDisagreement * longer.lag_mean_sq / longer.lag_weight)
+                               : lag;
 }
 
 bool RobustEstimator::warm_prior_holds(const WeightedLineAccumulator& all) const {
@@ -330,7 +367,8 @@ SyncEstimate RobustEstimator::estimate(HostTime at) const {
   const double h = honesty(w);
   const double variance = p.variance * h + lag_variance_ + square(static_cast<double>(config_.asymmetry_sigma.count()));
   e.uncertainty = Duration{static_cast<std::int64_t>(std::llround(std::sqrt(variance)))};
-  const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h) * 1e-9;
+  const double rate_lag = w.span_s > 0 ? kRateLagPerOffsetLag * lag_variance_ / (w.span_s * w.span_s) : 0.0;
+  const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h + rate_lag) * 1e-9;
   e.model = model_at(at, p.offset_ns, w.fit.b * 1e-9, e.uncertainty, rate_sigma);
   e.samples_used = w.fit.n;
   e.converged = converged_at(e.uncertainty);

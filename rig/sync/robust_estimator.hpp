@@ -41,7 +41,7 @@ namespace timerig::rig {
 struct RobustConfig {
   DelayFilterConfig delay;
   /// Candidate fit windows in used samples, ascending.
-  std::vector<std::size_t> windows{8, 16, 32, 64, 128};
+  std::vector<std::size_t> windows{8, 16, 32, 64, 128, 256, 512};
   /// A window disagreeing with a shorter one by more than this many sigmas lags the clock.
   double consistency_sigmas = 3;
   /// Samples over which each window's honesty is averaged.
@@ -55,7 +55,7 @@ struct RobustConfig {
   /// Declared sigma of the unobservable path asymmetry, added to every published uncertainty.
   Duration asymmetry_sigma{0};
   /// Published as converged once the one-sigma uncertainty is at most this.
-  Duration converge_sigma = microseconds(30);
+  Duration converge_sigma = microseconds(15);
   /// Once converged, the flag is released only when sigma exceeds converge_sigma * release_factor.
   double release_factor = 1.3;
   std::size_t converge_min_samples = 8;
@@ -102,6 +102,11 @@ class RobustEstimator final : public ClockSyncEstimator {
     // own variance, over the variance the fit claimed, each term weighted by the inverse variance
     // of its squared error so that the low-delay samples, which see the fit clearly, dominate.
     double excess_num = 0, excess_den = 0;
+    // Running mean of (disagreement with the next shorter window)^2 less its noise variance: how
+    // far this window lags on average, which the disagreement of one moment may hide.
+    double lag_mean_sq = 0;
+    double lag_weight = 0;  // the running mean's total weight (it starts from nothing)
+    double span_s = 0;      // time from the window's oldest point to its newest
   };
   struct Point {
     double x;  // s since the newest sample
@@ -118,6 +123,7 @@ class RobustEstimator final : public ClockSyncEstimator {
   [[nodiscard]] double honesty(const Window& w) const;
   [[nodiscard]] bool consistent_with_shorter(std::size_t index) const;
   [[nodiscard]] double lag_variance(std::size_t index) const;
+  void track_lag();
   [[nodiscard]] bool is_step_suspect(const Sample& s) const;
   [[nodiscard]] bool latest_suspects_agree() const;
   void use(const Sample& s);

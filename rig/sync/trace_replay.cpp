@@ -3,15 +3,34 @@
 #include <cmath>
 
 #include "core/stats/latency_histogram.hpp"
+#include "rig/sync/burst_selector.hpp"
 
 namespace timerig::rig {
 
 ReplayResult replay(ClockSyncEstimator& estimator, const ExchangeTrace& trace) {
   ReplayResult r;
   r.points.reserve(trace.points().size());
-  for (const TracePoint& tp : trace.points()) {
+  BurstSelector bursts(trace.params().burst, trace.params().burst_gap);
+  // Where each exchange of the open burst sits in r.points, to mark the one the estimator used.
+  std::vector<std::size_t> open;
+  const auto feed = [&](const BurstPick& pick) {
+    const bool used = estimator.add(pick.fastest);
+    for (const std::size_t i : open) {
+      const SyncExchange& x = trace.points()[i].exchange;
+      if (x.t1 == pick.fastest.t1 && x.t4 == pick.fastest.t4 && i < r.points.size()) {
+        r.points[i].used = used;
+      }
+    }
+    open.erase(open.begin(), open.begin() + static_cast<std::ptrdiff_t>(std::min(open.size(), pick.members.size())));
+  };
+  for (std::size_t i = 0; i < trace.points().size(); ++i) {
+    const TracePoint& tp = trace.points()[i];
     ReplayPoint p;
-    p.used = estimator.add(tp.exchange);
+    open.push_back(i);
+    r.points.push_back(p);
+    for (const BurstPick& pick : bursts.offer(tp.exchange)) {
+      feed(pick);
+    }
     const SyncEstimate e = estimator.estimate(tp.exchange.t4);
     p.t_s = tp.exchange.t4.seconds();
     if (!e.empty) {
@@ -22,7 +41,11 @@ ReplayResult replay(ClockSyncEstimator& estimator, const ExchangeTrace& trace) {
     if (p.converged && !r.first_converged_s) {
       r.first_converged_s = p.t_s;
     }
-    r.points.push_back(p);
+    p.used = r.points.back().used;
+    r.points.back() = p;
+  }
+  if (const auto last = bursts.flush()) {
+    feed(*last);
   }
   return r;
 }

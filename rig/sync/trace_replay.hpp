@@ -1,7 +1,8 @@
 #pragma once
 // Runs an estimator over a synthetic trace and scores it against the trace's ground truth: after
 // each exchange the estimate is asked for at that exchange's t4 (the moment its answer exists), as
-// a user of the estimator would.
+// a user of the estimator would. Of a trace sent in bursts, the fastest exchange of each burst is
+// what the estimator gets, as the host's clock sync does.
 
 #include <cstddef>
 #include <optional>
@@ -17,7 +18,7 @@ struct ReplayPoint {
   double error_ns = 0;  ///< published offset - true offset
   double sigma_ns = 0;  ///< published one-sigma uncertainty
   bool converged = false;
-  bool used = false;  ///< add() accepted the exchange
+  bool used = false;  ///< the exchange was its burst's fastest and add() accepted it
 };
 
 struct ReplayResult {

@@ -1,7 +1,9 @@
 // The robust clock-sync estimator against its two baselines (the design notes' low-pass filter and
-// a PX4-style Holt filter) on the same synthetic exchange traces: per link condition, the p99 of
-// |offset - truth| over all seeds once every estimator has had time to converge (t >= 600 s; PX4's
-// filter needs 500 samples), the ratios to the robust estimator's, and the cost of add().
+// a PX4-style Holt filter) on the same synthetic exchange traces, sent on the default schedule
+// (bursts at the default rate, the fastest of each burst to the estimator): per link condition, the
+// p99 of |offset - truth| over all seeds once every estimator has had time to converge
+// (t >= 600 s; PX4's filter needs 500 samples), the ratios to the robust estimator's, and the cost
+// of add(). The goal is a p99 of at most 25 us in every condition.
 
 #include <algorithm>
 #include <chrono>
@@ -11,6 +13,7 @@
 
 #include "core/stats/latency_histogram.hpp"
 #include "rig/sync/make_estimator.hpp"
+#include "rig/sync/sync_schedule.hpp"
 #include "rig/sync/trace_replay.hpp"
 
 using namespace timerig;
@@ -20,6 +23,7 @@ namespace {
 
 constexpr double kFromS = 600;
 constexpr int kSeeds = 8;
+constexpr double kGoalP99Us = 25;
 
 struct Condition {
   std::string name;
@@ -35,6 +39,9 @@ TraceParams spec(std::uint64_t seed) {
   p.link.spike_min = milliseconds(20);
   p.link.spike_max = milliseconds(50);
   p.length = seconds(1800);
+  p.rate_hz = kDefaultSyncSchedule.rate_hz;
+  p.burst = kDefaultSyncSchedule.burst;
+  p.burst_gap = kDefaultSyncSchedule.burst_gap;
   p.seed = seed;
   return p;
 }
@@ -68,6 +75,17 @@ const std::vector<Condition>& conditions() {
          p.resets = {seconds(1000)};
          return p;
        }},
+      {"harsh (450 us, 350 us jitter, 5% 10-80 ms, 1% loss)",
+       [](std::uint64_t seed) {
+         TraceParams p = spec(seed);
+         p.link.latency = microseconds(450);
+         p.link.jitter = microseconds(350);
+         p.link.spike_prob = 0.05;
+         p.link.spike_min = milliseconds(10);
+         p.link.spike_max = milliseconds(80);
+         p.link.loss_prob = 0.01;
+         return p;
+       }},
   };
   return all;
 }
@@ -77,10 +95,13 @@ double p99_us(std::vector<double> abs_errors) { return stats::sample_quantile(st
 }  // namespace
 
 int main() {
-  std::printf("clock_sync: p99 |offset - truth| over t >= %.0f s, %d seeds x 1800 s at 1 Hz per condition\n", kFromS,
-              kSeeds);
-  std::printf("%-44s %10s %10s %10s %9s %9s\n", "condition", "robust", "lowpass", "px4", "px4/rob", "lp/rob");
+  std::printf(
+      "clock_sync: p99 |offset - truth| over t >= %.0f s, %d seeds x 1800 s per condition, %.0f Hz x bursts of %d"
+      " (%.0f exchanges/s)\n",
+      kFromS, kSeeds, kDefaultSyncSchedule.rate_hz, kDefaultSyncSchedule.burst, kDefaultSyncSchedule.exchanges_per_s());
+  std::printf("%-54s %10s %10s %10s %9s %9s\n", "condition", "robust", "lowpass", "px4", "px4/rob", "lp/rob");
   double worst_px4_ratio = 1e300;
+  double worst_robust_us = 0;
   std::vector<std::vector<ExchangeTrace>> traces;
   for (const Condition& c : conditions()) {
     std::vector<std::vector<double>> errors(kEstimatorKinds.size());
@@ -101,18 +122,22 @@ int main() {
     const double lowpass = p99_us(errors[1]);
     const double px4 = p99_us(errors[2]);
     worst_px4_ratio = std::min(worst_px4_ratio, px4 / robust);
-    std::printf("%-44s %8.1fus %8.1fus %8.1fus %8.1fx %8.1fx\n", c.name.c_str(), robust, lowpass, px4, px4 / robust,
+    worst_robust_us = std::max(worst_robust_us, robust);
+    std::printf("%-54s %8.1fus %8.1fus %8.1fus %8.1fx %8.1fx\n", c.name.c_str(), robust, lowpass, px4, px4 / robust,
                 lowpass / robust);
   }
   std::printf(
       "clock_sync: robust p99 error is %.1fx lower than the PX4-style filter's in the worst condition (goal 3x)\n",
       worst_px4_ratio);
+  std::printf("clock_sync: worst robust p99 %.1f us (goal <= %.0f us): %s\n", worst_robust_us, kGoalP99Us,
+              worst_robust_us <= kGoalP99Us ? "met" : "MISSED");
 
-  // Cost of add(): every exchange of every trace through a fresh estimator of each kind; the
-  // kinds take turns, and each keeps its best of five rounds (the machine is shared).
+  // Cost of add(): every exchange of the first condition's traces through a fresh estimator of each
+  // kind; the kinds take turns, and each keeps its best of three rounds (the machine is shared).
   double ns_per_add[3] = {1e300, 1e300, 1e300};
   double sink = 0;
-  for (int round = 0; round < 5; ++round) {
+  traces.resize(1);
+  for (int round = 0; round < 3; ++round) {
     for (std::size_t k = 0; k < kEstimatorKinds.size(); ++k) {
       std::size_t n = 0;
       const auto t0 = std::chrono::steady_clock::now();
@@ -133,8 +158,9 @@ int main() {
   }
   std::printf(
       "clock_sync: add() robust %.0f ns, lowpass %.0f ns, px4 %.0f ns: robust costs %.0fx the PX4 filter"
-      " (%.4f%% of a core at 1 Hz) [sink %.0f]\n",
-      ns_per_add[0], ns_per_add[1], ns_per_add[2], ns_per_add[0] / ns_per_add[2], ns_per_add[0] / 1e7,
+      " (%.4f%% of a core at the %.0f burst picks a second it gets) [sink %.0f]\n",
+      ns_per_add[0], ns_per_add[1], ns_per_add[2], ns_per_add[0] / ns_per_add[2],
+      ns_per_add[0] * kDefaultSyncSchedule.rate_hz / 1e7, kDefaultSyncSchedule.rate_hz,
       static_cast<double>(static_cast<long long>(sink) % 10));
-  return 0;
+  return worst_robust_us <= kGoalP99Us ? 0 : 1;
 }

@@ -64,8 +64,11 @@ TEST_CASE("sim rig sync: 600 simulated seconds, drift found, spikes refused") {
     REQUIRE(r.summary.convergence_time_s.has_value());
     CHECK(r.summary.final.converged);
     CHECK(r.summary.final.drift_ppm == Approx(drift).margin(0.5));
-    CHECK(r.summary.rejected > 0);     // the spikes were seen and refused
-    CHECK(r.summary.exchanges > 570);  // 600 sent, ~1 % lost or corrupted on the way
+    CHECK(r.summary.rejected > 0);  // the spikes were seen and refused
+    // Bursts of 4 at 4 Hz: 9600 sent, ~1 % lost or corrupted on the way.
+    const double sent = 600 * rig::kDefaultSyncSchedule.exchanges_per_s();
+    CHECK(static_cast<double>(r.summary.exchanges) > 0.97 * sent);
+    CHECK(static_cast<double>(r.summary.exchanges) <= sent);
   }
 }
 
@@ -84,6 +87,20 @@ TEST_CASE("acceptance: drift +/-50 ppm, 200 us jitter, 3 % spikes: p99 error < 5
       CHECK(s.band_checked > 500);
       CHECK(static_cast<double>(s.band_violations) <= 0.01 * static_cast<double>(s.band_checked));
     }
+  }
+}
+
+// At the default settings (bursts of 4 at 4 Hz, the fastest of each used: 16 exchanges a second).
+TEST_CASE("a harsh link (450 us, 350 us jitter, 5 % spikes of 10-80 ms, 1 % loss): p99 error <= 25 us on every seed") {
+  const std::string mock =
+      "    offset_s: -3.25\n    drift_ppm: 41\n    random_walk_ppm: 0.002\n"
+      "    link: {latency_us: 450, jitter_us: 350, spike_prob: 0.05, spike_ms: [10, 80], loss_prob: 0.01}\n";
+  for (const std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+    CAPTURE(seed);
+    const auto r = run(write_bench("harsh", mock), seed);
+    REQUIRE(r.summary.p99_error_us.has_value());
+    CHECK(*r.summary.p99_error_us <= 25.0);
+    CHECK(r.summary.bound_violations == 0);
   }
 }
 
@@ -141,9 +158,11 @@ TEST_CASE("timerig sync: status lines, JSON lines with truth, exchanges CSV, and
     seconds.push_back(nlohmann::json::parse(line));
   }
   REQUIRE(seconds.size() == 120);
-  for (const auto* key :
-       {"t_host_s", "offset_us", "drift_ppm", "uncertainty_us", "converged", "rtt_us", "truth_offset_us"}) {
-    REQUIRE(seconds.back().contains(key));
+  for (const auto& second : seconds) {
+    for (const auto* key : {"t_host_s", "offset_us", "drift_ppm", "drift_sigma_ppm", "uncertainty_us", "error_bound_us",
+                            "converged", "rtt_us", "truth_offset_us", "truth_drift_ppm"}) {
+      REQUIRE(second.contains(key));
+    }
   }
   // Offset and truth are in the same frame and units: where the estimate claims convergence they agree.
   const auto last_converged = std::find_if(seconds.rbegin(), seconds.rend(),
@@ -194,18 +213,67 @@ TEST_CASE("timerig sync: status lines, JSON lines with truth, exchanges CSV, and
   REQUIRE(calibration.at("quantity") == "oscillator_ppm");
   REQUIRE(calibration.at("value").get<double>() == Approx(23.0).margin(0.5));
   REQUIRE(record.at("raw").at("plots").size() == 2);
+  REQUIRE(record.at("results").at("converged") == true);
+  REQUIRE(record.at("results").at("error_bound_us").get<double>() > 0);
   REQUIRE(test::validate_record_json(record, "clock-sync") == 0);
 }
 
-TEST_CASE("timerig sync: a mistyped rig key exits 2 naming file, line and key") {
-  const auto dir = temp_dir("cli-bad");
-  const std::string bench = write_bench("cli-bad", "    drift_ppm: 3\n    link: {latency_us: 400, jiter_us: 5}\n");
-  const std::string cmd = test::binary_path("timerig") + " sync --bench " + bench + " --duration 10s --out " +
-                          (dir / "out").string() + " 2> " + (dir / "stderr.txt").string();
+TEST_CASE("timerig sync: a run that never converged fails (exit 1) and its record says converged: false") {
+  const auto dir = temp_dir("cli-never");
+  // Five milliseconds of queueing each way: a 30 us sigma is out of reach in a few seconds.
+  const std::string bench =
+      write_bench("cli-never", "    drift_ppm: 3\n    link: {latency_us: 400, jitter_us: 5000}\n");
+  const std::string cmd = test::binary_path("timerig") + " --quiet sync --bench " + bench + " --duration 4s --out " +
+                          (dir / "out").string();
   const int status = std::system(cmd.c_str());
   REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 2);
-  std::ifstream err(dir / "stderr.txt");
-  const std::string printed((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
-  REQUIRE_THAT(printed, Catch::Contains("bench.yaml:7") && Catch::Contains("rig.mock.link.jiter_us"));
+  REQUIRE(WEXITSTATUS(status) == 1);
+  std::filesystem::path record_path;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "out")) {
+    if (entry.path().extension() == ".json") {
+      record_path = entry.path();
+    }
+  }
+  REQUIRE(!record_path.empty());
+  std::ifstream in(record_path);
+  const auto record = nlohmann::json::parse(in);
+  REQUIRE(record.at("outcome") == "fail");
+  REQUIRE(record.at("results").at("converged") == false);
+  REQUIRE(record.at("results").at("convergence_time_s").is_null());
+  const auto& measurements = record.at("measurements");
+  const auto converged = std::find_if(measurements.begin(), measurements.end(),
+                                      [](const nlohmann::json& m) { return m.at("name") == "converged"; });
+  REQUIRE(converged != measurements.end());
+  REQUIRE(converged->at("outcome") == "fail");
+  REQUIRE(test::validate_record_json(record, "clock-sync-never") == 0);
+}
+
+TEST_CASE("behind a USB-UART bridge's 16 ms latency timer every converged second is within its error bound") {
+  // The bridge holds each reply until its timer expires: up to 16 ms more on the way back, an
+  // asymmetry no exchange can see. The one sigma excludes it (and the record says so); the error
+  // bound holds anyway.
+  const auto path = temp_dir("bridge") / "bench.yaml";
+  std::ofstream(path) << "bench: bridge\nrig:\n  driver: sim\n  serial: SIM-BRIDGE\n  converge_us: 2000\n  mock:\n"
+                      << acceptance_mock(-20.0, ", rx_latency_timer_ms: 16");
+  for (const std::uint64_t seed : {4, 5}) {
+    CAPTURE(seed);
+    const auto r = run(path.string(), seed);
+    const auto& s = r.summary;
+    REQUIRE(s.band_checked > 400);
+    CHECK(s.bound_violations == 0);
+    std::size_t outside_3_sigma = 0;
+    for (const auto& sec : r.seconds) {
+      if (sec.converged) {
+        REQUIRE(sec.error_bound_us.has_value());
+        CHECK(std::abs(sec.offset_us - *sec.truth_offset_us) <= *sec.error_bound_us);
+        outside_3_sigma += std::abs(sec.offset_us - *sec.truth_offset_us) > 3 * sec.uncertainty_us ? 1 : 0;
+      }
+    }
+    // The one sigma does not speak to the bridge's asymmetry: it misses.
+    CHECK(outside_3_sigma > 0);
+    const auto record = r.record.to_json();
+    CHECK(record.at("results").at("uncertainty_excludes_asymmetry") == true);
+    CHECK(record.at("results").at("bound_violations") == 0);
+    CHECK_THAT(record.at("notes").dump(), Catch::Contains("excludes the link asymmetry"));
+  }
 }

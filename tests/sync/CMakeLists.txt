@@ -1,7 +1,9 @@
 timerig_add_test_suite(sync_tests
   SOURCES
     test_baselines.cpp
+    test_burst_selector.cpp
     test_delay_filter.cpp
+    test_error_bound.cpp
     test_exchange_trace.cpp
     test_make_estimator.cpp
     test_robust_estimator.cpp

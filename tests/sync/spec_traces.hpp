@@ -1,10 +1,11 @@
 #pragma once
 // The link and clock conditions the rig's clock sync is specified for: drift +-50 ppm, jitter
-// 200 us per direction, 3 % RTT spikes of 20-50 ms, one exchange a second.
+// 200 us per direction, 3 % RTT spikes of 20-50 ms, exchanges on the default schedule.
 
 #include <cstdint>
 
 #include "rig/sync/exchange_trace.hpp"
+#include "rig/sync/sync_schedule.hpp"
 
 namespace timerig::rig::testing {
 
@@ -16,7 +17,9 @@ inline TraceParams spec_trace(double drift_ppm, std::uint64_t seed, Duration len
   p.link.spike_prob = 0.03;
   p.link.spike_min = milliseconds(20);
   p.link.spike_max = milliseconds(50);
-  p.rate_hz = 1.0;
+  p.rate_hz = kDefaultSyncSchedule.rate_hz;
+  p.burst = kDefaultSyncSchedule.burst;
+  p.burst_gap = kDefaultSyncSchedule.burst_gap;
   p.length = length;
   p.seed = seed;
   return p;

@@ -121,7 +121,10 @@ TEST_CASE("px4: a deviation below 100 ms after convergence is filtered, not coun
 }
 
 TEST_CASE("px4: on the specified link its trend follows the drift, slowly") {
-  const ExchangeTrace trace(testing::spec_trace(50, 5, seconds(1500)));
+  TraceParams params = testing::spec_trace(50, 5, seconds(1500));
+  params.rate_hz = 1;  // as PX4 runs it: one exchange a second, every one to the filter
+  params.burst = 1;
+  const ExchangeTrace trace(params);
   Px4Estimator px4;
   const ReplayResult r = replay(px4, trace);
   REQUIRE(r.first_converged_s);

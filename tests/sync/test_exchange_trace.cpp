@@ -51,6 +51,8 @@ TEST_CASE("the truth follows offset and drift of the oscillator") {
 
 TEST_CASE("spikes, losses and bursts occur as configured") {
   TraceParams p = testing::spec_trace(20, 11, seconds(4000));
+  p.rate_hz = 1;
+  p.burst = 1;
   p.link.loss_prob = 0.05;
   p.bursts.push_back({.start = seconds(1000), .length = seconds(100), .factor = 10});
   const ExchangeTrace trace(p);

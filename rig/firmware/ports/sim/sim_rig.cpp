@@ -22,6 +22,10 @@ SimRig::SimRig(sim::SimWorld& world, SimRigParams params)
       params_(std::move(params)),
       oscillator_(params_.oscillator, world.rng("rig.oscillator")),
       link_rng_(world.rng("rig.link")) {
+  if (params_.link.rx_latency_timer_ms > 0.0) {
+    // The bridge's timer runs on its own, at a phase nothing else knows.
+    rx_timer_phase_ = from_seconds(world.rng("rig.link.bridge").uniform(0.0, params_.link.rx_latency_timer_ms * 1e-3));
+  }
   for (std::uint8_t ch = 0; ch < kInputs; ++ch) {
     world_.line(sim::rig_input_line(ch)).subscribe([this, ch](SimTime when, double level) {
       on_input_level(ch, when, level);
@@ -264,9 +268,19 @@ std::optional<SimTime> SimRig::transit(Direction d, std::vector<std::uint8_t>& b
   }
   // Bytes of one direction never overtake each other.
   auto& last = last_arrival_[d == Direction::host_to_rig ? 0 : 1];
-  const SimTime arrival = std::max(world_.now() + from_microseconds(delay_us), last);
+  SimTime arrival = std::max(world_.now() + from_microseconds(delay_us), last);
+  if (d == Direction::rig_to_host && p.rx_latency_timer_ms > 0.0) {
+    arrival = next_bridge_flush(arrival);
+  }
   last = arrival;
   return arrival;
+}
+
+SimTime SimRig::next_bridge_flush(SimTime ready) const {
+  const Duration period = from_milliseconds(params_.link.rx_latency_timer_ms);
+  const Duration since = ready.since_epoch() - rx_timer_phase_;
+  const std::int64_t ticks = since.count() <= 0 ? 0 : (since.count() + period.count() - 1) / period.count();
+  return SimTime::from_epoch(rx_timer_phase_ + period * ticks);
 }
 
 void SimRig::host_write(std::vector<std::uint8_t> bytes) {

@@ -2,8 +2,8 @@
 // The rig on the host: the portable firmware core over a HAL whose timer is an Oscillator of the
 // simulated world, whose outputs drive the world's "rig.out<N>" wires and whose inputs stamp the
 // edges of "rig.in<N>", behind a simulated link with latency, queueing jitter, RTT spikes,
-// asymmetry, loss and corruption. Boots at `boot_at_s`, resets (counter back to 0, boot counter
-// up) at each `reset_at_s`.
+// asymmetry, loss and corruption, and optionally a USB-UART bridge's latency timer. Boots at `boot_at_s`, resets
+// (counter back to 0, boot counter up) at each `reset_at_s`.
 //
 // The host reaches it only through the Link that make_link() returns, exactly as it would reach
 // the board. The mock_* accessors expose ground truth for tests and for `truth_offset_us`; no
@@ -91,6 +91,8 @@ class SimRig final : public firmware::Hal {
   void on_input_level(std::uint8_t channel, SimTime when, double level);
   /// Applies loss and corruption; returns the arrival time or nothing when lost.
   std::optional<SimTime> transit(Direction d, std::vector<std::uint8_t>& bytes);
+  /// When a USB-UART bridge's latency timer next expires at or after `ready`.
+  [[nodiscard]] SimTime next_bridge_flush(SimTime ready) const;
 
   sim::SimWorld& world_;
   SimRigParams params_;
@@ -106,6 +108,7 @@ class SimRig final : public firmware::Hal {
   std::array<bool, kOutputs> on_pending_{};
   std::array<double, kInputs> input_level_{};
   std::array<SimTime, 2> last_arrival_{};
+  Duration rx_timer_phase_{0};
   SimLink* host_end_ = nullptr;
 };
 

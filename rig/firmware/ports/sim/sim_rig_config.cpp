@@ -9,7 +9,7 @@ namespace {
 SimLinkParams parse_link(const config::ConfigNode& link) {
   link.expect_map();
   link.expect_keys({"latency_us", "jitter_us", "spike_prob", "spike_ms", "asymmetry_us", "loss_prob", "corrupt_prob",
-                    "spike_burst"});
+                    "spike_burst", "rx_latency_timer_ms"});
   SimLinkParams p;
   p.latency_us = link.number_or("latency_us", p.latency_us, config::Range::non_negative());
   p.jitter_us = link.number_or("jitter_us", p.jitter_us, config::Range::non_negative());
@@ -28,6 +28,8 @@ SimLinkParams parse_link(const config::ConfigNode& link) {
   }
   p.loss_prob = link.number_or("loss_prob", p.loss_prob, config::Range::between(0.0, 0.99));
   p.corrupt_prob = link.number_or("corrupt_prob", p.corrupt_prob, config::Range::probability());
+  p.rx_latency_timer_ms =
+      link.number_or("rx_latency_timer_ms", p.rx_latency_timer_ms, config::Range::between(0.0, 255.0));
   if (const auto burst = link.optional_child("spike_burst")) {
     burst->expect_map();
     burst->expect_keys({"at_s", "duration_s", "spike_prob"});

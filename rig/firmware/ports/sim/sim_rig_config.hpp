@@ -14,7 +14,8 @@
 //       unplug_at_s: 42         # the link goes away for good then (a cable pulled mid-run)
 //       link: {latency_us: 400, jitter_us: 200, spike_prob: 0.03, spike_ms: [20, 50],
 //              asymmetry_us: 0, loss_prob: 0.005, corrupt_prob: 0.002,
-//              spike_burst: {at_s: 200, duration_s: 60, spike_prob: 0.3}}   # optional
+//              spike_burst: {at_s: 200, duration_s: 60, spike_prob: 0.3},   # optional
+//              rx_latency_timer_ms: 16}                                    # optional
 //
 // Every key is checked with file:line:key errors; unknown keys are errors too.
 
@@ -36,6 +37,10 @@ struct SimLinkParams {
   double asymmetry_us = 0.0;  ///< extra one-way delay host -> rig (negative: rig -> host is slower)
   double loss_prob = 0.0;     ///< chance that a message is lost, per direction
   double corrupt_prob = 0.0;  ///< chance that one byte of a message is flipped, per direction
+  /// A USB-UART bridge between rig and host: it forwards rig -> host bytes only when its latency
+  /// timer expires (every this many ms, 16 on common bridges), so each reply waits for the next
+  /// expiry. 0: no bridge (a USB device link).
+  double rx_latency_timer_ms = 0.0;
   /// Optional `spike_burst: {at_s, duration_s, spike_prob}`: a stretch of time with more spikes.
   struct SpikeBurst {
     double at_s = 0.0;
