@@ -9,7 +9,7 @@
 namespace timerig::drivers {
 
 MockGpsParams MockGpsParams::parse(const config::ConfigNode& section) {
-  section.expect_keys({"driver", "rig_channel", "host_device", "mock"});
+  section.expect_keys({"driver", "rig_channel", "host_device", "host_latency_us", "host_latency_sigma_us", "mock"});
   MockGpsParams p;
   p.rig_channel = static_cast<int>(section.integer_or("rig_channel", -1, config::Range::between(-1, 63)));
   const auto mock = section.optional_child("mock");

@@ -1,5 +1,6 @@
 # `timerig pps`: PPS characterization, rig oscillator against GPS, and the sync truth check.
 add_library(timerig_pps_procedure STATIC
+  correlated_mean.cpp
   min_rtt_regression.cpp
   pps_procedure.cpp
   pulse_train.cpp

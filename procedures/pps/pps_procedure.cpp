@@ -18,6 +18,7 @@
 #include "procedures/pps/sync_truth_check.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"
+#include "rig/sync/error_bound.hpp"
 #include "rig/sync/make_estimator.hpp"
 
 namespace timerig::pps {
@@ -100,7 +101,8 @@ HostObserver open_host_observer(Session& session) {
                                  Duration{std::llround(params.host_jitter_ns)}});
     h.name = h.source->name();
   } else if (section.driver == "rfc2783") {
-    node.expect_keys({"driver", "device", "edges", "assert_is_rising", "rig_channel"});
+    node.expect_keys(
+        {"driver", "device", "edges", "assert_is_rising", "rig_channel", "host_latency_us", "host_latency_sigma_us"});
     drivers::Rfc2783Options o;
     const auto edges = node.choice_or("edges", {"assert", "clear", "both"}, "assert");
     o.capture_assert = edges != "clear";
@@ -113,7 +115,8 @@ HostObserver open_host_observer(Session& session) {
     h.source = source;
     h.name = path;
   } else {
-    node.expect_keys({"driver", "chip", "line", "debounce_us", "kernel_stamps", "rig_channel"});
+    node.expect_keys({"driver", "chip", "line", "debounce_us", "kernel_stamps", "rig_channel", "host_latency_us",
+                      "host_latency_sigma_us"});
     drivers::GpiodEdgeOptions o;
     o.chip = node.string("chip");
     o.offset = static_cast<unsigned>(node.integer("line", config::Range::between(0, 4095)));
@@ -146,10 +149,13 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
 
   std::unique_ptr<rig::host::RigDevice> rig;
   std::unique_ptr<rig::host::RigCapturedEdgeSource> capture;
+  rig::SyncErrorBound error_bound;
   if (rig_channel >= 0 && bench.has("rig")) {
     rig = rig::host::open_rig(bench, runtime, make_estimator(options.estimator));
-    rig->sync().set_acquisition_rate(rig::host::kAcquisitionRateHz);
-    rig->sync().start(1.0 / to_seconds(kStep));
+    error_bound.set_timer_hz(rig->client().identity().timer_hz);
+    rig->sync().observe([&error_bound](const rig::SyncExchange& x, bool /*used*/) { error_bound.add(x); });
+    rig->client().on_reset([&error_bound](const rig::host::RigIdentity&) { error_bound.clear(); });
+    rig->sync().start(rig::kDefaultSyncSchedule);
     capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*rig, static_cast<std::uint8_t>(rig_channel));
     a.rig_name = capture->name();
     a.rig_serial = rig->client().identity().serial;
@@ -192,7 +198,7 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
         if (rig && e.polarity == drivers::Polarity::rising) {
           const auto est = rig->sync().estimate(e.canonical);
           if (est.converged) {
-            a.estimates.push_back({e.canonical, est.model, est.uncertainty});
+            a.estimates.push_back({e.canonical, est.model, est.uncertainty, error_bound.at(est, e.canonical)});
           }
         }
         a.host_edges.push_back(e);
@@ -289,6 +295,39 @@ json source_json(const SourceAnalysis& s) {
   return j;
 }
 
+/// The sync estimate's error bound once PPS truth has measured the link asymmetry. Ping-pong's
+/// bound allows the whole round trip's split to be unknown; with the asymmetry measured as
+/// a +- sigma, an estimate corrected by a/2 is off by at most that bound less |a|/2 (the split's
+/// known part), plus three sigmas of a/2. Uncorrected, the bound stays the ping-pong one. Checked
+/// against the truth at every edge.
+struct SyncErrorBoundWithPps {
+  std::optional<double> final_us;
+  std::size_t violations = 0;
+};
+
+SyncErrorBoundWithPps pps_error_bound(const TruthCheckResult& t, bool applied) {
+  SyncErrorBoundWithPps out;
+  const double known_ns = applied ? std::abs(t.asymmetry_ns) / 2.0 - 3.0 * t.asymmetry_sigma_ns / 2.0 : 0.0;
+  for (std::size_t i = 0; i < t.pairs.size(); ++i) {
+    if (!t.pairs[i].error_bound_ns) {
+      continue;
+    }
+    const double bound_ns = *t.pairs[i].error_bound_ns - std::max(0.0, known_ns);
+    const double error_ns = applied ? t.corrected_residuals_ns[i] : t.pairs[i].residual_ns();
+    out.violations += std::abs(error_ns) > bound_ns ? 1 : 0;
+    out.final_us = bound_ns * 1e-3;
+  }
+  return out;
+}
+
+/// The host observer's stamping latency as the bench declares it: `pps.host_latency_us` (default 0)
+/// and its one sigma `pps.host_latency_sigma_us` (default half the latency).
+HostStampLatency declared_host_latency(const config::ConfigNode& pps) {
+  const double latency_us = pps.number_or("host_latency_us", 0.0, config::Range::non_negative());
+  const double sigma_us = pps.number_or("host_latency_sigma_us", latency_us / 2.0, config::Range::non_negative());
+  return {from_microseconds(latency_us), from_microseconds(sigma_us)};
+}
+
 /// The quantization error reported for the pulse that arrived at host time `h`, if any: the
 /// latest report received within the second before the edge.
 std::optional<Duration> qerr_for(const std::vector<drivers::QuantizationReport>& reports, HostTime h) {
@@ -306,12 +345,13 @@ std::optional<Duration> qerr_for(const std::vector<drivers::QuantizationReport>&
 /// Each observer's pulse train (quantization-corrected where the receiver reports its error) and,
 /// with a rig, the sync truth check. Throws BadInput when there are too few pulses to analyse.
 std::vector<SourceAnalysis> analyse_sources(const Acquired& a, const PpsOptions& options,
+                                            const HostStampLatency& host_latency,
                                             std::optional<TruthCheckResult>& truth) {
   std::vector<SourceAnalysis> sources;
   const auto host_rising = rising(a.host_edges);
   const auto rig_rising = rising(a.rig_edges);
   if (a.has_rig) {
-    truth = run_truth_check(a.estimates, rig_rising);
+    truth = run_truth_check(a.estimates, rig_rising, host_latency);
   }
   // Host observer: each edge's reported quantization error found by arrival order.
   {
@@ -367,6 +407,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   const std::string started = session.runtime().wall_clock().utc_iso();
   auto clock_s = [&session] { return session.elapsed_s(); };
 
+  const HostStampLatency host_latency = declared_host_latency(pps_section.node);
   Acquired a;
   if (!rec.phase("acquire", clock_s, [&] { acquire(session, options, a); }) && !rec.partial()) {
     rec.set_times(started, session.runtime().wall_clock().utc_iso());
@@ -379,7 +420,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   std::optional<TruthCheckResult> truth;
   rec.phase("analyse", clock_s, [&] {
     try {
-      sources = analyse_sources(a, options, truth);
+      sources = analyse_sources(a, options, host_latency, truth);
     } catch (const BadInput& e) {
       if (!rec.partial()) {
         throw;
@@ -471,16 +512,25 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
       ry.push_back(t.pairs[i].residual_ns() * 1e-3);
       cy.push_back(t.corrected_residuals_ns[i] * 1e-3);
     }
+    const SyncErrorBoundWithPps bound = pps_error_bound(t, options.apply_asymmetry);
     json sync = {{"estimator", options.estimator},
                  {"pairs", t.pairs.size()},
                  {"unpaired_host_edges", t.unpaired_host},
                  {"exchanges", a.exchanges},
                  {"exchanges_rejected", a.exchanges_rejected},
+                 {"host_latency_us", to_microseconds(t.host_latency.latency)},
+                 {"host_latency_sigma_us", to_microseconds(t.host_latency.sigma)},
                  {"residual_mean_us", t.residual_mean_ns * 1e-3},
+                 {"residual_mean_sigma_us", t.residual_mean_sigma_ns * 1e-3},
                  {"residual_sd_us", t.residual_sd_ns * 1e-3},
+                 {"residual_correlation_edges", t.residual_correlation_edges},
+                 {"effective_samples", t.effective_samples},
                  {"residual_p99_us", stats::sample_quantile(abs_res, 0.99) * 1e-3},
+                 {"error_bound_us", bound.final_us ? json(*bound.final_us) : json(nullptr)},
+                 {"error_bound_violations", bound.violations},
                  {"asymmetry_applied", options.apply_asymmetry}};
     if (options.apply_asymmetry) {
+      sync["applied_asymmetry_us"] = t.asymmetry_ns * 1e-3;
       sync["corrected_residual_p99_us"] = stats::sample_quantile(abs_corr, 0.99) * 1e-3;
     }
     results["sync_truth"] = sync;

@@ -1,5 +1,6 @@
 timerig_add_test_suite(pps_tests
   SOURCES
+    test_correlated_mean.cpp
     test_pps_procedure.cpp
     test_pulse_train.cpp
     test_rfc2783.cpp

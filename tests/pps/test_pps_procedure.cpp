@@ -20,11 +20,16 @@ struct Truth {
   double random_walk_ppm = 0.0;
   double asymmetry_us = 0;
   double tick_ns = 0;
+  double host_latency_ns = 2000;
+  /// The bench's `pps.host_latency_us` (none: not declared).
+  std::optional<double> declared_host_latency_us;
 };
 
 std::string bench_yaml(const Truth& t) {
   const std::string quant =
       t.tick_ns > 0 ? fmt::format(", quantization: {{tick_ns: {}, receiver_drift_ppm: 3.1}}", t.tick_ns) : "";
+  const std::string declared =
+      t.declared_host_latency_us ? fmt::format("  host_latency_us: {}\n", *t.declared_host_latency_us) : "";
   return fmt::format(R"(bench: pps-test
 seed: 11
 rig:
@@ -39,9 +44,10 @@ rig:
 pps:
   driver: mock
   rig_channel: 0
-  mock: {{jitter_ns: {}, missed_at_s: [37], spurious_at_s: [81.4], host: {{latency_ns: 2000, jitter_ns: {}}}{}}}
+{}  mock: {{jitter_ns: {}, missed_at_s: [37], spurious_at_s: [81.4], host: {{latency_ns: {}, jitter_ns: {}}}{}}}
 )",
-                     t.drift_ppm, t.random_walk_ppm, t.asymmetry_us, t.gps_jitter_ns, t.host_jitter_ns, quant);
+                     t.drift_ppm, t.random_walk_ppm, t.asymmetry_us, declared, t.gps_jitter_ns, t.host_latency_ns,
+                     t.host_jitter_ns, quant);
 }
 
 nlohmann::json run(const std::string& tag, const Truth& t, Duration duration, bool apply = false,
@@ -122,6 +128,29 @@ TEST_CASE("the sync truth check recovers a 300 us link asymmetry within 30 us") 
     const auto r = run("asym-seed", t, seconds(600), false, "robust", seed);
     CHECK(std::abs(r["results"]["asymmetry_us"]["value"].get<double>() - 300.0) < 30.0);
     CHECK(r["results"]["missed_pulses"] == 1);
+  }
+}
+
+TEST_CASE("the host's declared PPS stamping latency is subtracted, not taken for link asymmetry") {
+  Truth t;
+  t.asymmetry_us = 300;
+  t.host_latency_ns = 20000;  // an interrupt-driven /dev/pps input 20 us late
+  t.declared_host_latency_us = 20;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    CAPTURE(seed);
+    const auto rec = run("host-latency", t, seconds(600), /*apply=*/true, "robust", seed);
+    const auto& asym = rec["results"]["asymmetry_us"];
+    // Counted as asymmetry, 20 us of latency would read as 340 us.
+    CHECK(std::abs(asym["value"].get<double>() - 300.0) < 15.0);
+    // The declared latency's sigma (half of it by default) is in the asymmetry's: 2 * 10 us at least.
+    CHECK(asym["uncertainty_us"].get<double>() >= 20.0);
+    const auto& sync = rec["results"]["sync_truth"];
+    CHECK(sync["host_latency_us"].get<double>() == 20.0);
+    CHECK(sync["host_latency_sigma_us"].get<double>() == 10.0);
+    // --apply-asymmetry carries the corrected value: the corrected residuals centre on zero.
+    CHECK(sync["applied_asymmetry_us"].get<double>() == asym["value"].get<double>());
+    CHECK(sync["error_bound_violations"] == 0);
+    CHECK(sync["residual_correlation_edges"].get<double>() > 1.0);  // consecutive residuals share a fit
   }
 }
 
