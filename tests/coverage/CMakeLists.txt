@@ -3,10 +3,14 @@
 # case exists); `bench_coverage` (bench target) over many.
 set(_coverage_case_sources coverage_cases.cpp)
 set(_coverage_case_libs timerig_procedures)
+# Clock sync and PPS.
+list(APPEND _coverage_case_sources case_clock_sync.cpp case_pps.cpp)
+list(APPEND _coverage_case_libs timerig_proc_clock_sync timerig_pps_procedure)
 
 timerig_add_test_suite(coverage_tests
   SOURCES
     test_coverage_tally.cpp
+    test_coverage_cases.cpp
     ${_coverage_case_sources}
   LIBS ${_coverage_case_libs}
   LABELS coverage)

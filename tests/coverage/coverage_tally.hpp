@@ -29,6 +29,8 @@ struct Row {
   int trials = 0;
   int covered = 0;
   double worst_abs_z = 0.0;  ///< largest |estimate - truth| / sigma seen (sigma-published rows)
+  /// A hard bound, not an interval: it must hold in every trial (judged by that, not by the band).
+  bool hard = false;
   [[nodiscard]] double coverage() const { return trials > 0 ? static_cast<double>(covered) / trials : 0.0; }
 };
 
@@ -58,6 +60,9 @@ inline Verdict judge(const Row& row, GoalBand band = {}, double alpha = 1e-3) {
   if (row.trials == 0) {
     return Verdict::in_band;
   }
+  if (row.hard) {
+    return row.covered == row.trials ? Verdict::in_band : Verdict::too_narrow;
+  }
   if (binomial_cdf(row.covered, row.trials, band.min_coverage) < alpha) {
     return Verdict::too_narrow;
   }
@@ -83,9 +88,18 @@ class Tally {
     r.trials += 1;
     r.covered += (truth >= lo && truth <= hi) ? 1 : 0;
   }
+  /// One trial of a hard bound |estimate - truth| <= bound, which must hold every time.
+  void add_hard_bound(const std::string& quantity, double estimate, double bound, double truth) {
+    Row& r = row(quantity);
+    r.hard = true;
+    r.trials += 1;
+    r.covered += std::abs(estimate - truth) <= bound ? 1 : 0;
+    r.worst_abs_z = std::max(r.worst_abs_z, bound > 0 ? std::abs(estimate - truth) / bound : 0.0);
+  }
   void merge(const Tally& other) {
     for (const auto& [name, o] : other.rows_) {
       Row& r = row(name);
+      r.hard = r.hard || o.hard;
       r.trials += o.trials;
       r.covered += o.covered;
       r.worst_abs_z = std::max(r.worst_abs_z, o.worst_abs_z);
@@ -113,7 +127,8 @@ class Tally {
       const Verdict v = judge(r, band, alpha);
       std::snprintf(line, sizeof line, "%-44s %4d/%-4d %8.1f%% %8.2f  %s\n", name.c_str(), r.covered, r.trials,
                     100.0 * r.coverage(), r.worst_abs_z,
-                    v == Verdict::in_band      ? "ok"
+                    r.hard                  ? (v == Verdict::in_band ? "ok (hard bound: every trial)" : "BOUND BROKEN")
+                    : v == Verdict::in_band ? "ok"
                     : v == Verdict::too_narrow ? "TOO NARROW"
                                                : "TOO WIDE");
       out += line;

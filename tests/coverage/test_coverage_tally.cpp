@@ -50,3 +50,14 @@ TEST_CASE("merged tallies add their trials", "[coverage]") {
   CHECK(a.find("y")->trials == 1);
   CHECK(a.table().find("TOO") == std::string::npos);
 }
+
+TEST_CASE("a hard bound row holds only when every trial is inside its bound, however many trials") {
+  Tally t;
+  for (int i = 0; i < 5000; ++i) {
+    t.add_hard_bound("bound", 0.0, 10.0, 9.0);
+  }
+  CHECK(judge(*t.find("bound")) == Verdict::in_band);  // 100 % is what a bound claims, not too wide
+  t.add_hard_bound("bound", 0.0, 10.0, 10.5);
+  CHECK(judge(*t.find("bound")) == Verdict::too_narrow);
+  CHECK(t.table().find("BOUND BROKEN") != std::string::npos);
+}
