@@ -25,7 +25,17 @@ RigSync::RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimato
   });
   if (auto* real = dynamic_cast<RealRuntime*>(&client_.runtime())) {
     pump_ = real->add_pump([this](Duration /*max_wait*/) {
-      if (running_ && !(client_.runtime().now() < next_due_)) {
+      if (!running_) {
+        return;
+      }
+      const HostTime now = client_.runtime().now();
+      // The rest of the burst, one exchange each time its send time has come.
+      if (burst_left_ > 0 && !(now < burst_next_) && client_.link().is_open()) {
+        client_.send_timesync();
+        --burst_left_;
+        burst_next_ += burst_gap_;
+      }
+      if (!(now < next_due_)) {
         tick();
       }
     });
@@ -92,6 +102,9 @@ void RigSync::tick() {
   }
   client_.send_timesync();
   auto* world = client_.runtime().world();
+  // On a real runtime the pump sends the rest of the burst as its times come.
+  burst_left_ = world == nullptr ? burst_ - 1 : 0;
+  burst_next_ = now + burst_gap_;
   for (int i = 1; i < burst_; ++i) {
     if (world != nullptr) {
       const std::uint64_t epoch = epoch_;

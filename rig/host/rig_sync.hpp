@@ -67,6 +67,8 @@ class RigSync {
   int burst_ = 1;
   bool running_ = false;
   HostTime next_due_;
+  int burst_left_ = 0;  // exchanges of the current burst still to send (real runtime)
+  HostTime burst_next_;
   std::uint64_t accepted_ = 0;
   std::uint64_t rejected_ = 0;
   std::uint64_t resets_ = 0;

@@ -47,6 +47,9 @@ void RobustEstimator::reset() {
   }
   chosen_ = windows_.size() - 1;
   lag_variance_ = 0;
+  bias_variance_ = 0;
+  bias_mean_sq_ = 0;
+  bias_weight_ = 0;
   latched_ = false;
   warm_prior_ = false;
   slope_prior_mean_ = 0;
@@ -276,6 +279,43 @@ void RobustEstimator::refit() {
     }
   }
   lag_variance_ = lag_variance(chosen_);
+  track_delay_bias();
+}
+
+void RobustEstimator::track_delay_bias() {
+  // A sample's error is within half its excess delay, but not necessarily centred: when the
+  // queueing falls on one direction (a host that deschedules the reply's reader), the slower
+  // samples all lean one way and no amount of averaging removes it. The faster half of the window
+  // leans less: its fit's disagreement with the whole window's, beyond their noise, is that bias.
+  const Window& w = windows_[chosen_];
+  bias_variance_ = 0;
+  if (!w.valid || w.fit.n < 2 * kMinLagWitness) {
+    return;
+  }
+  scratch_weights_.clear();
+  for (std::size_t i = 0; i < w.fit.n; ++i) {
+    scratch_weights_.push_back(points_[i].w);
+  }
+  const auto mid = scratch_weights_.begin() + static_cast<std::ptrdiff_t>(scratch_weights_.size() / 2);
+  std::nth_element(scratch_weights_.begin(), mid, scratch_weights_.end());
+  const double median_weight = *mid;
+  WeightedLineAccumulator fast;
+  for (std::size_t i = 0; i < w.fit.n; ++i) {
+    if (points_[i].w >= median_weight) {
+      fast.add(points_[i].x, points_[i].y, points_[i].w);
+    }
+  }
+  if (fast.count() >= w.fit.n) {
+    return;  // all alike: nothing to compare
+  }
+  LineFit f = fast.solve(slope_prior_mean_, slope_prior_var_);
+  f.scale = w.fit.scale;
+  const double diff = f.at(0) - w.fit.at(0);
+  const double diff_var = std::max(f.variance_at(0) - w.fit.variance_at(0), 0.0);
+  const double keep = 1.0 - 1.0 / static_cast<double>(w.size);
+  bias_mean_sq_ = keep * bias_mean_sq_ + (diff * diff - diff_var);
+  bias_weight_ = keep * bias_weight_ + 1.0;
+  bias_variance_ = std::max({0.0, diff * diff - 4.0 * diff_var, bias_mean_sq_ / bias_weight_});
 }
 
 void RobustEstimator::track_lag() {
@@ -365,9 +405,19 @@ SyncEstimate RobustEstimator::estimate(HostTime at) const {
   }
   const Prediction p = predict(w, at.ns());
   const double h = honesty(w);
-  const double variance = p.variance * h + lag_variance_ + square(static_cast<double>(config_.asymmetry_sigma.count()));
+  const double variance =
+      p.variance * h + lag_variance_ + bias_variance_ + square(static_cast<double>(config_.asymmetry_sigma.count()));
   e.uncertainty = Duration{static_cast<std::int64_t>(std::llround(std::sqrt(variance)))};
-  const double rate_lag = w.span_s > 0 ? kRateLagPerOffsetLag * lag_variance_ / (w.span_s * w.span_s) : 0.0;
+  double rate_lag = w.span_s > 0 ? kRateLagPerOffsetLag * lag_variance_ / (w.span_s * w.span_s) : 0.0;
+  // And the rate's own disagreement with shorter windows', beyond two sigmas of it.
+  for (std::size_t j = 0; j < chosen_; ++j) {
+    const Window& shorter = windows_[j];
+    if (shorter.valid && shorter.fit.n < w.fit.n && shorter.fit.n >= kMinLagWitness) {
+      const double diff = shorter.fit.b - w.fit.b;
+      const double diff_var = std::max(shorter.fit.scale * shorter.fit.var_b - w.fit.scale * w.fit.var_b, 0.0);
+      rate_lag = std::max(rate_lag, diff * diff - 4.0 * diff_var);
+    }
+  }
   const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h + rate_lag) * 1e-9;
   e.model = model_at(at, p.offset_ns, w.fit.b * 1e-9, e.uncertainty, rate_sigma);
   e.samples_used = w.fit.n;

@@ -19,8 +19,10 @@
 //     published, so a steady clock earns the longest window and a wandering one a shorter one.
 //  5. Uncertainty: the fit's covariance, scaled by its residuals' chi-square and by its honesty
 //     (how much worse than claimed its one-step predictions of the following samples were), plus
-//     the part of its disagreement with shorter windows (of 16 points or more) beyond two sigmas
-//     of their difference (lag), plus the declared path asymmetry. `converged` means that sigma is at most
+//     the part of its disagreement with shorter windows (of 16 points or more) beyond what their
+//     noise explains (lag), plus its disagreement with the fit of its own faster half (a path
+//     whose queueing falls on one direction more than the other biases the slower samples; the
+//     faster ones less so), plus the declared path asymmetry. `converged` means that sigma is at most
 //     `converge_sigma` (once converged: at most `release_factor` times that) and no step is pending.
 //  After a step the rig's frequency is assumed unchanged (same crystal): the old drift becomes the
 //  slope prior of the new fit, so re-convergence is quicker than a cold start; the prior is dropped
@@ -124,6 +126,7 @@ class RobustEstimator final : public ClockSyncEstimator {
   [[nodiscard]] bool consistent_with_shorter(std::size_t index) const;
   [[nodiscard]] double lag_variance(std::size_t index) const;
   void track_lag();
+  void track_delay_bias();
   [[nodiscard]] bool is_step_suspect(const Sample& s) const;
   [[nodiscard]] bool latest_suspects_agree() const;
   void use(const Sample& s);
@@ -146,7 +149,11 @@ class RobustEstimator final : public ClockSyncEstimator {
   std::size_t chosen_ = 0;
   std::int64_t ref_t_ns_ = 0;  // fits are relative to the newest used sample
   std::int64_t ref_y_ns_ = 0;
-  double lag_variance_ = 0;      // ns^2, of the published window
+  double lag_variance_ = 0;   // ns^2, of the published window
+  double bias_variance_ = 0;  // ns^2, of the published window (delay-class disagreement)
+  double bias_mean_sq_ = 0;   // running mean of that disagreement, and its weight
+  double bias_weight_ = 0;
+  std::vector<double> scratch_weights_;
   bool warm_prior_ = false;      // the slope prior is the drift from before a step
   bool latched_ = false;         // converged as of the newest used sample (for the hysteresis)
   double slope_prior_mean_ = 0;  // ns/s
