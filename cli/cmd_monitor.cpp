@@ -22,9 +22,8 @@
 namespace timerig::cli {
 
 namespace {
-// The rig exchanges once a second once converged (4 Hz before, as `timerig sync` does), so its
-// adapter goes stale only after several missed replies.
-constexpr double kSyncRateHz = 1.0;
+// The rig exchanges on the default schedule, as `timerig sync` does (bursts several times a
+// second), so its adapter goes stale only after many missed replies.
 constexpr Duration kSyncStaleAfter = seconds(3);
 }  // namespace
 
@@ -103,8 +102,7 @@ void register_monitor(CLI::App& app, Runner& run) {
               rig->sync(), [&health, index](HostTime t4, Duration rtt) { health.observe(index, t4, rtt); });
           health.set_sync_probe(index, sync_probe->probe());
           names.emplace_back("rig-sync");
-          rig->sync().set_acquisition_rate(rig::host::kAcquisitionRateHz);
-          rig->sync().start(kSyncRateHz);
+          rig->sync().start(rig::kDefaultSyncSchedule);
         }
         if (names.empty()) {
           throw BadInput(bench.file() +

@@ -61,21 +61,7 @@ int run_sync(const SyncCliOptions& o) {
   const bool quiet = session->quiet();
   options.on_second = [&](const procedures::SyncSecond& s) {
     if (json_lines.is_open()) {
-      nlohmann::json j = {{"t_host_s", s.t_host_s},
-                          {"offset_us", s.offset_us},
-                          {"drift_ppm", s.drift_ppm},
-                          {"drift_sigma_ppm", s.drift_sigma_ppm},
-                          {"uncertainty_us", s.uncertainty_us},
-                          {"converged", s.converged}};
-      j["error_bound_us"] = s.error_bound_us ? nlohmann::json(*s.error_bound_us) : nlohmann::json(nullptr);
-      j["rtt_us"] = s.rtt_us ? nlohmann::json(*s.rtt_us) : nlohmann::json(nullptr);
-      if (s.truth_offset_us) {
-        j["truth_offset_us"] = *s.truth_offset_us;
-      }
-      if (s.truth_drift_ppm) {
-        j["truth_drift_ppm"] = *s.truth_drift_ppm;
-      }
-      json_lines << j.dump() << '\n';
+      json_lines << procedures::sync_second_json(s).dump() << '\n';
     }
     if (!quiet) {
       fmt::print("t={:8.1f} s  offset={:18.3f} us  drift={:+9.4f} ppm  +/-{:9.3f} us  bound {:>11}  {:<10}  rtt={}\n",

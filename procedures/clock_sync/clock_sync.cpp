@@ -32,25 +32,6 @@ double quantile(std::vector<double> values, double q) {
   return values[lo] + (values[hi] - values[lo]) * (pos - static_cast<double>(lo));
 }
 
-nlohmann::json second_json(const SyncSecond& s) {
-  nlohmann::json j = {{"t_host_s", s.t_host_s},
-                      {"offset_us", s.offset_us},
-                      {"drift_ppm", s.drift_ppm},
-                      {"drift_sigma_ppm", s.drift_sigma_ppm},
-                      {"uncertainty_us", s.uncertainty_us},
-                      {"converged", s.converged},
-                      {"samples_used", s.samples_used}};
-  j["error_bound_us"] = s.error_bound_us ? nlohmann::json(*s.error_bound_us) : nlohmann::json(nullptr);
-  j["rtt_us"] = s.rtt_us ? nlohmann::json(*s.rtt_us) : nlohmann::json(nullptr);
-  if (s.truth_offset_us) {
-    j["truth_offset_us"] = *s.truth_offset_us;
-  }
-  if (s.truth_drift_ppm) {
-    j["truth_drift_ppm"] = *s.truth_drift_ppm;
-  }
-  return j;
-}
-
 SyncSummary summarise(const std::vector<SyncSecond>& seconds, const std::vector<double>& reset_times,
                       const std::vector<std::pair<double, bool>>& convergence_changes, double band_sigmas,
                       double start_s) {
@@ -161,6 +142,25 @@ nlohmann::json plots(const std::vector<SyncSecond>& seconds) {
 }
 
 }  // namespace
+
+nlohmann::json sync_second_json(const SyncSecond& s) {
+  nlohmann::json j = {{"t_host_s", s.t_host_s},
+                      {"offset_us", s.offset_us},
+                      {"drift_ppm", s.drift_ppm},
+                      {"drift_sigma_ppm", s.drift_sigma_ppm},
+                      {"uncertainty_us", s.uncertainty_us},
+                      {"converged", s.converged},
+                      {"samples_used", s.samples_used}};
+  j["error_bound_us"] = s.error_bound_us ? nlohmann::json(*s.error_bound_us) : nlohmann::json(nullptr);
+  j["rtt_us"] = s.rtt_us ? nlohmann::json(*s.rtt_us) : nlohmann::json(nullptr);
+  if (s.truth_offset_us) {
+    j["truth_offset_us"] = *s.truth_offset_us;
+  }
+  if (s.truth_drift_ppm) {
+    j["truth_drift_ppm"] = *s.truth_drift_ppm;
+  }
+  return j;
+}
 
 SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
   if (options.rate_hz <= 0 || options.rate_hz > 1000) {
@@ -373,7 +373,7 @@ SyncRun run_clock_sync(Session& session, const SyncOptions& options) {
   }
   nlohmann::json per_second = nlohmann::json::array();
   for (const auto& s : seconds) {
-    per_second.push_back(second_json(s));
+    per_second.push_back(sync_second_json(s));
   }
   rec.raw()["seconds"] = per_second;
   rec.raw()["plots"] = plots(seconds);

@@ -87,6 +87,9 @@ struct SyncRun {
   std::vector<SyncSecond> seconds;
 };
 
+/// One second as JSON: the record's raw seconds and the lines of `timerig sync --json-lines`.
+nlohmann::json sync_second_json(const SyncSecond& s);
+
 /// Runs the procedure on the session's rig. Device failures end it with a partial record; a run
 /// whose estimate never converged fails.
 SyncRun run_clock_sync(Session& session, const SyncOptions& options);
