@@ -4,7 +4,7 @@
 set(_coverage_case_sources coverage_cases.cpp)
 set(_coverage_case_libs timerig_procedures)
 # Clock sync and PPS.
-list(APPEND _coverage_case_sources case_clock_sync.cpp case_pps.cpp)
+list(APPEND _coverage_case_sources case_clock_sync.cpp case_pps.cpp case_qemu_traces.cpp)
 list(APPEND _coverage_case_libs timerig_proc_clock_sync timerig_pps_procedure)
 
 timerig_add_test_suite(coverage_tests
@@ -17,5 +17,8 @@ timerig_add_test_suite(coverage_tests
 
 add_executable(bench_coverage bench_coverage.cpp ${_coverage_case_sources})
 target_link_libraries(bench_coverage PRIVATE ${_coverage_case_libs})
+# The recorded traces some cases replay live in the source tree.
+target_compile_definitions(bench_coverage PRIVATE TIMERIG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                  TIMERIG_BINARY_DIR="${CMAKE_BINARY_DIR}")
 add_custom_target(run_bench_coverage COMMAND bench_coverage DEPENDS bench_coverage)
 add_dependencies(bench run_bench_coverage)

@@ -4,6 +4,7 @@ timerig_add_test_suite(sync_tests
     test_burst_selector.cpp
     test_delay_filter.cpp
     test_error_bound.cpp
+    test_exchange_csv.cpp
     test_exchange_trace.cpp
     test_make_estimator.cpp
     test_robust_estimator.cpp
