@@ -9,7 +9,7 @@
 //   rig: {driver: usb, vid: 0x1209, pid: 0x7453}       USB bulk (libusb)
 //
 // Any driver also takes `lead_time_ms` (how far ahead pulses must be requested; default 100) and
-// `converge_us` (the sync uncertainty at which the estimate counts as converged; default 30, the
+// `converge_us` (the sync uncertainty at which the estimate counts as converged; default 15, the
 // robust estimator's gate for a USB link; a UART bridge or QEMU needs milliseconds).
 
 #include <cstdint>
