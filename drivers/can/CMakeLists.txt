@@ -1,10 +1,10 @@
 # CAN: the bus interface with its SocketCAN and simulated backends, the DroneCAN ESC protocol, the
-# simulated ESCs with their motors, and the optical tachometer's edge input.
+# simulated ESCs with their motors.
 add_library(timerig_can STATIC
   can_frame.cpp
-  can_socket.cpp
-  socketcan_bus.cpp
-  mock_can_bus.cpp
+  socketcan/can_socket.cpp
+  socketcan/socketcan_bus.cpp
+  mock/mock_can_bus.cpp
   dronecan/bit_stream.cpp
   dronecan/transfer.cpp
   dronecan/esc_messages.cpp
@@ -12,7 +12,6 @@ add_library(timerig_can STATIC
   mock/motor_model.cpp
   mock/mock_motor_params.cpp
   mock/mock_esc.cpp
-  tacho/sim_line_edge_source.cpp
 )
 target_link_libraries(timerig_can PUBLIC timerig_core fmt::fmt)
 
