@@ -16,7 +16,7 @@
 #include <utility>
 
 #include "core/errors.hpp"
-#include "drivers/can/socketcan_bus.hpp"
+#include "drivers/can/socketcan/socketcan_bus.hpp"
 
 using namespace timerig;
 using namespace timerig::can;

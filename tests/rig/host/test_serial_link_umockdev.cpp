@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "rig/qemu/serial_link.hpp"
+#include "rig/host/serial_link.hpp"
 #include "tests/support/umockdev_ioctl_thread.hpp"
 
 using namespace timerig;
