@@ -21,7 +21,7 @@ add_library(timerig_can_mock STATIC
 )
 target_link_libraries(timerig_can_mock PUBLIC timerig_can)
 
-add_library(timerig_can_socketcan STATIC socketcan/socketcan_bus.cpp socketcan/socketcan_bus_backend.cpp)
+add_library(timerig_can_socketcan STATIC socketcan/can_socket.cpp socketcan/socketcan_bus.cpp socketcan/socketcan_bus_backend.cpp)
 target_link_libraries(timerig_can_socketcan PUBLIC timerig_can)
 
 add_library(timerig_can_backends STATIC can_bus_backends.cpp)

@@ -13,13 +13,18 @@ namespace timerig::drivers {
 EdgeInputBackend gpiod_edge_input_backend() {
   return {"gpiod", [](const config::DeviceConfig& section, const config::Bench&) -> EdgeInputRegistry::Opener {
             const auto& node = section.node;
-            node.expect_keys({"driver", "chip", "line", "debounce_us", "kernel_stamps", "rig_channel"});
+            auto keys = edge_section_keys();
+            keys.insert(keys.end(), {"chip", "line", "debounce_us", "kernel_stamps"});
+            node.expect_keys(keys);
             (void)edge_rig_channel(section);
+            (void)edge_declared_latency(section);
             GpiodEdgeOptions o;
             o.chip = node.string("chip");
             o.offset = static_cast<unsigned>(node.integer("line", config::Range::between(0, 4095)));
             o.edges = EdgeRequest::rising;
             o.debounce = from_microseconds(node.number_or("debounce_us", 0.0, config::Range::non_negative()));
+            // The bench's edge input carries a PPS: gaps in its 1 s train are counted.
+            o.expected_period = seconds(1);
             const bool realtime = node.choice_or("kernel_stamps", {"monotonic", "realtime"}, "monotonic") == "realtime";
             return [section, o, realtime](DeviceContext& context) mutable {
               Runtime& runtime = context.runtime();

@@ -1,7 +1,9 @@
 #include <cmath>
+#include <memory>
 
 #include "procedures/clock_sync/steps.hpp"
 #include "rig/host/rig_device.hpp"
+#include "rig/sync/error_bound.hpp"
 
 namespace timerig::procedures::clock_sync {
 
@@ -16,15 +18,24 @@ Acquisition acquire(Session& session, const SyncOptions& options, record::Record
   rig::host::RigDevice* rig = nullptr;
   std::optional<double> last_rtt_us;
   bool was_converged = false;
+  rig::SyncErrorBound error_bound;
+  // The session's rig outlives this run: its handlers below do nothing once the run is over.
+  const auto alive = std::make_shared<bool>(true);
 
   const bool connected = rec.phase("connect", clock_s, [&] {
     rig = &session.rig();
     const auto& id = rig->client().identity();
     rec.provenance().rig_serial = id.serial;
     rec.provenance().rig_firmware = id.firmware;
+    rec.provenance().rig_link = rig->link().provenance();
     rec.subject() = record::Subject{"rig", "timerig-rig", id.serial};
-    rig->sync().observe([&](const rig::SyncExchange& x, bool accepted) {
+    error_bound.set_timer_hz(id.timer_hz);
+    rig->sync().observe([&, run = std::weak_ptr<bool>(alive)](const rig::SyncExchange& x, bool accepted) {
+      if (run.expired()) {
+        return;
+      }
       ++exchanges;
+      error_bound.add(x);
       last_rtt_us = to_microseconds(x.rtt());
       const bool converged = rig->sync().estimate(x.t4).converged;
       if (converged != was_converged) {
@@ -37,7 +48,11 @@ Acquisition acquire(Session& session, const SyncOptions& options, record::Record
             ExchangeRow{x.t1.ns(), client.rig_to_ticks(x.t2), client.rig_to_ticks(x.t3), x.t4.ns(), accepted});
       }
     });
-    rig->client().on_reset([&](const rig::host::RigIdentity&) {
+    rig->client().on_reset([&, run = std::weak_ptr<bool>(alive)](const rig::host::RigIdentity&) {
+      if (run.expired()) {
+        return;
+      }
+      error_bound.clear();
       reset_times.push_back(runtime.now().seconds());
       if (was_converged) {
         convergence_changes.emplace_back(runtime.now().seconds(), false);
@@ -65,7 +80,11 @@ Acquisition acquire(Session& session, const SyncOptions& options, record::Record
         s.empty = e.empty;
         s.offset_us = e.empty ? 0.0 : to_microseconds(e.model.offset_at(now));
         s.drift_ppm = e.model.rate_ppm();
+        s.drift_sigma_ppm = e.model.rate_sigma() * 1e6;
         s.uncertainty_us = to_microseconds(e.uncertainty);
+        if (const auto bound = error_bound.at(e, now)) {
+          s.error_bound_us = to_microseconds(*bound);
+        }
         s.converged = e.converged;
         s.samples_used = e.samples_used;
         s.rtt_us = last_rtt_us;
@@ -73,6 +92,7 @@ Acquisition acquire(Session& session, const SyncOptions& options, record::Record
         // While the simulated rig is off (before boot, during a reset) it has no clock to be true to.
         if (truth != nullptr && truth->running()) {
           s.truth_offset_us = truth->offset_ns(now) / 1000.0;
+          s.truth_drift_ppm = truth->rate_ppm(now);
         }
         seconds.push_back(s);
         if (options.on_second) {

@@ -38,6 +38,9 @@ SyncSummary summarise(const std::vector<SyncSecond>& seconds, const std::vector<
       if (e > band_sigmas * sec.uncertainty_us) {
         ++s.band_violations;
       }
+      if (!sec.error_bound_us || e > *sec.error_bound_us) {
+        ++s.bound_violations;
+      }
     }
   }
   for (const double at : reset_times) {

@@ -11,7 +11,7 @@ namespace timerig::procedures::clock_sync {
 
 namespace {
 constexpr const char* kProcedure = "clock_sync";
-constexpr const char* kVersion = "1";
+constexpr const char* kVersion = "2";
 }  // namespace
 
 SyncRun run(Session& session, const SyncOptions& options) {

@@ -7,18 +7,30 @@
 
 namespace timerig::procedures::clock_sync {
 
-namespace {
-
-nlohmann::json second_json(const SyncSecond& s) {
-  nlohmann::json j = {{"t_host_s", s.t_host_s},   {"offset_us", s.offset_us},
-                      {"drift_ppm", s.drift_ppm}, {"uncertainty_us", s.uncertainty_us},
-                      {"converged", s.converged}, {"samples_used", s.samples_used}};
+nlohmann::json sync_second_json(const SyncSecond& s) {
+  nlohmann::json j = {{"t_host_s", s.t_host_s},
+                      {"offset_us", s.offset_us},
+                      {"drift_ppm", s.drift_ppm},
+                      {"drift_sigma_ppm", s.drift_sigma_ppm},
+                      {"uncertainty_us", s.uncertainty_us},
+                      {"converged", s.converged},
+                      {"samples_used", s.samples_used}};
+  j["error_bound_us"] = s.error_bound_us ? nlohmann::json(*s.error_bound_us) : nlohmann::json(nullptr);
   j["rtt_us"] = s.rtt_us ? nlohmann::json(*s.rtt_us) : nlohmann::json(nullptr);
   if (s.truth_offset_us) {
     j["truth_offset_us"] = *s.truth_offset_us;
   }
+  if (s.truth_drift_ppm) {
+    j["truth_drift_ppm"] = *s.truth_drift_ppm;
+  }
   return j;
 }
+
+namespace {
+
+constexpr const char* kUncertaintyNote =
+    "uncertainty_us is one sigma of the offset's scatter about what a symmetric path gives: it excludes the "
+    "link asymmetry, which no ping-pong exchange can see; error_bound_us holds whatever the asymmetry";
 
 /// The offset estimate with its band (and the simulator's truth), and on a simulated rig the error
 /// against the truth after convergence with the published band.
@@ -76,6 +88,7 @@ void write_record(record::Record& rec, const Acquisition& a, const SyncSummary& 
   const auto& seconds = a.seconds;
 
   if (!seconds.empty()) {
+    rec.note(kUncertaintyNote);
     rec.measure({.name = "offset_us",
                  .value = last.offset_us,
                  .unit = "us",
@@ -84,16 +97,31 @@ void write_record(record::Record& rec, const Acquisition& a, const SyncSummary& 
     rec.measure({.name = "drift_ppm",
                  .value = last.drift_ppm,
                  .unit = "ppm",
+                 .uncertainty = last.drift_sigma_ppm,
                  .description = "rig oscillator frequency error against the host clock"});
     rec.measure({.name = "uncertainty_us",
                  .value = last.uncertainty_us,
                  .unit = "us",
-                 .description = "one-sigma uncertainty of the final offset"});
-    rec.measure({.name = "convergence_time_s",
-                 .value = summary.convergence_time_s ? *summary.convergence_time_s : to_seconds(options.duration),
-                 .unit = "s",
-                 .limits = record::Limits{std::nullopt, 30.0},
-                 .description = "time from the first exchange until the estimate was published as converged"});
+                 .description = "one-sigma uncertainty of the final offset, excluding the link asymmetry"});
+    if (last.error_bound_us) {
+      rec.measure({.name = "error_bound_us",
+                   .value = *last.error_bound_us,
+                   .unit = "us",
+                   .description = "bound on |offset - truth| at the end of the run, whatever the link asymmetry"});
+    }
+    // A run that never converged has no convergence time to judge: it fails on its own account.
+    rec.measure({.name = "converged",
+                 .value = summary.convergence_time_s ? 1.0 : 0.0,
+                 .unit = "bool",
+                 .limits = record::Limits{1.0, std::nullopt},
+                 .description = "the estimate was published as converged during the run"});
+    if (summary.convergence_time_s) {
+      rec.measure({.name = "convergence_time_s",
+                   .value = *summary.convergence_time_s,
+                   .unit = "s",
+                   .limits = record::Limits{std::nullopt, 30.0},
+                   .description = "time from the first exchange until the estimate was published as converged"});
+    }
     if (simulated && summary.p99_error_us) {
       rec.measure({.name = "p99_error_us",
                    .value = *summary.p99_error_us,
@@ -106,17 +134,30 @@ void write_record(record::Record& rec, const Acquisition& a, const SyncSummary& 
            .unit = "count",
            .limits = record::Limits{std::nullopt, 0.0},
            .description = fmt::format("converged seconds with |offset - truth| > {} sigma", options.band_sigmas)});
+      rec.measure({.name = "bound_violations",
+                   .value = static_cast<double>(summary.bound_violations),
+                   .unit = "count",
+                   .limits = record::Limits{std::nullopt, 0.0},
+                   .description = "converged seconds with |offset - truth| > error_bound_us"});
     }
   }
 
   auto& r = rec.results();
   r["estimator"] = options.estimator;
   r["rate_hz"] = options.rate_hz;
+  r["burst"] = options.burst;
   r["duration_s"] = to_seconds(options.duration);
   r["offset_us"] = last.offset_us;
   r["drift_ppm"] = last.drift_ppm;
+  r["drift_sigma_ppm"] = last.drift_sigma_ppm;
   r["uncertainty_us"] = last.uncertainty_us;
-  r["converged"] = last.converged;
+  r["uncertainty_excludes_asymmetry"] = true;
+  r["uncertainty_note"] = kUncertaintyNote;
+  r["error_bound_us"] = last.error_bound_us ? nlohmann::json(*last.error_bound_us) : nullptr;
+  // Whether the estimate converged during the run (a run that never did fails); the last second's
+  // own flag is `final_converged`.
+  r["converged"] = summary.convergence_time_s.has_value();
+  r["final_converged"] = last.converged;
   r["convergence_time_s"] = summary.convergence_time_s ? nlohmann::json(*summary.convergence_time_s) : nullptr;
   r["exchanges"] = summary.exchanges;
   r["accepted"] = summary.accepted;
@@ -134,6 +175,7 @@ void write_record(record::Record& rec, const Acquisition& a, const SyncSummary& 
     r["band_sigmas"] = options.band_sigmas;
     r["band_checked"] = summary.band_checked;
     r["band_violations"] = summary.band_violations;
+    r["bound_violations"] = summary.bound_violations;
   }
   r["calibration"] = nlohmann::json::array();
   // The rig unit's oscillator against the host clock, from the last converged estimate: what the DB
@@ -150,7 +192,7 @@ void write_record(record::Record& rec, const Acquisition& a, const SyncSummary& 
   }
   nlohmann::json per_second = nlohmann::json::array();
   for (const auto& s : seconds) {
-    per_second.push_back(second_json(s));
+    per_second.push_back(sync_second_json(s));
   }
   rec.raw()["seconds"] = per_second;
   for (const auto& plot : plots(seconds)) {

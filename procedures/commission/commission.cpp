@@ -362,6 +362,7 @@ record::Record run(Session& session, const config::Airframe& airframe, Commissio
     const auto& id = hw.rig->client().identity();
     rec.provenance().rig_serial = id.serial;
     rec.provenance().rig_firmware = id.firmware;
+    rec.provenance().rig_link = hw.rig->link().provenance();
   }
   std::vector<record::Plot> plots;
   Controller ctl(session, airframe, hw);

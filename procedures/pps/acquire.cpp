@@ -1,8 +1,11 @@
 #include <algorithm>
+#include <memory>
 
 #include "core/errors.hpp"
 #include "procedures/pps/steps.hpp"
 #include "rig/host/rig_device.hpp"
+#include "rig/sync/error_bound.hpp"
+#include "rig/sync/sync_schedule.hpp"
 
 namespace timerig::procedures::pps {
 
@@ -25,14 +28,28 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
 
   rig::host::RigDevice* rig = nullptr;
   std::unique_ptr<drivers::RigEdgeSource> capture;
+  rig::SyncErrorBound error_bound;
+  // The session's rig outlives this run: its handlers below do nothing once the run is over.
+  const auto alive = std::make_shared<bool>(true);
   if (rig_channel >= 0 && bench.has("rig")) {
     rig = &session.rig();
-    rig->sync().set_acquisition_rate(rig::host::kAcquisitionRateHz);
-    rig->sync().start(1.0 / to_seconds(kStep));
+    error_bound.set_timer_hz(rig->client().identity().timer_hz);
+    rig->sync().observe([&error_bound, run = std::weak_ptr<bool>(alive)](const rig::SyncExchange& x, bool /*used*/) {
+      if (!run.expired()) {
+        error_bound.add(x);
+      }
+    });
+    rig->client().on_reset([&error_bound, run = std::weak_ptr<bool>(alive)](const rig::host::RigIdentity&) {
+      if (!run.expired()) {
+        error_bound.clear();
+      }
+    });
+    rig->sync().start(rig::kDefaultSyncSchedule);
     capture = session.rig_capture(rig_channel);
     a.rig_name = capture->name();
     a.rig_serial = rig->client().identity().serial;
     a.rig_firmware = rig->client().identity().firmware;
+    a.rig_link = rig->link().provenance();
     a.has_rig = true;
   }
 
@@ -40,12 +57,12 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
   // The counts and the final model are kept however the acquisition ends: a device lost mid-run
   // leaves its edges so far for the analysis, and the record says it is partial.
   const auto finish = [&] {
-    a.host_lost = host.edges->lost_edges();
+    a.host_lost = host.edges->losses();
     if (rig) {
       rig->sync().stop();
       a.exchanges = rig->sync().accepted() + rig->sync().rejected();
       a.exchanges_rejected = rig->sync().rejected();
-      a.rig_lost = capture->lost_edges();
+      a.rig_lost = capture->losses();
       if (const auto est = rig->sync().estimate(runtime.now()); est.converged) {
         a.final_model = est.model;
       }
@@ -68,7 +85,7 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
         if (rig && e.polarity == drivers::Polarity::rising) {
           const auto est = rig->sync().estimate(e.canonical);
           if (est.converged) {
-            a.estimates.push_back({e.canonical, est.model, est.uncertainty});
+            a.estimates.push_back({e.canonical, est.model, est.uncertainty, error_bound.at(est, e.canonical)});
           }
         }
         a.host_edges.push_back(e);

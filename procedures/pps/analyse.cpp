@@ -2,6 +2,7 @@
 #include <cmath>
 #include <map>
 
+#include "drivers/edges/edge_input_registry.hpp"
 #include "procedures/pps/steps.hpp"
 
 namespace timerig::procedures::pps {
@@ -63,13 +64,19 @@ std::optional<Duration> qerr_for(const std::vector<drivers::QuantizationReport>&
 
 /// Each observer's pulse train (quantization-corrected where the receiver reports its error) and,
 /// with a rig, the sync truth check. Throws BadInput when there are too few pulses to analyse.
+HostStampLatency declared_host_latency(const config::DeviceConfig& pps) {
+  const auto declared = drivers::edge_declared_latency(pps);
+  return {declared.latency, declared.sigma};
+}
+
 std::vector<SourceAnalysis> analyse_sources(const Acquired& a, const PpsOptions& options,
+                                            const HostStampLatency& host_latency,
                                             std::optional<TruthCheckResult>& truth) {
   std::vector<SourceAnalysis> sources;
   const auto host_rising = rising(a.host_edges);
   const auto rig_rising = rising(a.rig_edges);
   if (a.has_rig) {
-    truth = run_truth_check(a.estimates, rig_rising);
+    truth = run_truth_check(a.estimates, rig_rising, host_latency);
   }
   // Host observer: each edge's reported quantization error found by arrival order.
   {

@@ -21,7 +21,7 @@ record::Record run(Session& session, const PpsOptions& options) {
   session.use_rig({.estimator = options.estimator});
   procedures::conditions::ConditionsScope conditions(session, "pps");
   record::Record rec("pps", "1.0", session.provenance());
-  (void)session.bench().device("pps");
+  const HostStampLatency host_latency = declared_host_latency(session.bench().device("pps"));
   rec.subject() = {"pps_source", "", ""};
   const std::string started = session.runtime().wall_clock().utc_iso();
   auto clock_s = [&session] { return session.elapsed_s(); };
@@ -39,12 +39,13 @@ record::Record run(Session& session, const PpsOptions& options) {
   }
   rec.provenance().rig_serial = a.rig_serial;
   rec.provenance().rig_firmware = a.rig_firmware;
+  rec.provenance().rig_link = a.rig_link;
 
   std::vector<SourceAnalysis> sources;
   std::optional<TruthCheckResult> truth;
   rec.phase("analyse", clock_s, [&] {
     try {
-      sources = analyse_sources(a, options, truth);
+      sources = analyse_sources(a, options, host_latency, truth);
     } catch (const BadInput& e) {
       if (!rec.partial()) {
         throw;

@@ -21,7 +21,7 @@ json source_json(const SourceAnalysis& s) {
             {"pulses", r.pulses.size()},
             {"missed_pulses", r.missed},
             {"spurious_pulses", r.spurious},
-            {"lost_edges", s.lost},
+            {"lost_edges", s.lost.count ? json(*s.lost.count) : json(nullptr)},
             {"pulses_lost_by_observer", s.pulses_lost},
             {"period_ns", r.period_ns},
             {"period_sigma_ns", r.period_sigma_ns},
@@ -30,11 +30,39 @@ json source_json(const SourceAnalysis& s) {
             {"jitter_rms_ns", r.jitter_rms_ns},
             {"quantization_corrected", s.corrected.has_value()},
             {"adev", adev}};
+  if (!s.lost.count) {
+    j["lost_edges_unknown"] = s.lost.unknown_because;
+  }
   if (s.corrected) {
     j["jitter_uncorrected_ns"] = s.raw.abs_jitter.summary_json(1.0);
     j["jitter_rms_uncorrected_ns"] = s.raw.jitter_rms_ns;
   }
   return j;
+}
+
+/// The sync estimate's error bound once PPS truth has measured the link asymmetry. Ping-pong's
+/// bound allows the whole round trip's split to be unknown; with the asymmetry measured as
+/// a +- sigma, an estimate corrected by a/2 is off by at most that bound less |a|/2 (the split's
+/// known part), plus three sigmas of a/2. Uncorrected, the bound stays the ping-pong one. Checked
+/// against the truth at every edge.
+struct SyncErrorBoundWithPps {
+  std::optional<double> final_us;
+  std::size_t violations = 0;
+};
+
+SyncErrorBoundWithPps pps_error_bound(const TruthCheckResult& t, bool applied) {
+  SyncErrorBoundWithPps out;
+  const double known_ns = applied ? std::abs(t.asymmetry_ns) / 2.0 - 3.0 * t.asymmetry_sigma_ns / 2.0 : 0.0;
+  for (std::size_t i = 0; i < t.pairs.size(); ++i) {
+    if (!t.pairs[i].error_bound_ns) {
+      continue;
+    }
+    const double bound_ns = *t.pairs[i].error_bound_ns - std::max(0.0, known_ns);
+    const double error_ns = applied ? t.corrected_residuals_ns[i] : t.pairs[i].residual_ns();
+    out.violations += std::abs(error_ns) > bound_ns ? 1 : 0;
+    out.final_us = bound_ns * 1e-3;
+  }
+  return out;
 }
 
 }  // namespace
@@ -112,16 +140,25 @@ void write_record(record::Record& rec, const Acquired& a, const std::vector<Sour
       raw_residuals.point(to_seconds(t.pairs[i].host - t0), t.pairs[i].residual_ns() * 1e-3);
       corrected_residuals.point(to_seconds(t.pairs[i].host - t0), t.corrected_residuals_ns[i] * 1e-3);
     }
+    const SyncErrorBoundWithPps bound = pps_error_bound(t, options.apply_asymmetry);
     json sync = {{"estimator", options.estimator},
                  {"pairs", t.pairs.size()},
                  {"unpaired_host_edges", t.unpaired_host},
                  {"exchanges", a.exchanges},
                  {"exchanges_rejected", a.exchanges_rejected},
+                 {"host_latency_us", to_microseconds(t.host_latency.latency)},
+                 {"host_latency_sigma_us", to_microseconds(t.host_latency.sigma)},
                  {"residual_mean_us", t.residual_mean_ns * 1e-3},
+                 {"residual_mean_sigma_us", t.residual_mean_sigma_ns * 1e-3},
                  {"residual_sd_us", t.residual_sd_ns * 1e-3},
+                 {"residual_correlation_edges", t.residual_correlation_edges},
+                 {"effective_samples", t.effective_samples},
                  {"residual_p99_us", stats::sample_quantile(abs_res, 0.99) * 1e-3},
+                 {"error_bound_us", bound.final_us ? json(*bound.final_us) : json(nullptr)},
+                 {"error_bound_violations", bound.violations},
                  {"asymmetry_applied", options.apply_asymmetry}};
     if (options.apply_asymmetry) {
+      sync["applied_asymmetry_us"] = t.asymmetry_ns * 1e-3;
       sync["corrected_residual_p99_us"] = stats::sample_quantile(abs_corr, 0.99) * 1e-3;
     }
     results["sync_truth"] = sync;

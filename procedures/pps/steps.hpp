@@ -22,7 +22,7 @@ namespace timerig::procedures::pps {
 struct Acquired {
   std::string host_name;
   std::vector<drivers::HostEdge> host_edges;
-  std::uint64_t host_lost = 0;
+  drivers::EdgeLosses host_lost;
   std::string rig_name;
   std::vector<drivers::RigEdge> rig_edges;
   std::vector<drivers::QuantizationReport> reports;
@@ -32,7 +32,8 @@ struct Acquired {
   std::size_t exchanges_rejected = 0;
   std::string rig_serial;
   std::string rig_firmware;
-  std::uint64_t rig_lost = 0;  ///< edges the rig's capture lost (log overflow, link)
+  nlohmann::json rig_link = nlohmann::json::object();  ///< the rig link's timing settings
+  drivers::EdgeLosses rig_lost;  ///< edges the rig's capture lost (log overflow, link)
   bool has_rig = false;
   bool reports_quantization = false;
 };
@@ -42,7 +43,7 @@ struct SourceAnalysis {
   std::string clock;
   PulseTrainResult raw;
   std::optional<PulseTrainResult> corrected;
-  std::uint64_t lost = 0;
+  drivers::EdgeLosses lost;
   std::uint64_t pulses_lost = 0;  ///< gaps in the train that the observer lost (not the source's misses)
   [[nodiscard]] const PulseTrainResult& best() const { return corrected ? *corrected : raw; }
 };
@@ -52,7 +53,11 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a);
 /// Each observer's pulse train (quantization-corrected where the receiver reports its error) and,
 /// with a rig, the sync truth check. Throws BadInput when there are too few pulses to analyse.
 std::vector<SourceAnalysis> analyse_sources(const Acquired& a, const PpsOptions& options,
+                                            const HostStampLatency& host_latency,
                                             std::optional<TruthCheckResult>& truth);
+/// The host observer's stamping latency as the bench declares it (`pps.host_latency_us`, one sigma
+/// `pps.host_latency_sigma_us`).
+HostStampLatency declared_host_latency(const config::DeviceConfig& pps);
 /// Measurements, results, calibration and plots of the analysed sources.
 void write_record(record::Record& rec, const Acquired& a, const std::vector<SourceAnalysis>& sources,
                   const std::optional<TruthCheckResult>& truth, const PpsOptions& options);

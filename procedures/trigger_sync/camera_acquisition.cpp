@@ -94,6 +94,7 @@ void acquire(Session& session, const TriggerSyncOptions& options, Acquisition& a
   if (auto* rig = session.opened_rig()) {
     a.rig_serial = rig->client().identity().serial;
     a.rig_firmware = rig->client().identity().firmware;
+    a.rig_link = rig->link().provenance();
   }
   camera.start();
   runtime.wait_for(untriggered_window(options));

@@ -19,6 +19,7 @@ void analyse_into(record::Record& rec, Session& session, const Acquisition& a, c
   if (!a.rig_serial.empty()) {
     rec.provenance().rig_serial = a.rig_serial;
     rec.provenance().rig_firmware = a.rig_firmware;
+    rec.provenance().rig_link = a.rig_link;
   }
   const Analysis analysis = analyse(rec, session, a, options, acquired);
   write_record(rec, a, analysis);

@@ -13,6 +13,7 @@ target_link_libraries(timerig_rig_host PUBLIC timerig_rig_protocol timerig_rig_s
 add_library(timerig_rig_host_links STATIC
   hid_link.cpp
   usb_link.cpp
+  serial_latency.cpp
   serial_link.cpp
   serial_link_backend.cpp
 )

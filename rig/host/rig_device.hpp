@@ -4,7 +4,7 @@
 // channel for the devices wired to it (`led: {driver: rig, channel: N}`).
 //
 // Any driver also takes `lead_time_ms` (how far ahead pulses must be requested; default 100) and
-// `converge_us` (the sync uncertainty at which the estimate counts as converged; default 30, the
+// `converge_us` (the sync uncertainty at which the estimate counts as converged; default 15, the
 // robust estimator's gate for a USB link; a UART bridge or QEMU needs milliseconds).
 
 #include <cstdint>

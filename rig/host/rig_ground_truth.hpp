@@ -14,6 +14,8 @@ class RigGroundTruth {
   [[nodiscard]] virtual bool running() const = 0;
   /// Rig time - canonical host time at host time t, in ns (meaningful while running()).
   [[nodiscard]] virtual double offset_ns(HostTime t) = 0;
+  /// The rig oscillator's true frequency error at host time t, in ppm.
+  [[nodiscard]] virtual double rate_ppm(HostTime t) = 0;
 };
 
 }  // namespace timerig::rig::host

@@ -13,6 +13,7 @@ namespace timerig::drivers {
 EdgeInputBackend mock_pps_backend() {
   return {"mock", [](const config::DeviceConfig& section, const config::Bench&) -> EdgeInputRegistry::Opener {
             const auto params = MockGpsParams::parse(section.node);
+            (void)edge_declared_latency(section);
             return [section, params](DeviceContext& context) {
               sim::SimWorld* world = context.runtime().world();
               if (world == nullptr) {

@@ -3,7 +3,8 @@ timerig_add_test_suite(can_tests
     test_dronecan.cpp
     test_mock_can_bus.cpp
     test_mock_motor.cpp
-  LIBS timerig_commission timerig_can_mock timerig_edges_mock
+    test_socketcan_scripted.cpp
+  LIBS timerig_commission timerig_can_mock timerig_can_socketcan timerig_edges_mock
   LABELS actuator)
 
 # SocketCAN on a real kernel interface: skipped (77) where the kernel has no CAN or no vcan0.
