@@ -6,9 +6,10 @@ add_library(timerig_calibration STATIC
   open_store.cpp
   postgres_store.cpp
   record_check.cpp
+  record_document.cpp
   sqlite_store.cpp
   store.cpp
 )
 target_link_libraries(timerig_calibration PUBLIC timerig_core nlohmann_json::nlohmann_json fmt::fmt
-                      PRIVATE SQLite::SQLite3 PostgreSQL::PostgreSQL)
+                      PRIVATE SQLite::SQLite3 PostgreSQL::PostgreSQL PkgConfig::ZSTD)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_calibration)

@@ -1,6 +1,24 @@
 #include "calibration/migrations.hpp"
 
+#include "calibration/record_document.hpp"
+
 namespace timerig::calibration {
+
+namespace {
+
+/// Version 2's move: each record's JSON text out of records.record_json into a compressed
+/// record_documents row, one record at a time (a large store never sits in memory at once).
+void compress_record_documents(const RunSql& sql) {
+  for (const auto& id_row : sql("SELECT id FROM records ORDER BY id", {})) {
+    const auto row = sql("SELECT record_json FROM records WHERE id = ?", {id_row[0]});
+    const auto& text = std::get<std::string>(row.at(0).at(0));
+    sql("INSERT INTO record_documents (record_row, encoding, text_bytes, body) VALUES (?, ?, ?, ?)",
+        {id_row[0], Store::SqlValue{std::string(kZstdJson)}, Store::SqlValue{static_cast<std::int64_t>(text.size())},
+         Store::SqlValue{Store::Blob{compress_record_text(text)}}});
+  }
+}
+
+}  // namespace
 
 const std::vector<Migration>& migrations() {
   // Version 1: benches, rigs, sensor models, units, airframes and where each actuator unit sat,
@@ -88,6 +106,21 @@ CREATE INDEX records_by_start ON records (started_utc);
 )sql",
        {"records", "calibration_values", "actuator_installations", "benches", "rigs", "sensor_models", "units",
         "airframes", "schema_migrations"}},
+      // Version 2: a record's JSON is mostly its raw samples; keep it zstd-compressed in a table of
+      // its own, byte for byte, so that the rows the queries read stay small.
+      {2,
+       "record documents: each record's JSON text zstd-compressed, out of the records table",
+       R"sql(
+CREATE TABLE record_documents (
+  record_row BIGINT PRIMARY KEY REFERENCES records(id),
+  encoding TEXT NOT NULL CHECK (encoding IN ('zstd-json')),
+  text_bytes BIGINT NOT NULL CHECK (text_bytes >= 0),
+  body {blob} NOT NULL
+);
+)sql",
+       {"record_documents"},
+       compress_record_documents,
+       "ALTER TABLE records DROP COLUMN record_json"},
   };
   return list;
 }

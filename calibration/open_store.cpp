@@ -49,8 +49,9 @@ std::string numbered_placeholders(const std::string& sql) {
   return out;
 }
 
-std::string expand_ddl(std::string text, const std::string& id, const std::string& real, const std::string& now) {
-  const std::pair<std::string, const std::string*> tokens[] = {{"{id}", &id}, {"{real}", &real}, {"{now}", &now}};
+std::string expand_ddl(std::string text, const Dialect& dialect) {
+  const std::pair<std::string, const std::string*> tokens[] = {
+      {"{id}", &dialect.id}, {"{real}", &dialect.real}, {"{blob}", &dialect.blob}, {"{now}", &dialect.now}};
   for (const auto& [token, spelled] : tokens) {
     for (auto pos = text.find(token); pos != std::string::npos; pos = text.find(token, pos + spelled->size())) {
       text.replace(pos, token.size(), *spelled);
@@ -76,7 +77,9 @@ std::string default_store_url() {
   return std::string(kSqlite) + (base / "timerig" / "calibration.sqlite").string();
 }
 
-std::unique_ptr<Store> open_store(const std::string& url) {
+std::unique_ptr<Store> open_store(const std::string& url) { return open_store_at(url, kSchemaVersion); }
+
+std::unique_ptr<Store> open_store_at(const std::string& url, int version) {
   std::unique_ptr<Store> store;
   if (starts_with(url, kSqlite)) {
     const std::string path = url.substr(kSqlite.size());
@@ -91,7 +94,7 @@ std::unique_ptr<Store> open_store(const std::string& url) {
     throw BadInput(
         fmt::format("--db: got \"{}\", expected sqlite:///path/file.sqlite or postgresql://user@host/db", url));
   }
-  store->migrate();
+  store->migrate(version);
   return store;
 }
 

@@ -1,6 +1,7 @@
 // The embedded backend: one SQLite file in WAL mode (readers never block the writer), a busy
-// timeout so that concurrent writers queue instead of failing, foreign keys enforced, and
-// BEGIN IMMEDIATE so that a write transaction takes the write lock before it reads.
+// timeout so that concurrent writers queue instead of failing (and a transaction that still finds
+// the file locked is retried by the store), foreign keys enforced, and BEGIN IMMEDIATE so that a
+// write transaction takes the write lock before it reads.
 
 #include <sqlite3.h>
 
@@ -14,7 +15,9 @@ namespace timerig::calibration {
 
 namespace {
 
-constexpr int kBusyTimeoutMs = 30000;
+// How long one statement waits for another writer's lock. A writer that waited this long rolls
+// back and the store tries its transaction again, with a pause and a bound (Store::import_record).
+constexpr int kBusyTimeoutMs = 2000;
 
 class SqliteError : public StoreError {
  public:
@@ -115,6 +118,8 @@ class SqliteStore final : public Store {
         check(sqlite3_bind_double(raw, index, *d));
       } else if (const auto* s = std::get_if<std::string>(&p)) {
         check(sqlite3_bind_text(raw, index, s->data(), static_cast<int>(s->size()), SQLITE_TRANSIENT));
+      } else if (const auto* b = std::get_if<Blob>(&p)) {
+        check(sqlite3_bind_blob64(raw, index, b->bytes.data(), b->bytes.size(), SQLITE_TRANSIENT));
       } else {
         check(sqlite3_bind_null(raw, index));
       }
@@ -142,6 +147,12 @@ class SqliteStore final : public Store {
           case SQLITE_NULL:
             row.emplace_back(std::monostate{});
             break;
+          case SQLITE_BLOB: {
+            const auto* bytes = static_cast<const char*>(sqlite3_column_blob(raw, c));
+            const auto size = static_cast<std::size_t>(sqlite3_column_bytes(raw, c));
+            row.emplace_back(Blob{bytes != nullptr ? std::string(bytes, size) : std::string()});
+            break;
+          }
           default: {
             const auto* bytes = reinterpret_cast<const char*>(sqlite3_column_text(raw, c));
             row.emplace_back(std::string(bytes, static_cast<std::size_t>(sqlite3_column_bytes(raw, c))));
@@ -162,7 +173,7 @@ class SqliteStore final : public Store {
   }
 
   [[nodiscard]] std::string ddl(const std::string& text) const override {
-    return expand_ddl(text, "INTEGER PRIMARY KEY", "REAL", "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')");
+    return expand_ddl(text, {"INTEGER PRIMARY KEY", "REAL", "BLOB", "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"});
   }
 
   [[nodiscard]] std::string append_only_ddl(const std::string& table) const override {
@@ -176,6 +187,15 @@ class SqliteStore final : public Store {
     const auto* s = dynamic_cast<const SqliteError*>(&e);
     return s != nullptr && (s->code() == SQLITE_CONSTRAINT_UNIQUE || s->code() == SQLITE_CONSTRAINT_PRIMARYKEY);
   }
+
+  [[nodiscard]] bool is_transient(const StoreError& e) const override {
+    const auto* s = dynamic_cast<const SqliteError*>(&e);
+    return s != nullptr && ((s->code() & 0xff) == SQLITE_BUSY || (s->code() & 0xff) == SQLITE_LOCKED);
+  }
+
+  // The moved documents left free pages behind; VACUUM gives them back (it waits for the busy
+  // timeout like a writer, and a store that stays busy keeps its pages for later imports).
+  void reclaim_space() override { sqlite3_exec(db_, "VACUUM", nullptr, nullptr, nullptr); }
 
  private:
   void check(int rc) const {

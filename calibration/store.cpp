@@ -7,11 +7,14 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include <fmt/format.h>
 
 #include "calibration/migrations.hpp"
 #include "calibration/record_check.hpp"
+#include "calibration/record_document.hpp"
+#include "calibration/transient_retry.hpp"
 
 namespace timerig::calibration {
 
@@ -68,6 +71,13 @@ std::string as_text(const SqlValue& v) {
   throw StoreError("calibration store: expected a text column");
 }
 
+const std::string& as_bytes(const SqlValue& v) {
+  if (const auto* b = std::get_if<Store::Blob>(&v)) {
+    return b->bytes;
+  }
+  throw StoreError("calibration store: expected a bytes column");
+}
+
 double median(std::vector<double> xs) {
   std::sort(xs.begin(), xs.end());
   const std::size_t n = xs.size();
@@ -80,35 +90,52 @@ nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohma
 
 Store::~Store() = default;
 
-void Store::migrate() {
-  begin_write();
-  try {
-    lock_schema();
-    execute_script(
-        "CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, description TEXT NOT NULL, "
-        "applied_utc TEXT NOT NULL)");
-    const int current =
-        static_cast<int>(as_int(query("SELECT COALESCE(MAX(version), 0) FROM schema_migrations", {})[0][0]));
-    if (current > kSchemaVersion) {
-      throw StoreError(
-          fmt::format("calibration store has schema version {}, newer than the {} this timerig knows: upgrade timerig",
-                      current, kSchemaVersion));
-    }
-    for (const auto& m : migrations()) {
-      if (m.version <= current) {
-        continue;
-      }
-      execute_script(ddl(m.ddl));
-      for (const auto& table : m.append_only_tables) {
-        execute_script(append_only_ddl(table));
-      }
-      query(ddl("INSERT INTO schema_migrations (version, description, applied_utc) VALUES (?, ?, {now})"),
-            {SqlValue{std::int64_t{m.version}}, text(m.description)});
-    }
-    commit();
-  } catch (...) {
-    rollback();
-    throw;
+void Store::migrate(int version) {
+  const bool moved_documents = retry_transient(
+      {}, [this](const StoreError& e) { return is_transient(e); }, "calibration store: migration",
+      [this, version](std::size_t) {
+        begin_write();
+        try {
+          lock_schema();
+          execute_script(
+              "CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, description TEXT NOT NULL, "
+              "applied_utc TEXT NOT NULL)");
+          const int current =
+              static_cast<int>(as_int(query("SELECT COALESCE(MAX(version), 0) FROM schema_migrations", {})[0][0]));
+          if (current > kSchemaVersion) {
+            throw StoreError(fmt::format(
+                "calibration store has schema version {}, newer than the {} this timerig knows: upgrade timerig",
+                current, kSchemaVersion));
+          }
+          bool converted = false;
+          for (const auto& m : migrations()) {
+            if (m.version <= current || m.version > version) {
+              continue;
+            }
+            execute_script(ddl(m.ddl));
+            for (const auto& table : m.append_only_tables) {
+              execute_script(append_only_ddl(table));
+            }
+            if (m.convert) {
+              m.convert(
+                  [this](const std::string& sql, const std::vector<SqlValue>& params) { return query(sql, params); });
+              converted = converted || current > 0;
+            }
+            if (!m.ddl_after.empty()) {
+              execute_script(ddl(m.ddl_after));
+            }
+            query(ddl("INSERT INTO schema_migrations (version, description, applied_utc) VALUES (?, ?, {now})"),
+                  {SqlValue{std::int64_t{m.version}}, text(m.description)});
+          }
+          commit();
+          return converted;
+        } catch (...) {
+          rollback();
+          throw;
+        }
+      });
+  if (moved_documents) {
+    reclaim_space();
   }
 }
 
@@ -134,8 +161,36 @@ ImportResult Store::import_record(const nlohmann::json& record, const BeforeComm
     source = "record " + record["record_id"].get<std::string>();
   }
   const CheckedRecord checked = check_record(record, source);
-  const auto& p = checked.provenance;
+  // Compressed before the transaction, so that other benches do not wait for it.
+  const std::string text = record.dump();
+  const SqlValue document{Blob{compress_record_text(text)}};
+  return retry_transient(
+      {}, [this](const StoreError& e) { return is_transient(e); }, "calibration store: " + source,
+      [&](std::size_t attempt) {
+        ImportResult r = import_checked(checked, source, text.size(), document, before_commit);
+        r.attempts = attempt;
+        return r;
+      });
+}
 
+ImportResult Store::import_checked(const CheckedRecord& checked, const std::string& source, std::size_t text_bytes,
+                                   const SqlValue& document, const BeforeCommit& before_commit) {
+  const auto& p = checked.provenance;
+  // The names this record refers to, each table's in sorted order: every writer takes their row
+  // locks in the same order, so two imports that share units wait for each other but never deadlock.
+  std::set<std::string> airframes;
+  std::set<std::string> sensor_models;
+  std::map<std::string, const CalibrationValue*> units;  // serial -> its first value in the record
+  for (const auto& v : checked.values) {
+    if (v.kind == "sensor_model") {
+      sensor_models.insert(v.key);
+    } else {
+      units.emplace(v.key, &v);
+      if (v.kind == "actuator_unit") {
+        airframes.insert(v.airframe);
+      }
+    }
+  }
   // Inserts a name into a table of unique names (or finds it) and returns its id. ON CONFLICT DO
   // NOTHING lets two writers name the same bench at once: the second waits, then finds the row.
   auto name_id = [this](const std::string& table, const std::string& column, const std::string& name) {
@@ -153,18 +208,37 @@ ImportResult Store::import_record(const nlohmann::json& record, const BeforeComm
     }
     const std::int64_t bench_id = name_id("benches", "name", p.bench);
     const std::int64_t rig_id = name_id("rigs", "serial", p.rig_serial);
+    std::map<std::string, std::int64_t> airframe_ids;
+    for (const auto& name : airframes) {
+      airframe_ids[name] = name_id("airframes", "name", name);
+    }
+    std::map<std::string, std::int64_t> sensor_model_ids;
+    for (const auto& name : sensor_models) {
+      sensor_model_ids[name] = name_id("sensor_models", "name", name);
+    }
+    std::map<std::string, SqlValue> unit_ids;
+    for (const auto& [serial, v] : units) {
+      query("INSERT INTO units (kind, serial, model) VALUES (?, ?, ?) ON CONFLICT (serial) DO NOTHING",
+            {text(v->kind), text(serial), text(v->model)});
+      const auto unit = query("SELECT id, kind, model FROM units WHERE serial = ?", {text(serial)}).at(0);
+      unit_ids[serial] = unit[0];
+      if (as_text(unit[1]) != v->kind) {
+        throw BadInput(fmt::format("{}: unit '{}' is stored as a {}, the record calls it a {} (nothing changed)",
+                                   source, serial, as_text(unit[1]), v->kind));
+      }
+    }
     std::int64_t record_row = 0;
     try {
       record_row = as_int(
           query(ddl("INSERT INTO records (record_id, procedure, procedure_version, bench_id, bench_file, rig_id, "
                     "rig_firmware, software_version, conditions, subject_kind, subject_model, subject_unit, outcome, "
-                    "partial, simulated, started_utc, ended_utc, imported_utc, record_json) "
-                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, {now}, ?) RETURNING id"),
+                    "partial, simulated, started_utc, ended_utc, imported_utc) "
+                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, {now}) RETURNING id"),
                 {text(p.record_id), text(p.procedure), text(p.procedure_version), SqlValue{bench_id},
                  text(checked.bench_file), SqlValue{rig_id}, text(p.rig_firmware), text(p.software_version),
                  text(p.conditions), text(checked.subject_kind), text(checked.subject_model),
                  text(checked.subject_unit), text(p.outcome), SqlValue{std::int64_t{checked.partial}},
-                 SqlValue{std::int64_t{p.simulated}}, text(p.started_utc), text(p.ended_utc), text(record.dump())})
+                 SqlValue{std::int64_t{p.simulated}}, text(p.started_utc), text(p.ended_utc)})
               .at(0)
               .at(0));
     } catch (const StoreError& e) {
@@ -173,6 +247,9 @@ ImportResult Store::import_record(const nlohmann::json& record, const BeforeComm
       }
       throw;
     }
+    query("INSERT INTO record_documents (record_row, encoding, text_bytes, body) VALUES (?, ?, ?, ?)",
+          {SqlValue{record_row}, text(std::string(kZstdJson)), SqlValue{static_cast<std::int64_t>(text_bytes)},
+           document});
 
     for (const auto& v : checked.values) {
       // The value this one supersedes: the latest of the same key and quantity so far.
@@ -184,26 +261,24 @@ ImportResult Store::import_record(const nlohmann::json& record, const BeforeComm
       SqlValue sensor_model_id;
       SqlValue unit_id;
       if (v.kind == "sensor_model") {
-        sensor_model_id = name_id("sensor_models", "name", v.key);
+        sensor_model_id = SqlValue{sensor_model_ids.at(v.key)};
       } else {
-        query("INSERT INTO units (kind, serial, model) VALUES (?, ?, ?) ON CONFLICT (serial) DO NOTHING",
-              {text(v.kind), text(v.key), text(v.model)});
-        const auto unit = query("SELECT id, kind, model FROM units WHERE serial = ?", {text(v.key)}).at(0);
-        if (as_text(unit[1]) != v.kind) {
+        const auto unit = query("SELECT kind, model FROM units WHERE serial = ?", {text(v.key)}).at(0);
+        if (as_text(unit[0]) != v.kind) {
           throw BadInput(fmt::format("{}: unit '{}' is stored as a {}, the record calls it a {} (nothing changed)",
-                                     source, v.key, as_text(unit[1]), v.kind));
+                                     source, v.key, as_text(unit[0]), v.kind));
         }
-        if (!v.model.empty() && !as_text(unit[2]).empty() && as_text(unit[2]) != v.model) {
+        if (!v.model.empty() && !as_text(unit[1]).empty() && as_text(unit[1]) != v.model) {
           throw BadInput(fmt::format("{}: unit '{}' is stored as model '{}', the record says '{}' (nothing changed)",
-                                     source, v.key, as_text(unit[2]), v.model));
+                                     source, v.key, as_text(unit[1]), v.model));
         }
-        unit_id = unit[0];
+        unit_id = unit_ids.at(v.key);
         if (v.kind == "actuator_unit") {
-          const std::int64_t airframe_id = name_id("airframes", "name", v.airframe);
           query(
               "INSERT INTO actuator_installations (record_row, airframe_id, unit_id, position, esc_node_id) "
               "VALUES (?, ?, ?, ?, ?) ON CONFLICT (record_row, unit_id) DO NOTHING",
-              {SqlValue{record_row}, SqlValue{airframe_id}, unit_id, text(v.position), maybe(v.esc_node_id)});
+              {SqlValue{record_row}, SqlValue{airframe_ids.at(v.airframe)}, unit_id, text(v.position),
+               maybe(v.esc_node_id)});
         }
       }
       query(
@@ -282,30 +357,44 @@ std::vector<StoredValue> Store::values_where(const std::string& condition, const
 
 std::vector<StoredValue> Store::all_values() { return values_where("1 = 1", {}); }
 
-std::vector<UnitSummary> Store::units() {
-  std::map<std::pair<std::string, std::string>, UnitSummary> by_key;
-  std::map<std::pair<std::string, std::string>, std::set<std::string>> records;
-  for (const auto& s : all_values()) {
-    auto& u = by_key[{s.value.kind, s.value.key}];
-    u.kind = s.value.kind;
-    u.key = s.value.key;
-    if (!s.value.model.empty()) {
-      u.model = s.value.model;
-    }
-    // Values come oldest first, so the last one seen describes the latest installation.
-    u.airframe = s.value.airframe;
-    u.position = s.value.position;
-    u.esc_node_id = s.value.esc_node_id;
-    u.latest_utc = s.provenance.started_utc;
-    records[{u.kind, u.key}].insert(s.provenance.record_id);
-  }
+std::vector<UnitSummary> Store::summaries(const std::string& condition, const std::vector<SqlValue>& params) {
+  // In the database, not here: at ten thousand records the values no longer cross the wire to be
+  // counted. "latest" is the unit's newest value (its installation); the model is the newest one
+  // any value named.
+  const auto rows = query(
+      "WITH ordered AS (SELECT v.kind, v.key, v.model, v.airframe, v.position, v.esc_node_id, v.record_row, "
+      "r.started_utc, ROW_NUMBER() OVER (PARTITION BY v.kind, v.key ORDER BY r.started_utc DESC, r.id DESC, v.id "
+      "DESC) AS latest, ROW_NUMBER() OVER (PARTITION BY v.kind, v.key, v.model = '' ORDER BY r.started_utc DESC, "
+      "r.id DESC, v.id DESC) AS model_latest FROM calibration_values v JOIN records r ON r.id = v.record_row WHERE " +
+          condition +
+          "), counts AS (SELECT kind, key, COUNT(DISTINCT record_row) AS n FROM ordered GROUP BY kind, key), "
+          "models AS (SELECT kind, key, model FROM ordered WHERE model <> '' AND model_latest = 1) "
+          "SELECT o.kind, o.key, COALESCE(m.model, ''), o.airframe, o.position, o.esc_node_id, c.n, o.started_utc "
+          "FROM ordered o JOIN counts c ON c.kind = o.kind AND c.key = o.key "
+          "LEFT JOIN models m ON m.kind = o.kind AND m.key = o.key WHERE o.latest = 1",
+      params);
   std::vector<UnitSummary> out;
-  for (auto& [k, u] : by_key) {
-    u.commissionings = records[k].size();
+  out.reserve(rows.size());
+  for (const auto& row : rows) {
+    UnitSummary u;
+    u.kind = as_text(row[0]);
+    u.key = as_text(row[1]);
+    u.model = as_text(row[2]);
+    u.airframe = as_text(row[3]);
+    u.position = as_text(row[4]);
+    u.esc_node_id = as_optional_int(row[5]);
+    u.commissionings = static_cast<std::size_t>(as_int(row[6]));
+    u.latest_utc = as_text(row[7]);
     out.push_back(std::move(u));
   }
+  // Byte order, whatever the database's collation.
+  std::sort(out.begin(), out.end(), [](const UnitSummary& a, const UnitSummary& b) {
+    return std::tie(a.kind, a.key) < std::tie(b.kind, b.key);
+  });
   return out;
 }
+
+std::vector<UnitSummary> Store::units() { return summaries("1 = 1", {}); }
 
 namespace {
 [[noreturn]] void unknown_key(const std::string& key, const std::vector<UnitSummary>& known) {
@@ -321,13 +410,12 @@ namespace {
 
 UnitCalibration Store::show(const std::string& key) {
   const auto values = values_where("v.key = ?", {text(key)});
-  const auto all = units();
-  const auto it = std::find_if(all.begin(), all.end(), [&](const UnitSummary& u) { return u.key == key; });
-  if (values.empty() || it == all.end()) {
-    unknown_key(key, all);
+  const auto summary = summaries("v.key = ?", {text(key)});
+  if (values.empty() || summary.empty()) {
+    unknown_key(key, units());
   }
   UnitCalibration out;
-  out.unit = *it;
+  out.unit = summary.front();
   std::map<std::string, std::size_t> latest;  // quantity -> index in out.latest
   for (const auto& s : values) {
     const auto found = latest.find(s.value.quantity);
@@ -377,17 +465,32 @@ std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
       throw BadInput(fmt::format("drift tolerance: got {}, expected a fraction > 0", t));
     }
   }
-  // Latest and previous value of every (key, quantity), in import order of their records.
+  // Latest and previous value of every (key, quantity), in the order of their records' start.
   struct Series {
     const StoredValue* latest = nullptr;
     const StoredValue* previous = nullptr;
   };
-  const auto values = all_values();
+  const auto rows = query(
+      "SELECT kind, key, model, quantity, value, unit, uncertainty, record_id, recency FROM (SELECT v.kind, v.key, "
+      "v.model, v.quantity, v.value, v.unit, v.uncertainty, r.record_id, ROW_NUMBER() OVER (PARTITION BY v.key, "
+      "v.quantity ORDER BY r.started_utc DESC, r.id DESC, v.id DESC) AS recency FROM calibration_values v JOIN "
+      "records r ON r.id = v.record_row) ranked WHERE recency <= 2",
+      {});
+  std::vector<StoredValue> values(rows.size());
   std::map<std::pair<std::string, std::string>, Series> series;
-  for (const auto& s : values) {
-    auto& x = series[{s.value.key, s.value.quantity}];
-    x.previous = x.latest;
-    x.latest = &s;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& row = rows[i];
+    auto& v = values[i].value;
+    v.kind = as_text(row[0]);
+    v.key = as_text(row[1]);
+    v.model = as_text(row[2]);
+    v.quantity = as_text(row[3]);
+    v.value = as_double(row[4]);
+    v.unit = as_text(row[5]);
+    v.uncertainty = as_optional_double(row[6]);
+    values[i].provenance.record_id = as_text(row[7]);
+    auto& x = series[{v.key, v.quantity}];
+    (as_int(row[8]) == 1 ? x.latest : x.previous) = &values[i];
   }
   std::vector<DriftFlag> flags;
   auto flag = [&](const StoredValue& s, const std::string& against, double reference, std::optional<double> sigmas) {
@@ -439,18 +542,36 @@ std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
 
 std::vector<nlohmann::json> Store::all_records() {
   std::vector<nlohmann::json> out;
-  for (const auto& row : query("SELECT record_json FROM records ORDER BY id", {})) {
-    out.push_back(nlohmann::json::parse(as_text(row[0])));
+  // One document at a time: a large store's records never sit in memory compressed and parsed at once.
+  for (const auto& row : query("SELECT record_id FROM records ORDER BY id", {})) {
+    out.push_back(record_json(as_text(row[0])));
   }
   return out;
 }
 
-nlohmann::json Store::record_json(const std::string& record_id) {
-  const auto rows = query("SELECT record_json FROM records WHERE record_id = ?", {text(record_id)});
+std::string Store::record_text(const std::string& record_id) {
+  const auto rows = query(
+      "SELECT d.encoding, d.text_bytes, d.body FROM record_documents d JOIN records r ON r.id = d.record_row "
+      "WHERE r.record_id = ?",
+      {text(record_id)});
   if (rows.empty()) {
     throw BadInput(fmt::format("unknown record '{}'", record_id));
   }
-  return nlohmann::json::parse(as_text(rows[0][0]));
+  const std::string what = "record " + record_id;
+  if (as_text(rows[0][0]) != kZstdJson) {
+    throw StoreError(fmt::format("calibration store: {}: unknown document encoding '{}'", what, as_text(rows[0][0])));
+  }
+  return decompress_record_text(as_bytes(rows[0][2]), static_cast<std::size_t>(as_int(rows[0][1])), what);
+}
+
+nlohmann::json Store::record_json(const std::string& record_id) {
+  const std::string body = record_text(record_id);
+  try {
+    return nlohmann::json::parse(body);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw StoreError(
+        fmt::format("calibration store: record {}: the stored document is not JSON: {}", record_id, e.what()));
+  }
 }
 
 nlohmann::json to_json(const StoredValue& s) {

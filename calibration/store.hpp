@@ -35,7 +35,7 @@ class StoreError : public DeviceError {
 };
 
 /// The schema version this binary creates and understands. A database with a newer one is refused.
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 
 /// One value of `results.calibration` (schema `$defs/calibration_value`).
 struct CalibrationValue {
@@ -91,6 +91,9 @@ struct ImportResult {
     std::string previous_record_id;
   };
   std::vector<Supersession> superseded;
+  /// Transactions it took: more than one when another writer's lock, a deadlock or a
+  /// serialization failure made the store roll back and try again.
+  std::size_t attempts = 1;
 };
 
 /// A calibrated thing: a sensor model, an actuator unit or a rig unit.
@@ -149,6 +152,8 @@ struct DriftFlag {
 /// caller watch an import that is still uncommitted (the crash tests kill the process there).
 using BeforeCommit = std::function<void()>;
 
+struct CheckedRecord;  // calibration/record_check.hpp
+
 class Store {
  public:
   virtual ~Store();
@@ -172,6 +177,8 @@ class Store {
   [[nodiscard]] std::vector<nlohmann::json> all_records();
   /// The full JSON of a stored record; BadInput when unknown.
   [[nodiscard]] nlohmann::json record_json(const std::string& record_id);
+  /// The record's JSON text exactly as it was imported (record.dump()); BadInput when unknown.
+  [[nodiscard]] std::string record_text(const std::string& record_id);
   [[nodiscard]] bool contains_record(const std::string& record_id);
   [[nodiscard]] std::size_t record_count();
   [[nodiscard]] std::size_t value_count();
@@ -180,13 +187,18 @@ class Store {
   [[nodiscard]] virtual std::string backend() const = 0;
 
   // The SQL layer the backends implement. Statements use '?' placeholders.
-  using SqlValue = std::variant<std::monostate, std::int64_t, double, std::string>;
+  /// Bytes for a BLOB (SQLite) or bytea (PostgreSQL) column.
+  struct Blob {
+    std::string bytes;
+  };
+  using SqlValue = std::variant<std::monostate, std::int64_t, double, std::string, Blob>;
   using SqlRow = std::vector<SqlValue>;
 
  protected:
   Store() = default;
-  /// Creates or upgrades the schema in one transaction; refuses a newer schema. Called by open_store.
-  void migrate();
+  /// Creates or upgrades the schema (up to `version`) in one transaction; refuses a newer schema.
+  /// Called by open_store.
+  void migrate(int version = kSchemaVersion);
 
   virtual void execute_script(const std::string& sql) = 0;
   virtual std::vector<SqlRow> query(const std::string& sql, const std::vector<SqlValue>& params) = 0;
@@ -203,11 +215,19 @@ class Store {
   [[nodiscard]] virtual std::string append_only_ddl(const std::string& table) const = 0;
   /// True when the exception came from a unique constraint.
   [[nodiscard]] virtual bool is_unique_violation(const StoreError& e) const = 0;
+  /// True when the transaction failed only because of other writers (a lock not granted in time, a
+  /// deadlock, a serialization failure): rolled back, it may simply be run again.
+  [[nodiscard]] virtual bool is_transient(const StoreError& e) const = 0;
+  /// Gives the space of rows a migration moved back to the file system (outside any transaction).
+  virtual void reclaim_space() {}
 
-  friend std::unique_ptr<Store> open_store(const std::string& url);
+  friend std::unique_ptr<Store> open_store_at(const std::string& url, int version);
 
  private:
+  ImportResult import_checked(const CheckedRecord& checked, const std::string& source, std::size_t text_bytes,
+                              const SqlValue& document, const BeforeCommit& before_commit);
   std::vector<StoredValue> values_where(const std::string& condition, const std::vector<SqlValue>& params);
+  std::vector<UnitSummary> summaries(const std::string& condition, const std::vector<SqlValue>& params);
   std::vector<Commissioning> commissionings(const std::vector<StoredValue>& values);
 };
 

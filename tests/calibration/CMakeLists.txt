@@ -7,7 +7,9 @@ timerig_add_test_suite(calibration_tests
     test_cli_db.cpp
     test_exports.cpp
     test_sqlite_files.cpp
+    test_store_concurrency.cpp
     test_store_contract.cpp
+    test_store_documents.cpp
   LIBS ${_store_test_libs}
   LABELS calibration)
 # The CLI tests run the built binary.
@@ -20,7 +22,7 @@ set_tests_properties("calibration postgres: start" PROPERTIES FIXTURES_SETUP cal
 set_tests_properties("calibration postgres: stop" PROPERTIES FIXTURES_CLEANUP calibration_postgres LABELS calibration)
 
 timerig_add_test_suite(calibration_postgres_tests
-  SOURCES test_store_contract.cpp
+  SOURCES test_store_concurrency.cpp test_store_contract.cpp test_store_documents.cpp
   LIBS ${_store_test_libs}
   LABELS calibration
   PROPERTIES FIXTURES_REQUIRED calibration_postgres SKIP_RETURN_CODE 77)

@@ -2,6 +2,8 @@
 // Records for the store tests, built with record::Record as a procedure would: a motor
 // commissioning of an airframe (per-unit tau_up/tau_down) and a camera characterization (per model).
 
+#include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -85,6 +87,30 @@ inline nlohmann::json camera_record(const std::string& started_utc, const std::s
                                                        {"unit", "us"},
                                                        {"uncertainty", 150.0}}});
   return r.to_json();
+}
+
+/// The record with `n` raw samples in a plot, as a commissioning carries them: x a time axis that
+/// advances by a jittered period, y a normalized response with noise, every double with all its
+/// digits. Seeded, so the same record comes back on every run (bar its fresh record id).
+inline nlohmann::json with_raw_samples(nlohmann::json record, std::size_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 3e-4);
+  std::uniform_real_distribution<double> period(0.9, 1.1);
+  auto x = nlohmann::json::array();
+  auto y = nlohmann::json::array();
+  double t = -20.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    t += period(rng);
+    x.push_back(t);
+    y.push_back((t > 0 ? 1.0 - std::exp(-t / 35.0) : 0.0) + noise(rng));
+  }
+  record["raw"]["plots"].push_back({{"id", "step"},
+                                    {"title", "normalized step"},
+                                    {"kind", "line"},
+                                    {"x_label", "ms"},
+                                    {"y_label", "fraction"},
+                                    {"series", nlohmann::json::array({{{"label", "samples"}, {"x", x}, {"y", y}}})}});
+  return record;
 }
 
 }  // namespace timerig::test

@@ -260,7 +260,7 @@ TEST_CASE("migrations run once and a newer schema is refused") {
   CHECK(again->schema_version() == kSchemaVersion);
   std::string applied;
   CHECK(t.raw("SELECT COUNT(*) FROM schema_migrations", &applied).empty());
-  CHECK(applied == "1");
+  CHECK(applied == std::to_string(kSchemaVersion));
   again.reset();
   CHECK(t.raw("INSERT INTO schema_migrations (version, description, applied_utc) VALUES (99, 'future', 'later')")
             .empty());
