@@ -75,7 +75,7 @@ double to_seconds(double value, const std::string& unit, const std::string& what
   return value / it->second;
 }
 
-std::string export_sdf(const std::vector<StoredValue>& values, const std::string& airframe, SdfFlavor flavor) {
+std::map<int, RotorUnit> airframe_rotor_units(const std::vector<StoredValue>& values, const std::string& airframe) {
   // A unit belongs to the airframe of its latest commissioning; values arrive oldest first.
   std::map<std::string, std::string> unit_airframe;
   std::set<std::string> airframes;
@@ -104,8 +104,7 @@ std::string export_sdf(const std::vector<StoredValue>& values, const std::string
       r.down = &s;
     }
   }
-  const MotorDefaults& d = flavor == SdfFlavor::gazebo_classic ? kIris : kX500;
-  std::map<int, std::string> blocks;  // by motor number
+  std::map<int, RotorUnit> out;
   for (const auto& [serial, r] : rotors) {
     if (r.up == nullptr || r.down == nullptr) {
       throw BadInput(fmt::format("export: unit '{}' of airframe '{}' has no {} calibration", serial, airframe,
@@ -119,15 +118,29 @@ std::string export_sdf(const std::vector<StoredValue>& values, const std::string
                       "front_left, rear_right)",
                       serial, r.position));
     }
-    if (blocks.count(rotor->number) != 0) {
+    if (out.count(rotor->number) != 0) {
       throw BadInput(fmt::format("export: two units of airframe '{}' sit at position '{}'", airframe, r.position));
     }
-    const double up_s = to_seconds(r.up->value.value, r.up->value.unit, serial + " " + r.up->value.quantity);
-    const double down_s = to_seconds(r.down->value.value, r.down->value.unit, serial + " " + r.down->value.quantity);
-    const int n = rotor->number;
+    out[rotor->number] = {rotor->number,
+                          serial,
+                          r.position,
+                          std::string(rotor->direction),
+                          to_seconds(r.up->value.value, r.up->value.unit, serial + " " + r.up->value.quantity),
+                          to_seconds(r.down->value.value, r.down->value.unit, serial + " " + r.down->value.quantity),
+                          r.up->provenance.record_id,
+                          r.down->provenance.record_id};
+  }
+  return out;
+}
+
+std::string export_sdf(const std::vector<StoredValue>& values, const std::string& airframe, SdfFlavor flavor) {
+  const auto rotors = airframe_rotor_units(values, airframe);
+  const MotorDefaults& d = flavor == SdfFlavor::gazebo_classic ? kIris : kX500;
+  std::map<int, std::string> blocks;  // by motor number
+  for (const auto& [n, r] : rotors) {
     std::string block =
         fmt::format("    <!-- rotor {} ({}): unit {}, tau_up from record {}, tau_down from record {} -->\n", n,
-                    r.position, serial, r.up->provenance.record_id, r.down->provenance.record_id);
+                    r.position, r.serial, r.up_record_id, r.down_record_id);
     if (flavor == SdfFlavor::gazebo_classic) {
       block += fmt::format("    <plugin name='{}_motor_model' filename='libgazebo_motor_model.so'>\n", r.position);
       block += "      <robotNamespace></robotNamespace>\n";
@@ -138,9 +151,9 @@ std::string export_sdf(const std::vector<StoredValue>& values, const std::string
     }
     block += fmt::format("      <jointName>rotor_{}_joint</jointName>\n", n);
     block += fmt::format("      <linkName>rotor_{}</linkName>\n", n);
-    block += fmt::format("      <turningDirection>{}</turningDirection>\n", rotor->direction);
-    block += fmt::format("      <timeConstantUp>{}</timeConstantUp>\n", up_s);
-    block += fmt::format("      <timeConstantDown>{}</timeConstantDown>\n", down_s);
+    block += fmt::format("      <turningDirection>{}</turningDirection>\n", r.direction);
+    block += fmt::format("      <timeConstantUp>{}</timeConstantUp>\n", r.tau_up_s);
+    block += fmt::format("      <timeConstantDown>{}</timeConstantDown>\n", r.tau_down_s);
     block += fmt::format("      <maxRotVelocity>{}</maxRotVelocity>\n", d.max_rot_velocity);
     block += fmt::format("      <motorConstant>{}</motorConstant>\n", d.motor_constant);
     block += fmt::format("      <momentConstant>{}</momentConstant>\n", d.moment_constant);
@@ -161,7 +174,8 @@ std::string export_sdf(const std::vector<StoredValue>& values, const std::string
   std::string out = fmt::format(
       "<!-- Motor models of airframe {} from the timerig calibration store: timeConstantUp/Down are the\n"
       "     commissioned first-order time constants of each unit, in seconds; every other element keeps the\n"
-      "     {} value. Replace the model's motor plugins with these. -->\n",
+      "     {} value. Replace the model's motor plugins with these (or let the export patch a model file in place). "
+      "-->\n",
       airframe, d.source);
   for (const auto& [n, block] : blocks) {
     out += block;

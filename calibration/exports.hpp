@@ -5,6 +5,7 @@
 // everything as JSON or CSV. PX4 firmware has no motor time-constant parameter, so motor constants
 // leave only as simulator SDF.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,23 @@ enum class SdfFlavor {
   gazebo_classic,  ///< libgazebo_motor_model.so, as in PX4's gazebo-classic iris model
   gz_sim,          ///< gz::sim::systems::MulticopterMotorModel, as in PX4's gz x500 model
 };
+
+/// A commissioned unit on one of an airframe's rotors, numbered like PX4's quad-x SITL models, with
+/// its latest time constants.
+struct RotorUnit {
+  int motor_number = 0;
+  std::string serial;
+  std::string position;
+  std::string direction;  ///< cw | ccw
+  double tau_up_s = 0;
+  double tau_down_s = 0;
+  std::string up_record_id;
+  std::string down_record_id;
+};
+
+/// The airframe's units by motor number. BadInput when the airframe is unknown, a unit lacks a
+/// time constant, or a position has no PX4 quad-x rotor.
+std::map<int, RotorUnit> airframe_rotor_units(const std::vector<StoredValue>& values, const std::string& airframe);
 
 /// The plugin blocks of one airframe's rotors, ready to paste into (or include from) the PX4 SITL
 /// model in place of its motor plugins. Each unit's latest tau_up / tau_down become the rotor's

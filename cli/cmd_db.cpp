@@ -10,6 +10,7 @@
 
 #include "calibration/exports.hpp"
 #include "calibration/import_folder.hpp"
+#include "calibration/sdf_patch.hpp"
 #include "calibration/store.hpp"
 #include "cli/cli_common.hpp"
 #include "cli/commands.hpp"
@@ -31,6 +32,8 @@ struct DbOptions {
   std::string format = "json";
   std::string airframe;
   std::string out;
+  std::string model;
+  bool allow_partial = false;
 };
 
 std::unique_ptr<Store> open(const DbOptions& o) { return open_store(o.url.empty() ? default_store_url() : o.url); }
@@ -190,6 +193,16 @@ int run_import(const DbOptions& o) {
   return 0;
 }
 
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw BadInput(fmt::format("{}: cannot read the model file", path));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 void write_text(const std::string& path, const std::string& text) {
   if (path.empty() || path == "-") {
     fmt::print("{}", text);
@@ -206,6 +219,9 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 int run_export(const DbOptions& o) {
+  if (!o.model.empty() && o.format != "gazebo-classic" && o.format != "gz-sim") {
+    throw BadInput(fmt::format("export --model: only with --format gazebo-classic or gz-sim, not {}", o.format));
+  }
   auto store = open(o);
   const auto values = store->all_values();
   std::string text;
@@ -217,7 +233,16 @@ int run_export(const DbOptions& o) {
     if (o.airframe.empty()) {
       throw BadInput(fmt::format("export --format {}: --airframe NAME is required", o.format));
     }
-    text = export_sdf(values, o.airframe, o.format == "gz-sim" ? SdfFlavor::gz_sim : SdfFlavor::gazebo_classic);
+    const SdfFlavor flavor = o.format == "gz-sim" ? SdfFlavor::gz_sim : SdfFlavor::gazebo_classic;
+    if (o.model.empty()) {
+      text = export_sdf(values, o.airframe, flavor);
+    } else {
+      const auto patch = patch_sdf_model(read_text(o.model), o.model, values, o.airframe, flavor, o.allow_partial);
+      for (const auto& change : patch.changes) {
+        fmt::print(stderr, "{}: {}\n", o.model, change);
+      }
+      text = patch.text;
+    }
   } else if (o.format == "kalibr") {
     text = export_kalibr(values);
   } else {
@@ -283,6 +308,10 @@ void register_db(CLI::App& app, Runner& run) {
   exp->add_option("--format", o->format, "json, csv, gazebo-classic, gz-sim or kalibr")->capture_default_str();
   exp->add_option("--airframe", o->airframe, "Airframe whose motor models to export (gazebo-classic, gz-sim)");
   exp->add_option("--out", o->out, "Output file (default: stdout)");
+  exp->add_option("--model", o->model,
+                  "gazebo-classic, gz-sim: an SDF model whose motor plugins to patch in place (written to --out)");
+  exp->add_flag("--allow-partial", o->allow_partial,
+                "--model: write the model even when a motor has no commissioned unit or a unit no motor");
   bind(exp, run_export);
 }
 

@@ -12,6 +12,9 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 find_package(SQLite3 REQUIRED)
 find_package(PostgreSQL REQUIRED)
 find_package(Catch2 2.13 REQUIRED)
+find_package(tinyxml2 REQUIRED)
+# libsdformat12 only checks what the SDF export writes (tests): optional for building timerig.
+find_package(sdformat12 QUIET)
 
 pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod<2)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)

@@ -108,6 +108,23 @@ TEST_CASE("timerig db: import, units, show, history, drift and export") {
   CHECK_THAT(slurp(sdf), Catch::Contains("<timeConstantUp>0.055</timeConstantUp>"));
   r = db("export --format gazebo-classic --airframe quad-mock-0001");
   CHECK_THAT(r.out, Catch::Contains("libgazebo_motor_model.so"));
+  // A model patched in place: its rear_right motor (rotor 3) gets the recommissioned 55 ms.
+  const auto model = test::source_path("fixtures/models/timerig_quad_x500/model.sdf");
+  const auto patched = (db.dir() / "x500.sdf").string();
+  r = db(fmt::format("export --format gz-sim --airframe quad-mock-0001 --model {} --out {}", model, patched));
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.err, Catch::Contains("motor 3 (rotor_3_joint): unit MOT-A1004 at rear_right: timeConstantUp 0.055 s"));
+  const std::string in_text = slurp(model);
+  const std::string out_text = slurp(patched);
+  CHECK(std::count(out_text.begin(), out_text.end(), '\n') == std::count(in_text.begin(), in_text.end(), '\n'));
+  CHECK_THAT(out_text, Catch::Contains("<timeConstantUp>0.055</timeConstantUp>") &&
+                           Catch::Contains("<!-- rotor 3: PX4 motor 4 -->"));
+  r = db(fmt::format("export --format gz-sim --airframe quad-mock-0001 --model {}",
+                     test::source_path("fixtures/models/timerig_quad_iris/timerig_quad_iris.sdf")));
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("use --format gazebo-classic"));
+  r = db(fmt::format("export --format csv --model {}", model));
+  CHECK(r.code == 2);
   r = db("export --format kalibr");
   CHECK_THAT(r.out, Catch::Contains("timeshift_cam_imu: 0.0082"));
   r = db("export --format csv");
