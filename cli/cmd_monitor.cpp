@@ -16,6 +16,7 @@
 #include "procedures/live_adapters/camera_latency_feed.hpp"
 #include "procedures/live_adapters/rig_sync_probe.hpp"
 #include "procedures/monitor/health_monitor.hpp"
+#include "procedures/monitor/metrics_endpoint.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/sync/make_estimator.hpp"
 
@@ -34,6 +35,7 @@ void register_monitor(CLI::App& app, Runner& run) {
     std::string duration = "60s";
     std::string json_lines;
     std::optional<double> budget_ms;
+    std::string metrics;
   };
   auto options = std::make_shared<Options>();
   options->session.conditions = "live";
@@ -42,6 +44,9 @@ void register_monitor(CLI::App& app, Runner& run) {
   sub->add_option("--duration", options->duration, "How long to monitor")->capture_default_str();
   sub->add_option("--json-lines", options->json_lines, "Also write one JSON object per adapter and second here");
   sub->add_option("--budget-ms", options->budget_ms, "p99 budget the watchdog compares against");
+  sub->add_option("--metrics", options->metrics,
+                  "Serve Prometheus metrics on http://HOST:PORT/metrics; the monitor then keeps to wall-clock time, "
+                  "also on a simulated bench");
   sub->callback([options, &run] {
     run = [options] {
       return guarded([&] {
@@ -111,7 +116,21 @@ void register_monitor(CLI::App& app, Runner& run) {
                          ": nothing to monitor: a real bench needs a camera: or rig: section (a simulated one "
                          "always has its mock pipeline)");
         }
+        std::optional<monitor::MetricsEndpoint> metrics;
+        if (!options->metrics.empty()) {
+          metrics.emplace(options->metrics, bench.name(), rig ? rig->client().identity().serial : "");
+          if (pipeline && bench.has("camera")) {  // the simulated bench's pipeline carries its camera's frames
+            metrics->collector().set_camera("pipeline", bench.device("camera").node.string_or("model", "mock"));
+          }
+          if (camera) {
+            metrics->collector().set_camera("camera", camera->model());
+          }
+        }
         const bool quiet = verbosity().quiet;
+        if (metrics && !quiet) {
+          fmt::print("metrics: {}\n", metrics->url());
+          std::fflush(stdout);
+        }
         if (!quiet) {
           fmt::print("monitoring {} for {:g} s ({}): {}{}\n", bench.name(), to_seconds(duration),
                      rt.simulated() ? "simulated time" : "host time", fmt::join(names, ", "),
@@ -122,13 +141,28 @@ void register_monitor(CLI::App& app, Runner& run) {
           if (rig) {
             rig->ensure_connected();
           }
-          for (const auto& h : health.tick(t)) {
+          const auto ticks = health.tick(t);
+          for (const auto& h : ticks) {
             if (!quiet) {
               fmt::print("{}\n", h.to_line());
             }
             if (jsonl.is_open()) {
               jsonl << h.to_json().dump() << '\n';
             }
+          }
+          if (metrics) {
+            auto& c = metrics->collector();
+            c.update(health, ticks);
+            if (pipeline) {
+              c.set_dropped_frames("pipeline", pipeline->dropped());
+            }
+            if (camera) {
+              c.set_dropped_frames("camera", camera->counters().failed);
+            }
+            if (rig) {
+              c.set_sync(monitor::clock_sync_metrics(rig->sync(), t));
+            }
+            metrics->publish_and_pace(t - start);
           }
         }
         if (rig) {

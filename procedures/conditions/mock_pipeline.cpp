@@ -59,6 +59,7 @@ PipelineConfig pipeline_from_bench(const config::Bench& bench) {
       if (const auto stages = mock->optional_child("pipeline")) {
         PipelineConfig c;
         c.rate_hz = mock->number_or("fps", 30.0, config::Range::positive());
+        c.drop_prob = mock->number_or("drop_prob", 0.0, config::Range::probability());
         for (const auto& s : stages->items()) {
           c.stages.push_back(parse_stage(s, false));
         }
@@ -78,6 +79,7 @@ MockLatencyPipeline::MockLatencyPipeline(sim::SimWorld& world, PipelineConfig co
       sink_(std::move(sink)),
       rng_(world.rng("mock-pipeline")),
       traffic_rng_(world.rng("mock-pipeline-traffic")),
+      drop_rng_(world.rng("mock-pipeline-drops")),
       started_(world.now()) {}
 
 Duration MockLatencyPipeline::stage_latency(const PipelineStage& s) {
@@ -109,6 +111,12 @@ void MockLatencyPipeline::measure_next() {
   Duration through{0};
   for (const auto& s : config_.stages) {
     through += stage_latency(s);
+  }
+  // Decided on a stream of its own, after the latencies were drawn: dropping leaves the latencies
+  // of the messages that arrive as they were.
+  if (config_.drop_prob > 0 && drop_rng_.bernoulli(config_.drop_prob)) {
+    ++dropped_;
+    return;
   }
   world_.scheduler().schedule_after(through, [this, measured] { enter_link(measured); });
 }

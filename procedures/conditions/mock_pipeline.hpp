@@ -43,11 +43,15 @@ struct PipelineConfig {
   std::vector<Stall> stalls;
   std::vector<PipelineStage> stages;
   stats::DistributionPtr link_service;  ///< nullptr: the link adds only queueing behind traffic
+  /// Probability that a measured message never arrives (a camera's dropped frame): the camera's
+  /// `mock.drop_prob` when the pipeline is the camera's.
+  double drop_prob = 0;
 };
 
 /// {rate_hz, stages: [{name, <distribution>, leak_us_per_min}], link_service: <distribution>, stalls}
 PipelineConfig parse_pipeline(const config::ConfigNode& node);
-/// The bench's `procedures.pipeline_latency`, else the camera's `mock.pipeline` stages at its fps.
+/// The bench's `procedures.pipeline_latency`, else the camera's `mock.pipeline` stages at its fps
+/// and with its `drop_prob`.
 PipelineConfig pipeline_from_bench(const config::Bench& bench);
 
 struct Delivery {
@@ -65,6 +69,8 @@ class MockLatencyPipeline {
 
   [[nodiscard]] std::uint64_t messages() const { return messages_; }
   [[nodiscard]] std::uint64_t traffic_messages() const { return traffic_messages_; }
+  /// Messages measured but dropped on the way (never published).
+  [[nodiscard]] std::uint64_t dropped() const { return dropped_; }
   [[nodiscard]] const PipelineConfig& config() const { return config_; }
 
  private:
@@ -79,11 +85,13 @@ class MockLatencyPipeline {
   Sink sink_;
   sim::Rng rng_;
   sim::Rng traffic_rng_;
+  sim::Rng drop_rng_;
   SimTime started_{};
   SimTime until_{};
   SimTime link_free_{};
   std::uint64_t messages_ = 0;
   std::uint64_t traffic_messages_ = 0;
+  std::uint64_t dropped_ = 0;
 };
 
 }  // namespace timerig::conditions

@@ -71,9 +71,25 @@ std::size_t HealthMonitor::add_adapter(std::string name, SyncProbe sync, Adapter
   return adapters_.size() - 1;
 }
 
+std::vector<std::string> HealthMonitor::watchdogs(std::size_t adapter) const {
+  const auto& a = adapters_.at(adapter);
+  std::vector<std::string> out;
+  if (a.options.checks_budget && config_.budget_p99_ms) {
+    out.emplace_back("p99_budget");
+  }
+  out.emplace_back("stale");
+  if (a.sync) {
+    out.emplace_back("sync_residual");
+    out.emplace_back("sync_trend");
+  }
+  return out;
+}
+
 void HealthMonitor::observe(std::size_t adapter, HostTime published, Duration latency) {
   auto& a = adapters_.at(adapter);
   a.seconds.back().add(latency);
+  ++a.total_n;
+  a.total_latency_ns += static_cast<long double>(latency.count());
   if (!a.last_publish || published > *a.last_publish) {
     a.last_publish = published;
   }
@@ -98,6 +114,8 @@ std::vector<AdapterHealth> HealthMonitor::tick(HostTime now) {
       window.merge(s);
     }
     h.n = window.count();
+    h.total_n = a.total_n;
+    h.total_latency_s = static_cast<double>(a.total_latency_ns * 1e-9L);
     if (!window.empty()) {
       h.p50_ms = window.quantile_ns(0.5) * 1e-6;
       h.p99_ms = window.quantile_ns(0.99) * 1e-6;
@@ -110,12 +128,14 @@ std::vector<AdapterHealth> HealthMonitor::tick(HostTime now) {
       h.alarms.push_back(fmt::format("p99 {:.2f} ms {} the {:.2f} ms budget", *h.p99_ms,
                                      *h.p99_ms > *config_.budget_p99_ms ? "exceeds" : "approaches",
                                      *config_.budget_p99_ms));
+      h.alarm_kinds.emplace_back("p99_budget");
     }
     const Duration stale_after = a.options.stale_after.value_or(config_.stale_after);
     if ((h.staleness_ms && *h.staleness_ms > to_milliseconds(stale_after)) ||
         (!a.last_publish && now - start_ > stale_after)) {
       h.alarms.push_back(h.staleness_ms ? fmt::format("publisher stale for {:.0f} ms", *h.staleness_ms)
                                         : std::string("publisher has not published"));
+      h.alarm_kinds.emplace_back("stale");
     }
     if (a.sync) {
       h.sync = a.sync();
@@ -135,8 +155,10 @@ std::vector<AdapterHealth> HealthMonitor::tick(HostTime now) {
               "sync residual {:.1f} us beyond {} sigma ({:.1f} us){}", h.sync->residual_us, config_.residual_sigmas,
               h.sync->uncertainty_us,
               h.sync->allowance_us ? fmt::format(" + {:.1f} us path allowance", allowance) : std::string()));
+          h.alarm_kinds.emplace_back("sync_residual");
         } else if (growing) {
           h.alarms.push_back(fmt::format("sync residuals growing (Mann-Kendall p = {:.2g})", trend.p_value));
+          h.alarm_kinds.emplace_back("sync_trend");
         }
       }
     }

@@ -56,6 +56,10 @@ struct AdapterHealth {
   std::optional<double> staleness_ms;  ///< since the last publish; none before the first
   std::optional<SyncReading> sync;
   std::vector<std::string> alarms;
+  /// Beside each alarm, which watchdog raised it (one of HealthMonitor::watchdogs()).
+  std::vector<std::string> alarm_kinds;
+  std::uint64_t total_n = 0;   ///< messages since the start
+  double total_latency_s = 0;  ///< their latencies summed
 
   [[nodiscard]] nlohmann::json to_json() const;
   [[nodiscard]] std::string to_line() const;
@@ -81,6 +85,10 @@ class HealthMonitor {
   /// The health of every adapter at `now`; call once per second.
   std::vector<AdapterHealth> tick(HostTime now);
 
+  /// The watchdogs that look at an adapter, by the names alarm_kinds uses: "p99_budget" (when a
+  /// budget is set and the adapter checks it), "stale", and "sync_residual", "sync_trend" (with a
+  /// sync probe).
+  [[nodiscard]] std::vector<std::string> watchdogs(std::size_t adapter) const;
   [[nodiscard]] std::uint64_t alarms_raised() const { return alarms_raised_; }
   [[nodiscard]] const MonitorConfig& config() const { return config_; }
 
@@ -92,6 +100,8 @@ class HealthMonitor {
     std::deque<stats::LatencyHistogram> seconds;  ///< newest at the back
     std::optional<HostTime> last_publish;
     std::deque<double> residuals;
+    std::uint64_t total_n = 0;
+    long double total_latency_ns = 0;
   };
   void rotate(Adapter& a, HostTime now);
 

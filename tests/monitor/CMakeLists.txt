@@ -1,6 +1,6 @@
 timerig_add_test_suite(monitor_tests
-  SOURCES test_health_monitor.cpp
-  LIBS timerig_monitor
+  SOURCES test_health_monitor.cpp test_metrics_exporter.cpp
+  LIBS timerig_monitor timerig_monitor_metrics PkgConfig::HTTPLIB
   LABELS monitor)
 
 # `timerig monitor` on a mocked bench whose publisher stalls: 1 Hz JSON lines, a staleness alarm
@@ -40,3 +40,9 @@ else()
   add_test(NAME "cli: monitor on the QEMU rig" COMMAND sh -c "echo 'skipped: ${_monitor_qemu_skip}'; exit 77")
   set_tests_properties("cli: monitor on the QEMU rig" PROPERTIES SKIP_RETURN_CODE 77 LABELS "monitor;qemu")
 endif()
+
+# `monitor --metrics` scraped by a real Prometheus server on loopback; skipped (77) without it.
+add_test(NAME "cli: monitor --metrics is scraped by Prometheus and passes promtool"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_monitor_prometheus.sh $<TARGET_FILE:timerig> ${CMAKE_SOURCE_DIR})
+set_tests_properties("cli: monitor --metrics is scraped by Prometheus and passes promtool"
+                     PROPERTIES LABELS "monitor;cli" TIMEOUT 120 SKIP_RETURN_CODE 77)
