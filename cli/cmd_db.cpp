@@ -14,6 +14,7 @@
 #include "calibration/store.hpp"
 #include "cli/cli_common.hpp"
 #include "cli/commands.hpp"
+#include "reports/fleet_page.hpp"
 
 namespace timerig::cli {
 
@@ -34,6 +35,7 @@ struct DbOptions {
   std::string out;
   std::string model;
   bool allow_partial = false;
+  std::string title = "timerig fleet";
 };
 
 std::unique_ptr<Store> open(const DbOptions& o) { return open_store(o.url.empty() ? default_store_url() : o.url); }
@@ -253,6 +255,15 @@ int run_export(const DbOptions& o) {
   return 0;
 }
 
+int run_report(const DbOptions& o) {
+  auto store = open(o);
+  const auto files =
+      reports::write_fleet_report(*store, o.out, o.title, {o.tolerance, o.population_tolerance, o.min_population});
+  fmt::print("fleet: {} ({} unit page(s), {} record report(s))\n", files.index, files.unit_pages.size(),
+             files.record_pages.size());
+  return 0;
+}
+
 /// The store's failures are I/O (exit 3) but not a device's: say so in the message.
 int store_guarded(const std::function<int()>& body) {
   try {
@@ -313,6 +324,20 @@ void register_db(CLI::App& app, Runner& run) {
   exp->add_flag("--allow-partial", o->allow_partial,
                 "--model: write the model even when a motor has no commissioned unit or a unit no motor");
   bind(exp, run_export);
+
+  auto* report = db->add_subcommand(
+      "report", "Fleet page: every unit and sensor model with latest values, history and drift, as HTML");
+  report->add_option("--out", o->out, "Folder for index.html, units/ and records/")->required();
+  report->add_option("--title", o->title, "Title of the fleet page")->capture_default_str();
+  report->add_option("--tolerance", o->tolerance, "Drift: relative change that flags, as a fraction")
+      ->capture_default_str();
+  report
+      ->add_option("--population-tolerance", o->population_tolerance,
+                   "Drift: relative distance from the model's median that flags, as a fraction")
+      ->capture_default_str();
+  report->add_option("--min-population", o->min_population, "Drift: units of a model needed to compare against it")
+      ->capture_default_str();
+  bind(report, run_report);
 }
 
 }  // namespace timerig::cli

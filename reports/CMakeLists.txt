@@ -5,6 +5,7 @@ add_library(timerig_reports STATIC
   budget_db.cpp
   budget_file.cpp
   csv_export.cpp
+  fleet_page.cpp
   grid_distribution.cpp
   html.cpp
   index_page.cpp
@@ -12,5 +13,5 @@ add_library(timerig_reports STATIC
   record_report.cpp
   svg_plot.cpp
 )
-target_link_libraries(timerig_reports PUBLIC timerig_core PRIVATE timerig_calibration)
+target_link_libraries(timerig_reports PUBLIC timerig_core timerig_calibration)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_reports)

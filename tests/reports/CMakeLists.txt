@@ -14,6 +14,13 @@ add_test(NAME "reports: pages render in headless chromium"
 set_tests_properties("reports: pages render in headless chromium" PROPERTIES SKIP_RETURN_CODE 77 LABELS reports
                      TIMEOUT 240 RESOURCE_LOCK chromium)
 
+# `timerig db report` (the fleet page and a page per unit) in headless Chromium, same rules.
+add_test(NAME "reports: the fleet page renders in headless chromium"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fleet_chromium_check.sh $<TARGET_FILE:timerig> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/artifacts/fleet)
+set_tests_properties("reports: the fleet page renders in headless chromium" PROPERTIES SKIP_RETURN_CODE 77
+                     LABELS reports TIMEOUT 240 RESOURCE_LOCK chromium)
+
 # The budget subcommand end to end: text and --json output, exit 1 when the budget does not close
 # or the p99 widened past the baseline's tolerance, exit 2 with file:line:key on a bad file.
 add_test(NAME "cli: budget"
