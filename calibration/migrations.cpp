@@ -7,8 +7,12 @@ namespace timerig::calibration {
 namespace {
 
 /// Version 2's move: each record's JSON text out of records.record_json into a compressed
-/// record_documents row, one record at a time (a large store never sits in memory at once).
+/// record_documents row, one record at a time (a large store never sits in memory at once), and
+/// each value's record start time beside it.
 void compress_record_documents(const RunSql& sql) {
+  sql("UPDATE calibration_values SET started_utc = (SELECT r.started_utc FROM records r WHERE r.id = "
+      "calibration_values.record_row)",
+      {});
   for (const auto& id_row : sql("SELECT id FROM records ORDER BY id", {})) {
     const auto row = sql("SELECT record_json FROM records WHERE id = ?", {id_row[0]});
     const auto& text = std::get<std::string>(row.at(0).at(0));
@@ -107,9 +111,11 @@ CREATE INDEX records_by_start ON records (started_utc);
        {"records", "calibration_values", "actuator_installations", "benches", "rigs", "sensor_models", "units",
         "airframes", "schema_migrations"}},
       // Version 2: a record's JSON is mostly its raw samples; keep it zstd-compressed in a table of
-      // its own, byte for byte, so that the rows the queries read stay small.
+      // its own, byte for byte, so that the rows the queries read stay small. Each value carries its
+      // record's start time, so that a unit's history and its latest values are index ranges.
       {2,
-       "record documents: each record's JSON text zstd-compressed, out of the records table",
+       "record documents: each record's JSON text zstd-compressed, out of the records table; values indexed "
+       "by key and start time",
        R"sql(
 CREATE TABLE record_documents (
   record_row BIGINT PRIMARY KEY REFERENCES records(id),
@@ -117,10 +123,17 @@ CREATE TABLE record_documents (
   text_bytes BIGINT NOT NULL CHECK (text_bytes >= 0),
   body {blob} NOT NULL
 );
+ALTER TABLE calibration_values ADD COLUMN started_utc TEXT NOT NULL DEFAULT '';
 )sql",
        {"record_documents"},
        compress_record_documents,
-       "ALTER TABLE records DROP COLUMN record_json"},
+       R"sql(
+ALTER TABLE records DROP COLUMN record_json;
+DROP INDEX calibration_values_by_key;
+CREATE INDEX calibration_values_by_series ON calibration_values (key, quantity, started_utc, record_row, id);
+CREATE INDEX calibration_values_by_unit ON calibration_values (key, kind, started_utc, record_row, id);
+)sql",
+       {"calibration_values"}},
   };
   return list;
 }

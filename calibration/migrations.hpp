@@ -25,6 +25,9 @@ struct Migration {
   std::function<void(const RunSql&)> convert = {};
   /// DDL after `convert`: drops what the rows moved out of.
   std::string ddl_after = {};
+  /// Append-only tables whose rows this migration rewrites (a column it derives for the rows
+  /// already stored): their guards are lifted for the migration's transaction only.
+  std::vector<std::string> rewritten_tables = {};
 };
 
 const std::vector<Migration>& migrations();

@@ -160,6 +160,11 @@ class PostgresStore final : public Store {
         table);
   }
 
+  [[nodiscard]] std::string drop_append_only_ddl(const std::string& table) const override {
+    return fmt::format("DROP TRIGGER IF EXISTS {0}_append_only ON {0}; DROP TRIGGER IF EXISTS {0}_no_truncate ON {0};",
+                       table);
+  }
+
   [[nodiscard]] bool is_unique_violation(const StoreError& e) const override {
     const auto* p = dynamic_cast<const PostgresError*>(&e);
     return p != nullptr && p->sqlstate() == "23505";

@@ -183,6 +183,10 @@ class SqliteStore final : public Store {
         table);
   }
 
+  [[nodiscard]] std::string drop_append_only_ddl(const std::string& table) const override {
+    return fmt::format("DROP TRIGGER IF EXISTS {0}_no_update; DROP TRIGGER IF EXISTS {0}_no_delete;", table);
+  }
+
   [[nodiscard]] bool is_unique_violation(const StoreError& e) const override {
     const auto* s = dynamic_cast<const SqliteError*>(&e);
     return s != nullptr && (s->code() == SQLITE_CONSTRAINT_UNIQUE || s->code() == SQLITE_CONSTRAINT_PRIMARYKEY);

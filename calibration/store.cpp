@@ -112,6 +112,9 @@ void Store::migrate(int version) {
             if (m.version <= current || m.version > version) {
               continue;
             }
+            for (const auto& table : m.rewritten_tables) {
+              execute_script(drop_append_only_ddl(table));
+            }
             execute_script(ddl(m.ddl));
             for (const auto& table : m.append_only_tables) {
               execute_script(append_only_ddl(table));
@@ -123,6 +126,9 @@ void Store::migrate(int version) {
             }
             if (!m.ddl_after.empty()) {
               execute_script(ddl(m.ddl_after));
+            }
+            for (const auto& table : m.rewritten_tables) {
+              execute_script(append_only_ddl(table));
             }
             query(ddl("INSERT INTO schema_migrations (version, description, applied_utc) VALUES (?, ?, {now})"),
                   {SqlValue{std::int64_t{m.version}}, text(m.description)});
@@ -254,8 +260,9 @@ ImportResult Store::import_checked(const CheckedRecord& checked, const std::stri
     for (const auto& v : checked.values) {
       // The value this one supersedes: the latest of the same key and quantity so far.
       const auto previous = query(
-          "SELECT v.value, r.record_id, r.started_utc FROM calibration_values v JOIN records r ON r.id = v.record_row "
-          "WHERE v.key = ? AND v.quantity = ? AND r.id <> ? ORDER BY r.started_utc DESC, r.id DESC LIMIT 1",
+          "SELECT v.value, r.record_id, v.started_utc FROM calibration_values v JOIN records r ON r.id = v.record_row "
+          "WHERE v.key = ? AND v.quantity = ? AND v.record_row <> ? ORDER BY v.started_utc DESC, v.record_row DESC, "
+          "v.id DESC LIMIT 1",
           {text(v.key), text(v.quantity), SqlValue{record_row}});
 
       SqlValue sensor_model_id;
@@ -283,11 +290,11 @@ ImportResult Store::import_checked(const CheckedRecord& checked, const std::stri
       }
       query(
           "INSERT INTO calibration_values (record_row, kind, key, sensor_model_id, unit_id, model, airframe, "
-          "position, esc_node_id, quantity, value, unit, uncertainty, ci95_low, ci95_high) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          "position, esc_node_id, quantity, value, unit, uncertainty, ci95_low, ci95_high, started_utc) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
           {SqlValue{record_row}, text(v.kind), text(v.key), sensor_model_id, unit_id, text(v.model), text(v.airframe),
            text(v.position), maybe(v.esc_node_id), text(v.quantity), SqlValue{v.value}, text(v.unit),
-           maybe(v.uncertainty), maybe(v.ci95_low), maybe(v.ci95_high)});
+           maybe(v.uncertainty), maybe(v.ci95_low), maybe(v.ci95_high), text(p.started_utc)});
       ++result.values_stored;
       if (std::find(result.keys.begin(), result.keys.end(), v.key) == result.keys.end()) {
         result.keys.push_back(v.key);
@@ -317,7 +324,7 @@ std::vector<StoredValue> Store::values_where(const std::string& condition, const
       "r.rig_firmware, r.software_version, r.conditions, r.outcome, r.simulated, r.started_utc, r.ended_utc, "
       "r.imported_utc FROM calibration_values v JOIN records r ON r.id = v.record_row "
       "JOIN benches b ON b.id = r.bench_id JOIN rigs g ON g.id = r.rig_id WHERE " +
-          condition + " ORDER BY r.started_utc, r.id, v.id",
+          condition + " ORDER BY v.started_utc, v.record_row, v.id",
       params);
   std::vector<StoredValue> out;
   out.reserve(rows.size());
@@ -358,20 +365,21 @@ std::vector<StoredValue> Store::values_where(const std::string& condition, const
 std::vector<StoredValue> Store::all_values() { return values_where("1 = 1", {}); }
 
 std::vector<UnitSummary> Store::summaries(const std::string& condition, const std::vector<SqlValue>& params) {
-  // In the database, not here: at ten thousand records the values no longer cross the wire to be
-  // counted. "latest" is the unit's newest value (its installation); the model is the newest one
-  // any value named.
+  // In the database, each unit's answer an index range (calibration_values_by_unit): its newest
+  // value (its installation), the newest model any value named, and how many records calibrated it.
+  // At ten thousand records this reads a few entries per unit instead of every value.
+  const std::string newest = "ORDER BY l.started_utc DESC, l.record_row DESC, l.id DESC LIMIT 1";
   const auto rows = query(
-      "WITH ordered AS (SELECT v.kind, v.key, v.model, v.airframe, v.position, v.esc_node_id, v.record_row, "
-      "r.started_utc, ROW_NUMBER() OVER (PARTITION BY v.kind, v.key ORDER BY r.started_utc DESC, r.id DESC, v.id "
-      "DESC) AS latest, ROW_NUMBER() OVER (PARTITION BY v.kind, v.key, v.model = '' ORDER BY r.started_utc DESC, "
-      "r.id DESC, v.id DESC) AS model_latest FROM calibration_values v JOIN records r ON r.id = v.record_row WHERE " +
+      "SELECT k.kind, k.key, COALESCE((SELECT l.model FROM calibration_values l WHERE l.key = k.key AND l.kind = "
+      "k.kind AND l.model <> '' " +
+          newest +
+          "), ''), v.airframe, v.position, v.esc_node_id, (SELECT COUNT(DISTINCT c.record_row) FROM "
+          "calibration_values c WHERE c.key = k.key AND c.kind = k.kind), v.started_utc FROM (SELECT DISTINCT "
+          "v.kind, v.key FROM calibration_values v WHERE " +
           condition +
-          "), counts AS (SELECT kind, key, COUNT(DISTINCT record_row) AS n FROM ordered GROUP BY kind, key), "
-          "models AS (SELECT kind, key, model FROM ordered WHERE model <> '' AND model_latest = 1) "
-          "SELECT o.kind, o.key, COALESCE(m.model, ''), o.airframe, o.position, o.esc_node_id, c.n, o.started_utc "
-          "FROM ordered o JOIN counts c ON c.kind = o.kind AND c.key = o.key "
-          "LEFT JOIN models m ON m.kind = o.kind AND m.key = o.key WHERE o.latest = 1",
+          ") k JOIN calibration_values v ON v.id = (SELECT l.id FROM calibration_values l WHERE l.key = k.key AND "
+          "l.kind = k.kind " +
+          newest + ")",
       params);
   std::vector<UnitSummary> out;
   out.reserve(rows.size());
@@ -470,14 +478,18 @@ std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
     const StoredValue* latest = nullptr;
     const StoredValue* previous = nullptr;
   };
+  // Each series' two newest values, found by index (calibration_values_by_series), not by sorting
+  // every value.
   const auto rows = query(
-      "SELECT kind, key, model, quantity, value, unit, uncertainty, record_id, recency FROM (SELECT v.kind, v.key, "
-      "v.model, v.quantity, v.value, v.unit, v.uncertainty, r.record_id, ROW_NUMBER() OVER (PARTITION BY v.key, "
-      "v.quantity ORDER BY r.started_utc DESC, r.id DESC, v.id DESC) AS recency FROM calibration_values v JOIN "
-      "records r ON r.id = v.record_row) ranked WHERE recency <= 2",
+      "SELECT v.kind, v.key, v.model, v.quantity, v.value, v.unit, v.uncertainty, r.record_id, v.started_utc, "
+      "v.record_row, v.id FROM (SELECT DISTINCT key, quantity FROM calibration_values) s JOIN calibration_values v "
+      "ON v.id IN (SELECT l.id FROM calibration_values l WHERE l.key = s.key AND l.quantity = s.quantity ORDER BY "
+      "l.started_utc DESC, l.record_row DESC, l.id DESC LIMIT 2) JOIN records r ON r.id = v.record_row",
       {});
   std::vector<StoredValue> values(rows.size());
   std::map<std::pair<std::string, std::string>, Series> series;
+  using Order = std::tuple<std::string, std::int64_t, std::int64_t>;  // start, record row, value row
+  std::map<const StoredValue*, Order> order;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& row = rows[i];
     auto& v = values[i].value;
@@ -489,8 +501,16 @@ std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
     v.unit = as_text(row[5]);
     v.uncertainty = as_optional_double(row[6]);
     values[i].provenance.record_id = as_text(row[7]);
+    order[&values[i]] = Order{as_text(row[8]), as_int(row[9]), as_int(row[10])};
     auto& x = series[{v.key, v.quantity}];
-    (as_int(row[8]) == 1 ? x.latest : x.previous) = &values[i];
+    if (x.latest == nullptr) {
+      x.latest = &values[i];
+    } else if (order[x.latest] < order[&values[i]]) {
+      x.previous = x.latest;
+      x.latest = &values[i];
+    } else {
+      x.previous = &values[i];
+    }
   }
   std::vector<DriftFlag> flags;
   auto flag = [&](const StoredValue& s, const std::string& against, double reference, std::optional<double> sigmas) {

@@ -213,6 +213,8 @@ class Store {
   [[nodiscard]] virtual std::string ddl(const std::string& text) const = 0;
   /// DDL that makes a table append-only (updates and deletes fail).
   [[nodiscard]] virtual std::string append_only_ddl(const std::string& table) const = 0;
+  /// DDL that removes what append_only_ddl added (a migration rewriting the table's rows).
+  [[nodiscard]] virtual std::string drop_append_only_ddl(const std::string& table) const = 0;
   /// True when the exception came from a unique constraint.
   [[nodiscard]] virtual bool is_unique_violation(const StoreError& e) const = 0;
   /// True when the transaction failed only because of other writers (a lock not granted in time, a

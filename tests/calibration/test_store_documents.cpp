@@ -120,7 +120,8 @@ TEST_CASE("a version 1 store is migrated: its records compressed byte for byte a
   std::vector<std::string> ids;
   std::vector<std::string> texts;
   for (int i = 1; i <= 3; ++i) {
-    const std::string started = fmt::format("2026-0{}-10T09:00:00.000Z", i);
+    // Started in the opposite order to their rows: the latest value is found by start time.
+    const std::string started = fmt::format("2026-0{}-10T09:00:00.000Z", 4 - i);
     const auto record = test::with_raw_samples(test::camera_record(started, "acme-gs-640", 900.0 + i, 12000.0), 8000,
                                                static_cast<unsigned>(i));
     ids.push_back(record["record_id"].get<std::string>());
@@ -148,9 +149,19 @@ TEST_CASE("a version 1 store is migrated: its records compressed byte for byte a
   for (std::size_t i = 0; i < ids.size(); ++i) {
     CHECK(store->record_text(ids[i]) == texts[i]);
   }
-  CHECK(store->history("acme-gs-640").size() == 3);
-  CHECK(store->show("acme-gs-640").latest.at(0).value.value == 903.0);
+  const auto history = store->history("acme-gs-640");
+  REQUIRE(history.size() == 3);
+  CHECK(history.front().values.at(0).value.value == 903.0);  // started first, stored last
+  CHECK(store->show("acme-gs-640").latest.at(0).value.value == 901.0);
+  std::string unstamped;
+  REQUIRE(t.raw("SELECT COUNT(*) FROM calibration_values WHERE started_utc <> (SELECT r.started_utc FROM records r "
+                "WHERE r.id = calibration_values.record_row)",
+                &unstamped)
+              .empty());
+  CHECK(unstamped == "0");
   CHECK_THAT(t.raw("UPDATE record_documents SET encoding = 'zstd-json'"), Catch::Contains("append-only"));
+  // The values' guard, lifted while the migration stamped them, is back.
+  CHECK_THAT(t.raw("UPDATE calibration_values SET value = 1"), Catch::Contains("append-only"));
   std::string applied;
   REQUIRE(t.raw("SELECT COUNT(*) FROM schema_migrations", &applied).empty());
   CHECK(applied == std::to_string(kSchemaVersion));
