@@ -274,6 +274,15 @@ int store_guarded(const std::function<int()>& body) {
   }
 }
 
+void add_drift_options(CLI::App* sub, DbOptions& o) {
+  sub->add_option("--tolerance", o.tolerance, "Relative change that flags, as a fraction")->capture_default_str();
+  sub->add_option("--population-tolerance", o.population_tolerance,
+                  "Relative distance from the model's median that flags, as a fraction")
+      ->capture_default_str();
+  sub->add_option("--min-population", o.min_population, "Units of a model needed to compare against it")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 void register_db(CLI::App& app, Runner& run) {
@@ -301,13 +310,7 @@ void register_db(CLI::App& app, Runner& run) {
   bind(history, print_history);
 
   auto* drift = db->add_subcommand("drift", "Units whose latest value moved beyond a tolerance (exit 1 when any did)");
-  drift->add_option("--tolerance", o->tolerance, "Relative change that flags, as a fraction")->capture_default_str();
-  drift
-      ->add_option("--population-tolerance", o->population_tolerance,
-                   "Relative distance from the model's median that flags, as a fraction")
-      ->capture_default_str();
-  drift->add_option("--min-population", o->min_population, "Units of a model needed to compare against it")
-      ->capture_default_str();
+  add_drift_options(drift, *o);
   bind(drift, print_drift);
 
   auto* import_cmd = db->add_subcommand(
@@ -329,14 +332,7 @@ void register_db(CLI::App& app, Runner& run) {
       "report", "Fleet page: every unit and sensor model with latest values, history and drift, as HTML");
   report->add_option("--out", o->out, "Folder for index.html, units/ and records/")->required();
   report->add_option("--title", o->title, "Title of the fleet page")->capture_default_str();
-  report->add_option("--tolerance", o->tolerance, "Drift: relative change that flags, as a fraction")
-      ->capture_default_str();
-  report
-      ->add_option("--population-tolerance", o->population_tolerance,
-                   "Drift: relative distance from the model's median that flags, as a fraction")
-      ->capture_default_str();
-  report->add_option("--min-population", o->min_population, "Drift: units of a model needed to compare against it")
-      ->capture_default_str();
+  add_drift_options(report, *o);
   bind(report, run_report);
 }
 

@@ -9,37 +9,9 @@ timerig=$1
 src=$2
 artifacts=$3
 
-chromium_bin=$(command -v chromium || true)
-if [ -z "$chromium_bin" ]; then
-  echo "SKIP: chromium is not installed (Debian package 'chromium')"
-  exit 77
-fi
-
-rm -rf "$artifacts"
+# shellcheck source=chromium_lib.sh
+source "$src/tests/reports/chromium_lib.sh"
 mkdir -p "$artifacts/records" "$artifacts/pages"
-profiles=$(mktemp -d)
-trap 'rm -rf "$profiles"' EXIT
-
-# Runs chromium on a page: $1 page, $2 what to do (--dump-dom or --screenshot=PATH); stderr to $3.
-run_chromium() {
-  local profile
-  profile=$(mktemp -d -p "$profiles")
-  timeout 90 "$chromium_bin" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-    --disable-background-networking --disable-component-update --disable-sync --user-data-dir="$profile" \
-    --enable-logging=stderr --v=0 --window-size=1280,2000 "$2" "file://$1" 2>"$3"
-}
-
-console_messages() { grep -E ':CONSOLE[:(]' "$1" || true; }
-
-# The negative control: the same check on a page with a script error must see it.
-control="$artifacts/control.html"
-printf '<!DOCTYPE html><html><head><link rel="icon" href="data:,"></head><body><script>not_defined();</script></body></html>' >"$control"
-run_chromium "$control" --dump-dom "$artifacts/control.err" >/dev/null
-if [ -z "$(console_messages "$artifacts/control.err")" ]; then
-  echo "FAIL: the console check did not see the control page's script error"
-  exit 1
-fi
-rm -f "$control" "$artifacts/control.err"
 
 # Every procedure the binary has (through the demo, which runs them all), plus a record that uses
 # every plot kind of the contract.
@@ -73,16 +45,7 @@ for p in r.get("raw",{}).get("plots",[]): print("plot-"+re.sub(r"[^A-Za-z0-9_-]"
       failures=$((failures + 1))
     fi
   done
-  for href in $(grep -o 'href="[^"]*"' "$page" | sed 's/^href="//; s/"$//' | grep -v '^data:'); do
-    case "$href" in
-      http:* | https:* | //*) echo "FAIL: $page links the network: $href"; failures=$((failures + 1)) ;;
-      *) [ -e "$artifacts/pages/$href" ] || { echo "FAIL: $page links a missing file: $href"; failures=$((failures + 1)); } ;;
-    esac
-  done
-  if grep -qiE '<script|src="https?:|@import|@font-face' "$page"; then
-    echo "FAIL: $page is not self-contained"
-    failures=$((failures + 1))
-  fi
+  check_self_contained "$page"
   run_chromium "$page" "--screenshot=$artifacts/$stem.png" "$artifacts/$stem.shot.err" >/dev/null
   if [ ! -s "$artifacts/$stem.png" ]; then
     echo "FAIL: no screenshot of $page"

@@ -11,31 +11,10 @@ timerig=$1
 src=$2
 artifacts=$3
 
-chromium_bin=$(command -v chromium || true)
-if [ -z "$chromium_bin" ]; then
-  echo "SKIP: chromium is not installed (Debian package 'chromium')"
-  exit 77
-fi
-rm -rf "$artifacts"
+# shellcheck source=chromium_lib.sh
+source "$src/tests/reports/chromium_lib.sh"
 mkdir -p "$artifacts/runs"
-profiles=$(mktemp -d)
-trap 'rm -rf "$profiles"' EXIT
-
-run_chromium() {  # $1 page, $2 --dump-dom or --screenshot=PATH, stderr to $3
-  local profile
-  profile=$(mktemp -d -p "$profiles")
-  timeout 90 "$chromium_bin" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-    --disable-background-networking --disable-component-update --disable-sync --user-data-dir="$profile" \
-    --enable-logging=stderr --v=0 --window-size=1280,2000 "$2" "file://$1" 2>"$3"
-}
-console_messages() { grep -E ':CONSOLE[:(]' "$1" || true; }
 fail() { echo "FAIL: $*"; exit 1; }
-
-control="$artifacts/control.html"
-printf '<!DOCTYPE html><html><head><link rel="icon" href="data:,"></head><body><script>not_defined();</script></body></html>' >"$control"
-run_chromium "$control" --dump-dom "$artifacts/control.err" >/dev/null
-[ -n "$(console_messages "$artifacts/control.err")" ] || fail "the console check did not see the control page's script error"
-rm -f "$control" "$artifacts/control.err"
 
 db="sqlite://$artifacts/fleet.sqlite"
 bench="$src/fixtures/benches/mock.yaml"
@@ -61,17 +40,7 @@ check_page() {  # $1 page, $2 python check of its DOM (file in argv[1])
   messages=$(console_messages "$artifacts/$stem.err")
   [ -z "$messages" ] || { echo "FAIL: $page logged to the console: $messages"; failures=$((failures + 1)); }
   python3 -c "$2" "$artifacts/$stem.dom" || { echo "FAIL: $page: content"; failures=$((failures + 1)); }
-  local dir href
-  dir=$(dirname "$page")
-  for href in $(grep -o 'href="[^"]*"' "$page" | sed 's/^href="//; s/"$//' | grep -v '^data:'); do
-    case "$href" in
-      http:* | https:* | //*) echo "FAIL: $page links the network: $href"; failures=$((failures + 1)) ;;
-      *) [ -e "$dir/$href" ] || { echo "FAIL: $page links a missing file: $href"; failures=$((failures + 1)); } ;;
-    esac
-  done
-  if grep -qiE '<script|src="https?:|@import|@font-face' "$page"; then
-    echo "FAIL: $page is not self-contained"; failures=$((failures + 1))
-  fi
+  check_self_contained "$page"
   if [ "$stem" = index ] || [ "$stem" = MOT-A1004 ]; then  # screenshots of the fleet and the flagged unit
     run_chromium "$page" "--screenshot=$artifacts/$stem.png" "$artifacts/$stem.shot.err" >/dev/null
     [ -s "$artifacts/$stem.png" ] || { echo "FAIL: no screenshot of $page"; failures=$((failures + 1)); }
