@@ -50,3 +50,22 @@ target_link_libraries(bench_store_import PRIVATE timerig_calibration SQLite::SQL
 add_custom_target(run_bench_store_import COMMAND bench_store_import DEPENDS bench_store_import)
 add_dependencies(bench run_bench_store_import)
 
+# Many writers on one PostgreSQL (records/s for 1, 2, 4, 8 writers vs one), and the store's size per
+# commissioning record and query times at 10,000 records on SQLite and PostgreSQL: benchmarks, on a
+# throw-away loopback server of their own (with_postgres.sh), never part of the test run.
+set(_bench_pg_state ${CMAKE_CURRENT_BINARY_DIR}/bench-postgres)
+add_executable(bench_store_writers ${CMAKE_SOURCE_DIR}/tests/benchmarks/bench_store_writers.cpp)
+target_link_libraries(bench_store_writers PRIVATE timerig_calibration timerig_core PostgreSQL::PostgreSQL)
+add_custom_target(run_bench_store_writers
+                  COMMAND bash ${CMAKE_SOURCE_DIR}/tests/benchmarks/with_postgres.sh ${CMAKE_SOURCE_DIR}
+                          ${_bench_pg_state}-writers $<TARGET_FILE:bench_store_writers>
+                  DEPENDS bench_store_writers)
+add_dependencies(bench run_bench_store_writers)
+add_executable(bench_store_scale ${CMAKE_SOURCE_DIR}/tests/benchmarks/bench_store_scale.cpp)
+target_link_libraries(bench_store_scale PRIVATE timerig_calibration timerig_core SQLite::SQLite3 PostgreSQL::PostgreSQL)
+add_custom_target(run_bench_store_scale
+                  COMMAND bash ${CMAKE_SOURCE_DIR}/tests/benchmarks/with_postgres.sh ${CMAKE_SOURCE_DIR}
+                          ${_bench_pg_state}-scale $<TARGET_FILE:bench_store_scale> $<TARGET_FILE:timerig>
+                          ${CMAKE_SOURCE_DIR}
+                  DEPENDS bench_store_scale timerig)
+add_dependencies(bench run_bench_store_scale)
