@@ -18,6 +18,12 @@ constexpr std::size_t kMinScoredFit = 4;
 constexpr std::size_t kLostTrackFactor = 3;
 // Fewest points of a shorter window whose disagreement counts as evidence of lag.
 constexpr std::size_t kMinLagWitness = 16;
+// A frequency that walks at random makes a line fit lag, in offset at its newest point and in rate.
+// For least squares over a random walk of frequency (by simulation): the offset lag's variance is
+// 1.6 times that of the fit's disagreement with the fit over the newer half of its window, and
+// the rate lag's variance 39 times the offset lag's over the window's span squared.
+constexpr double kOffsetLagPerDisagreement = 1.6;
+constexpr double kRateLagPerOffsetLag = 39.2;
 
 double square(double v) { return v * v; }
 
@@ -41,6 +47,9 @@ void RobustEstimator::reset() {
   }
   chosen_ = windows_.size() - 1;
   lag_variance_ = 0;
+  bias_variance_ = 0;
+  bias_mean_sq_ = 0;
+  bias_weight_ = 0;
   latched_ = false;
   warm_prior_ = false;
   slope_prior_mean_ = 0;
@@ -228,6 +237,7 @@ void RobustEstimator::refit() {
     while (next_window < windows_.size() && acc.count() == windows_[next_window].size) {
       windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
       windows_[next_window].valid = true;
+      windows_[next_window].span_s = -pt.x;
       ++next_window;
     }
     if (next_window == windows_.size()) {
@@ -237,6 +247,7 @@ void RobustEstimator::refit() {
   for (; next_window < windows_.size(); ++next_window) {
     windows_[next_window].fit = acc.solve(slope_prior_mean_, slope_prior_var_);
     windows_[next_window].valid = acc.count() > 0;
+    windows_[next_window].span_s = acc.count() > 0 ? -points_[acc.count() - 1].x : 0.0;
   }
   if (warm_prior_ && !warm_prior_holds(acc)) {
     warm_prior_ = false;
@@ -258,6 +269,8 @@ void RobustEstimator::refit() {
     w.fit.scale = chi_square_scale(chi2, w.fit.n);
   }
 
+  track_lag();
+
   // Publish the longest window that agrees with every shorter one (the shortest always qualifies).
   chosen_ = 0;
   for (std::size_t i = 1; i < windows_.size(); ++i) {
@@ -266,6 +279,69 @@ void RobustEstimator::refit() {
     }
   }
   lag_variance_ = lag_variance(chosen_);
+  track_delay_bias();
+}
+
+void RobustEstimator::track_delay_bias() {
+  // A sample's error is within half its excess delay, but not necessarily centred: when the
+  // queueing falls on one direction (a host that deschedules the reply's reader), the slower
+  // samples all lean one way and no amount of averaging removes it. The faster half of the window
+  // leans less: its fit's disagreement with the whole window's, beyond their noise, is that bias.
+  const Window& w = windows_[chosen_];
+  bias_variance_ = 0;
+  if (!w.valid || w.fit.n < 2 * kMinLagWitness) {
+    return;
+  }
+  scratch_weights_.clear();
+  for (std::size_t i = 0; i < w.fit.n; ++i) {
+    scratch_weights_.push_back(points_[i].w);
+  }
+  const auto mid = scratch_weights_.begin() + static_cast<std::ptrdiff_t>(scratch_weights_.size() / 2);
+  std::nth_element(scratch_weights_.begin(), mid, scratch_weights_.end());
+  const double median_weight = *mid;
+  WeightedLineAccumulator fast;
+  for (std::size_t i = 0; i < w.fit.n; ++i) {
+    if (points_[i].w >= median_weight) {
+      fast.add(points_[i].x, points_[i].y, points_[i].w);
+    }
+  }
+  if (fast.count() >= w.fit.n) {
+    return;  // all alike: nothing to compare
+  }
+  LineFit f = fast.solve(slope_prior_mean_, slope_prior_var_);
+  f.scale = w.fit.scale;
+  const double diff = f.at(0) - w.fit.at(0);
+  const double diff_var = std::max(f.variance_at(0) - w.fit.variance_at(0), 0.0);
+  const double keep = 1.0 - 1.0 / static_cast<double>(w.size);
+  bias_mean_sq_ = keep * bias_mean_sq_ + (diff * diff - diff_var);
+  bias_weight_ = keep * bias_weight_ + 1.0;
+  bias_variance_ = std::max({0.0, diff * diff - 4.0 * diff_var, bias_mean_sq_ / bias_weight_});
+}
+
+void RobustEstimator::track_lag() {
+  // A wandering frequency makes a long window lag by an amount that comes and goes; averaged over
+  // the window's own length, the squared disagreement with a shorter window, less what their noise
+  // explains, estimates the lag's variance.
+  for (std::size_t i = 1; i < windows_.size(); ++i) {
+    Window& longer = windows_[i];
+    // The witness is the longest shorter window with fewer points (until the samples fill them,
+    // longer windows hold the same points as a shorter one, and the same fit).
+    std::size_t j = i;
+    while (j > 0 && windows_[j - 1].valid && windows_[j - 1].fit.n >= longer.fit.n) {
+      --j;
+    }
+    if (!longer.valid || j == 0 || !windows_[j - 1].valid || windows_[j - 1].fit.n < kMinLagWitness) {
+      continue;
+    }
+    const Window& shorter = windows_[j - 1];
+    const double diff = shorter.fit.at(0) - longer.fit.at(0);
+    const double diff_var = std::max(shorter.fit.variance_at(0) - longer.fit.variance_at(0), 0.0);
+    // Weighted running sums over about the window's own length, normalised by their weight so
+    // that a young estimator's mean is not pulled towards zero.
+    const double keep = 1.0 - 1.0 / static_cast<double>(longer.size);
+    longer.lag_mean_sq = keep * longer.lag_mean_sq + (diff * diff - diff_var);
+    longer.lag_weight = keep * longer.lag_weight + 1.0;
+  }
 }
 
 double RobustEstimator::lag_variance(std::size_t index) const {
@@ -286,7 +362,8 @@ double RobustEstimator::lag_variance(std::size_t index) const {
     // Beyond two sigmas of the difference: below that the short windows' own noise dominates.
     lag = std::max(lag, diff * diff - 4.0 * diff_var);
   }
-  return lag;
+  return longer.lag_weight > 0 ? std::max(lag, kOffsetLagPerDisagreement * longer.lag_mean_sq / longer.lag_weight)
+                               : lag;
 }
 
 bool RobustEstimator::warm_prior_holds(const WeightedLineAccumulator& all) const {
@@ -328,9 +405,20 @@ SyncEstimate RobustEstimator::estimate(HostTime at) const {
   }
   const Prediction p = predict(w, at.ns());
   const double h = honesty(w);
-  const double variance = p.variance * h + lag_variance_ + square(static_cast<double>(config_.asymmetry_sigma.count()));
+  const double variance =
+      p.variance * h + lag_variance_ + bias_variance_ + square(static_cast<double>(config_.asymmetry_sigma.count()));
   e.uncertainty = Duration{static_cast<std::int64_t>(std::llround(std::sqrt(variance)))};
-  const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h) * 1e-9;
+  double rate_lag = w.span_s > 0 ? kRateLagPerOffsetLag * lag_variance_ / (w.span_s * w.span_s) : 0.0;
+  // And the rate's own disagreement with shorter windows', beyond two sigmas of it.
+  for (std::size_t j = 0; j < chosen_; ++j) {
+    const Window& shorter = windows_[j];
+    if (shorter.valid && shorter.fit.n < w.fit.n && shorter.fit.n >= kMinLagWitness) {
+      const double diff = shorter.fit.b - w.fit.b;
+      const double diff_var = std::max(shorter.fit.scale * shorter.fit.var_b - w.fit.scale * w.fit.var_b, 0.0);
+      rate_lag = std::max(rate_lag, diff * diff - 4.0 * diff_var);
+    }
+  }
+  const double rate_sigma = std::sqrt(w.fit.scale * w.fit.var_b * h + rate_lag) * 1e-9;
   e.model = model_at(at, p.offset_ns, w.fit.b * 1e-9, e.uncertainty, rate_sigma);
   e.samples_used = w.fit.n;
   e.converged = converged_at(e.uncertainty);

@@ -19,7 +19,7 @@ __attribute__((section(".noinit"))) BootRecord g_boot_record;
 
 }  // namespace
 
-Stm32f4Hal::Stm32f4Hal() {
+Stm32f4Hal::Stm32f4Hal(rig::protocol::ClockSource clock_source) : clock_source_(clock_source) {
   if (g_boot_record.magic != kBootMagic) {
     g_boot_record.magic = kBootMagic;
     g_boot_record.count = 0;
