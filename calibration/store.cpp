@@ -478,39 +478,33 @@ std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
     const StoredValue* latest = nullptr;
     const StoredValue* previous = nullptr;
   };
-  // Each series' two newest values, found by index (calibration_values_by_series), not by sorting
-  // every value.
-  const auto rows = query(
-      "SELECT v.kind, v.key, v.model, v.quantity, v.value, v.unit, v.uncertainty, r.record_id, v.started_utc, "
-      "v.record_row, v.id FROM (SELECT DISTINCT key, quantity FROM calibration_values) s JOIN calibration_values v "
-      "ON v.id IN (SELECT l.id FROM calibration_values l WHERE l.key = s.key AND l.quantity = s.quantity ORDER BY "
-      "l.started_utc DESC, l.record_row DESC, l.id DESC LIMIT 2) JOIN records r ON r.id = v.record_row",
-      {});
+  // Each series' newest and second newest value, each an index lookup (calibration_values_by_series)
+  // per series: an equality with a scalar subquery, which both SQLite and PostgreSQL resolve per
+  // series (an IN over a LIMIT 2 subquery PostgreSQL re-evaluates for every value row instead).
+  const auto newest = [](int offset) {
+    return fmt::format(
+        "SELECT {0}, v.kind, v.key, v.model, v.quantity, v.value, v.unit, v.uncertainty, r.record_id FROM (SELECT "
+        "DISTINCT key, quantity FROM calibration_values) s JOIN calibration_values v ON v.id = (SELECT l.id FROM "
+        "calibration_values l WHERE l.key = s.key AND l.quantity = s.quantity ORDER BY l.started_utc DESC, "
+        "l.record_row DESC, l.id DESC LIMIT 1 OFFSET {0}) JOIN records r ON r.id = v.record_row",
+        offset);
+  };
+  const auto rows = query(newest(0) + " UNION ALL " + newest(1), {});
   std::vector<StoredValue> values(rows.size());
   std::map<std::pair<std::string, std::string>, Series> series;
-  using Order = std::tuple<std::string, std::int64_t, std::int64_t>;  // start, record row, value row
-  std::map<const StoredValue*, Order> order;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& row = rows[i];
     auto& v = values[i].value;
-    v.kind = as_text(row[0]);
-    v.key = as_text(row[1]);
-    v.model = as_text(row[2]);
-    v.quantity = as_text(row[3]);
-    v.value = as_double(row[4]);
-    v.unit = as_text(row[5]);
-    v.uncertainty = as_optional_double(row[6]);
-    values[i].provenance.record_id = as_text(row[7]);
-    order[&values[i]] = Order{as_text(row[8]), as_int(row[9]), as_int(row[10])};
+    v.kind = as_text(row[1]);
+    v.key = as_text(row[2]);
+    v.model = as_text(row[3]);
+    v.quantity = as_text(row[4]);
+    v.value = as_double(row[5]);
+    v.unit = as_text(row[6]);
+    v.uncertainty = as_optional_double(row[7]);
+    values[i].provenance.record_id = as_text(row[8]);
     auto& x = series[{v.key, v.quantity}];
-    if (x.latest == nullptr) {
-      x.latest = &values[i];
-    } else if (order[x.latest] < order[&values[i]]) {
-      x.previous = x.latest;
-      x.latest = &values[i];
-    } else {
-      x.previous = &values[i];
-    }
+    (as_int(row[0]) == 0 ? x.latest : x.previous) = &values[i];
   }
   std::vector<DriftFlag> flags;
   auto flag = [&](const StoredValue& s, const std::string& against, double reference, std::optional<double> sigmas) {
