@@ -67,7 +67,8 @@ inline int wait_child(pid_t pid) {
 }  // namespace detail
 
 /// Forks one writer per entry of `records` (and the reader when `with_reader`), opens the store in
-/// each, starts them all at once and waits for them. A writer exits 1 on any error (printed).
+/// each, starts them all at once and waits for them. A writer or the reader exits 1 on any error
+/// (printed).
 inline WritersRun run_writers(const std::string& url, const std::vector<std::vector<nlohmann::json>>& records,
                               bool with_reader) {
   int go[2];
@@ -103,29 +104,32 @@ inline WritersRun run_writers(const std::string& url, const std::vector<std::vec
     reader = ::fork();
     if (reader == 0) {
       ::close(done[1]);
+      ::close(go[1]);
       int code = 0;
-      std::size_t rounds = 0;
       try {
         auto store = calibration::open_store(url);
         ::fcntl(done[0], F_SETFL, O_NONBLOCK);
         char byte = 0;
-        // Until every holder of the pipe's write end is gone: all writers exited.
-        while (::read(done[0], &byte, 1) != 0) {
+        // Started with the writers, so that its first round already runs beside them; then until
+        // every holder of the done pipe's write end is gone: all writers exited.
+        if (::read(go[0], &byte, 1) != 1) {
+          std::_Exit(3);
+        }
+        do {
           (void)store->drift({});
           (void)store->units();
-          ++rounds;
-        }
+        } while (::read(done[0], &byte, 1) != 0);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "reader: %s\n", e.what());
         code = 1;
       }
-      std::_Exit(code == 0 && rounds > 0 ? 0 : 2);
+      std::_Exit(code);
     }
   }
   ::close(go[0]);
   ::close(done[0]);
   const auto start = std::chrono::steady_clock::now();
-  const std::string signal(records.size(), 'g');
+  const std::string signal(records.size() + (with_reader ? 1 : 0), 'g');
   if (::write(go[1], signal.data(), signal.size()) != static_cast<ssize_t>(signal.size())) {
     throw std::runtime_error("start signal failed");
   }

@@ -139,7 +139,9 @@ TEST_CASE("a deadlock with another session is retried inside the store and never
   CHECK(other.run("INSERT INTO benches (name) VALUES ('mock-bench')").empty());  // waits until the store gave up
   CHECK(other.run("COMMIT").empty());
   const ImportResult result = import.get();
-  CHECK(result.attempts == 2);
+  // At least the one retry; on a loaded host the retry can beat the other session to the bench row
+  // and deadlock once more before it goes through.
+  CHECK(result.attempts >= 2);
   CHECK(store->record_count() == 1);
   CHECK(store->value_count() == 8);
 }
