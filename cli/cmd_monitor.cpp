@@ -15,6 +15,7 @@
 #include "procedures/conditions/mock_pipeline.hpp"
 #include "procedures/live_adapters/camera_latency_feed.hpp"
 #include "procedures/live_adapters/rig_sync_probe.hpp"
+#include "procedures/monitor/clock_sync_metrics.hpp"
 #include "procedures/monitor/health_monitor.hpp"
 #include "procedures/monitor/metrics_endpoint.hpp"
 #include "rig/host/rig_device.hpp"
@@ -115,8 +116,12 @@ void register_monitor(CLI::App& app, Runner& run) {
                          "always has its mock pipeline)");
         }
         std::optional<monitor::MetricsEndpoint> metrics;
+        std::optional<monitor::ClockSyncMetricsSource> sync_metrics;
         if (!options->metrics.empty()) {
           metrics.emplace(options->metrics, bench.name(), rig ? rig->client().identity().serial : "");
+          if (rig) {
+            sync_metrics.emplace(*rig);
+          }
           if (pipeline && bench.has("camera")) {  // the simulated bench's pipeline carries its camera's frames
             metrics->collector().set_camera("pipeline", bench.device("camera").node.string_or("model", "mock"));
           }
@@ -157,8 +162,8 @@ void register_monitor(CLI::App& app, Runner& run) {
             if (camera) {
               c.set_dropped_frames("camera", camera->counters().failed);
             }
-            if (rig) {
-              c.set_sync(monitor::clock_sync_metrics(rig->sync(), t));
+            if (sync_metrics) {
+              c.set_sync(sync_metrics->at(t));
             }
             metrics->publish_and_pace(t - start);
           }

@@ -6,8 +6,6 @@
 
 #include <fmt/format.h>
 
-#include "rig/host/rig_sync.hpp"
-
 namespace timerig::monitor {
 
 namespace {
@@ -159,20 +157,6 @@ std::string to_prometheus_text(const MonitorMetrics& m) {
     f->write(out);
   }
   return out;
-}
-
-ClockSyncMetrics clock_sync_metrics(const rig::host::RigSync& sync, HostTime now) {
-  const auto estimate = sync.estimate(now);
-  ClockSyncMetrics m;
-  if (!estimate.empty) {
-    m.offset_s = to_seconds(estimate.model.offset_at(now));
-    m.uncertainty_s = to_seconds(estimate.uncertainty);
-  }
-  m.converged = estimate.converged;
-  m.exchanges_total = sync.accepted() + sync.rejected();
-  m.rejected_total = sync.rejected();
-  m.resets_total = sync.resets();
-  return m;
 }
 
 AdapterMetrics& MetricsCollector::adapter(const std::string& name) {

@@ -13,7 +13,7 @@
 //   timerig_watchdog_alarms_total{alarm}      counter: seconds in which it alarmed
 //   timerig_clock_offset_seconds              gauge: rig clock - host clock, now
 //   timerig_clock_offset_uncertainty_seconds  gauge: its one sigma
-//   timerig_clock_offset_error_bound_seconds  gauge, where the sync publishes a hard bound
+//   timerig_clock_offset_error_bound_seconds  gauge: a bound on the offset's error whatever the path asymmetry
 //   timerig_clock_sync_converged              gauge 0/1
 //   timerig_clock_sync_exchanges_total, timerig_clock_sync_rejected_exchanges_total, timerig_clock_sync_resets_total
 //   timerig_clock_sync_residual_seconds       gauge: the last checked exchange minus the prediction
@@ -26,10 +26,6 @@
 #include <vector>
 
 #include "procedures/monitor/health_monitor.hpp"
-
-namespace timerig::rig::host {
-class RigSync;
-}
 
 namespace timerig::monitor {
 
@@ -75,10 +71,6 @@ struct MonitorMetrics {
 /// The exposition text: HELP and TYPE once per metric family, label values escaped.
 std::string to_prometheus_text(const MonitorMetrics& metrics);
 
-/// The rig's clock sync at host time `now`: the estimate's offset, uncertainty and convergence and
-/// the exchange counters.
-ClockSyncMetrics clock_sync_metrics(const rig::host::RigSync& sync, HostTime now);
-
 /// Accumulates the monitor's ticks into MonitorMetrics: the adapters' windows, staleness and
 /// alarms as the health monitor saw them, alarm counts since the start.
 class MetricsCollector {
@@ -93,7 +85,7 @@ class MetricsCollector {
   /// One second of the monitor: `health` is tick()'s answer.
   void update(const HealthMonitor& monitor, const std::vector<AdapterHealth>& health);
   void set_dropped_frames(const std::string& adapter, std::uint64_t total);
-  /// The rig's clock sync now (clock_sync_metrics); its residual is the last one update() saw.
+  /// The rig's clock sync now (ClockSyncMetricsSource); its residual is the last one update() saw.
   void set_sync(ClockSyncMetrics sync);
 
   [[nodiscard]] const MonitorMetrics& metrics() const { return metrics_; }

@@ -22,6 +22,7 @@ free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1
 fetch() { python3 -c 'import sys, urllib.request; sys.stdout.write(urllib.request.urlopen(sys.argv[1], timeout=5).read().decode())' "$1"; }
 
 mport=$(free_port)
+started=$(date +%s.%N)
 "$timerig" monitor --bench "$src/fixtures/benches/mock.yaml" --duration 20s --metrics "127.0.0.1:$mport" \
   >"$work/monitor.txt" 2>&1 &
 monitor=$!
@@ -53,6 +54,7 @@ need = {
     "timerig_frame_age_seconds_count": [], "timerig_frames_dropped_total": [],
     "timerig_adapter_staleness_seconds": ['adapter="rig-sync"'], "timerig_watchdog_alarm": ['alarm="stale"'],
     "timerig_clock_offset_seconds": [], "timerig_clock_offset_uncertainty_seconds": [],
+    "timerig_clock_offset_error_bound_seconds": [],
     "timerig_clock_sync_converged": [], "timerig_clock_sync_exchanges_total": [],
     "timerig_clock_sync_rejected_exchanges_total": [],
 }
@@ -64,6 +66,9 @@ for name, parts in need.items():
         assert any(p in l for l in lines), (name, p)
 offset = [float(l.split()[-1]) for l in text.splitlines() if l.startswith("timerig_clock_offset_seconds{")][0]
 assert 12.0 < offset < 12.6, offset  # the sim rig runs 12.5 s ahead, drifting 23 ppm
+value = lambda name: [float(l.split()[-1]) for l in text.splitlines() if l.startswith(name + "{")][0]
+sigma, bound = value("timerig_clock_offset_uncertainty_seconds"), value("timerig_clock_offset_error_bound_seconds")
+assert 0 < sigma < 1e-3 and 0 < bound < 0.05, (sigma, bound)
 PY
 
 # Prometheus's view: the series through its query API, the counter growing between scrapes.
@@ -96,4 +101,7 @@ python3 -c 'import sys; sys.exit(0 if float(sys.argv[2]) > float(sys.argv[1]) el
 wait $monitor
 code=$?
 [ $code -eq 0 ] || fail "monitor exited $code: $(tail -5 "$work/monitor.txt")"
+# Its 20 simulated seconds took 20 s of wall clock (unpaced, the simulated bench is done in well under 1 s).
+python3 -c 'import sys, time; sys.exit(0 if time.time() - float(sys.argv[1]) >= 19.5 else 1)' "$started" ||
+  fail "the monitor did not keep to wall-clock time: 20 s of monitoring ended early"
 echo "cli monitor prometheus ok (exchanges $first -> $later)"
