@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -199,6 +200,7 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "usage: bench_store_scale TIMERIG SOURCE_DIR\n");
     return 2;
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each line as it is measured, also when the run is cut short
   const std::string timerig = argv[1];
   const std::string src = argv[2];
   const fs::path dir = fs::temp_directory_path() / fmt::format("timerig-bench-scale-{}", ::getpid());

@@ -4,6 +4,7 @@
 
 #include <libpq-fe.h>
 
+#include <cstdio>
 #include <cstdlib>
 
 #include <fmt/format.h>
@@ -21,6 +22,7 @@ constexpr std::size_t kRawSamples = 11000;
 }  // namespace
 
 int main() {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each line as it is measured
   const char* admin = std::getenv("TIMERIG_BENCH_PG_URL");
   if (admin == nullptr) {
     fmt::print("bench_store_writers: skipped, no PostgreSQL server (TIMERIG_BENCH_PG_URL unset)\n");
