@@ -11,10 +11,9 @@
 #include "core/errors.hpp"
 #include "core/sim/wiring.hpp"
 #include "drivers/gpio/gpiod_edge_source.hpp"
-#include "drivers/pps/mock_gps.hpp"
-#include "drivers/pps/rfc2783_source.hpp"
-#include "drivers/pps/sim_edge_observers.hpp"
-#include "procedures/pps/min_rtt_regression.hpp"
+#include "drivers/edges/mock/mock_gps.hpp"
+#include "drivers/edges/rfc2783/rfc2783_source.hpp"
+#include "drivers/edges/mock/sim_edge_source.hpp"
 #include "procedures/pps/sync_truth_check.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"
@@ -57,14 +56,6 @@ std::vector<Edge> rising(const std::vector<Edge>& edges) {
   return out;
 }
 
-/// The estimator the truth check judges: a project estimator by name, or this module's min-RTT one.
-std::unique_ptr<rig::ClockSyncEstimator> make_estimator(const std::string& name) {
-  if (name == "min-rtt") {
-    return std::make_unique<MinRttRegression>();
-  }
-  return rig::make_clock_sync_estimator(name);
-}
-
 /// The PPS as the host sees it: the bench's `pps:` source, open and (on real devices) pumped by
 /// the runtime. On a simulated bench, the mock GPS drives the wire and a mock host input stamps it.
 struct HostObserver {
@@ -96,10 +87,10 @@ HostObserver open_host_observer(Session& session) {
     auto& world = *session.world();
     const auto params = drivers::MockGpsParams::parse(node);
     h.gps = std::make_unique<drivers::MockGps>(world, params);
-    h.source = std::make_shared<drivers::SimHostEdgeSource>(
+    h.source = std::make_shared<drivers::SimEdgeSource>(
         world, sim::kGpsPpsLine, "host-pps (mock)",
-        drivers::SimHostStamping{Duration{std::llround(params.host_latency_ns)},
-                                 Duration{std::llround(params.host_jitter_ns)}});
+        drivers::SimStamping{.latency = Duration{std::llround(params.host_latency_ns)},
+                             .jitter = Duration{std::llround(params.host_jitter_ns)}});
     h.name = h.source->name();
   } else if (section.driver == "rfc2783") {
     node.expect_keys(
@@ -154,7 +145,7 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
   std::unique_ptr<rig::host::RigCapturedEdgeSource> capture;
   rig::SyncErrorBound error_bound;
   if (rig_channel >= 0 && bench.has("rig")) {
-    rig = rig::host::open_rig(bench, runtime, make_estimator(options.estimator));
+    rig = rig::host::open_rig(bench, runtime, rig::make_clock_sync_estimator(options.estimator));
     error_bound.set_timer_hz(rig->client().identity().timer_hz);
     rig->sync().observe([&error_bound](const rig::SyncExchange& x, bool /*used*/) { error_bound.add(x); });
     rig->client().on_reset([&error_bound](const rig::host::RigIdentity&) { error_bound.clear(); });
