@@ -10,9 +10,11 @@
 
 #include "calibration/exports.hpp"
 #include "calibration/import_folder.hpp"
+#include "calibration/sdf_patch.hpp"
 #include "calibration/store.hpp"
 #include "cli/cli_common.hpp"
 #include "cli/commands.hpp"
+#include "reports/fleet_page.hpp"
 
 namespace timerig::cli {
 
@@ -31,6 +33,9 @@ struct DbOptions {
   std::string format = "json";
   std::string airframe;
   std::string out;
+  std::string model;
+  bool allow_partial = false;
+  std::string title = "timerig fleet";
 };
 
 std::unique_ptr<Store> open(const DbOptions& o) { return open_store(o.url.empty() ? default_store_url() : o.url); }
@@ -190,6 +195,16 @@ int run_import(const DbOptions& o) {
   return 0;
 }
 
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw BadInput(fmt::format("{}: cannot read the model file", path));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 void write_text(const std::string& path, const std::string& text) {
   if (path.empty() || path == "-") {
     fmt::print("{}", text);
@@ -206,6 +221,9 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 int run_export(const DbOptions& o) {
+  if (!o.model.empty() && o.format != "gazebo-classic" && o.format != "gz-sim") {
+    throw BadInput(fmt::format("export --model: only with --format gazebo-classic or gz-sim, not {}", o.format));
+  }
   auto store = open(o);
   const auto values = store->all_values();
   std::string text;
@@ -217,7 +235,16 @@ int run_export(const DbOptions& o) {
     if (o.airframe.empty()) {
       throw BadInput(fmt::format("export --format {}: --airframe NAME is required", o.format));
     }
-    text = export_sdf(values, o.airframe, o.format == "gz-sim" ? SdfFlavor::gz_sim : SdfFlavor::gazebo_classic);
+    const SdfFlavor flavor = o.format == "gz-sim" ? SdfFlavor::gz_sim : SdfFlavor::gazebo_classic;
+    if (o.model.empty()) {
+      text = export_sdf(values, o.airframe, flavor);
+    } else {
+      const auto patch = patch_sdf_model(read_text(o.model), o.model, values, o.airframe, flavor, o.allow_partial);
+      for (const auto& change : patch.changes) {
+        fmt::print(stderr, "{}: {}\n", o.model, change);
+      }
+      text = patch.text;
+    }
   } else if (o.format == "kalibr") {
     text = export_kalibr(values);
   } else {
@@ -225,6 +252,15 @@ int run_export(const DbOptions& o) {
         fmt::format("export --format: got \"{}\", expected json, csv, gazebo-classic, gz-sim or kalibr", o.format));
   }
   write_text(o.out, text);
+  return 0;
+}
+
+int run_report(const DbOptions& o) {
+  auto store = open(o);
+  const auto files =
+      reports::write_fleet_report(*store, o.out, o.title, {o.tolerance, o.population_tolerance, o.min_population});
+  fmt::print("fleet: {} ({} unit page(s), {} record report(s))\n", files.index, files.unit_pages.size(),
+             files.record_pages.size());
   return 0;
 }
 
@@ -236,6 +272,15 @@ int store_guarded(const std::function<int()>& body) {
     fmt::print(stderr, "error: {}\n", e.what());
     return exit_code::device_failure;
   }
+}
+
+void add_drift_options(CLI::App* sub, DbOptions& o) {
+  sub->add_option("--tolerance", o.tolerance, "Relative change that flags, as a fraction")->capture_default_str();
+  sub->add_option("--population-tolerance", o.population_tolerance,
+                  "Relative distance from the model's median that flags, as a fraction")
+      ->capture_default_str();
+  sub->add_option("--min-population", o.min_population, "Units of a model needed to compare against it")
+      ->capture_default_str();
 }
 
 }  // namespace
@@ -265,13 +310,7 @@ void register_db(CLI::App& app, Runner& run) {
   bind(history, print_history);
 
   auto* drift = db->add_subcommand("drift", "Units whose latest value moved beyond a tolerance (exit 1 when any did)");
-  drift->add_option("--tolerance", o->tolerance, "Relative change that flags, as a fraction")->capture_default_str();
-  drift
-      ->add_option("--population-tolerance", o->population_tolerance,
-                   "Relative distance from the model's median that flags, as a fraction")
-      ->capture_default_str();
-  drift->add_option("--min-population", o->min_population, "Units of a model needed to compare against it")
-      ->capture_default_str();
+  add_drift_options(drift, *o);
   bind(drift, print_drift);
 
   auto* import_cmd = db->add_subcommand(
@@ -283,7 +322,18 @@ void register_db(CLI::App& app, Runner& run) {
   exp->add_option("--format", o->format, "json, csv, gazebo-classic, gz-sim or kalibr")->capture_default_str();
   exp->add_option("--airframe", o->airframe, "Airframe whose motor models to export (gazebo-classic, gz-sim)");
   exp->add_option("--out", o->out, "Output file (default: stdout)");
+  exp->add_option("--model", o->model,
+                  "gazebo-classic, gz-sim: an SDF model whose motor plugins to patch in place (written to --out)");
+  exp->add_flag("--allow-partial", o->allow_partial,
+                "--model: write the model even when a motor has no commissioned unit or a unit no motor");
   bind(exp, run_export);
+
+  auto* report = db->add_subcommand(
+      "report", "Fleet page: every unit and sensor model with latest values, history and drift, as HTML");
+  report->add_option("--out", o->out, "Folder for index.html, units/ and records/")->required();
+  report->add_option("--title", o->title, "Title of the fleet page")->capture_default_str();
+  add_drift_options(report, *o);
+  bind(report, run_report);
 }
 
 }  // namespace timerig::cli

@@ -12,6 +12,9 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 find_package(SQLite3 REQUIRED)
 find_package(PostgreSQL REQUIRED)
 find_package(Catch2 2.13 REQUIRED)
+find_package(tinyxml2 REQUIRED)
+# libsdformat12 only checks what the SDF export writes (tests): optional for building timerig.
+find_package(sdformat12 QUIET)
 
 pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod<2)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
@@ -19,6 +22,8 @@ pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # yaml-cpp 0.7's config names its target without a namespace.
 if(TARGET yaml-cpp AND NOT TARGET yaml-cpp::yaml-cpp)

@@ -4,7 +4,12 @@ add_library(timerig_monitor STATIC health_monitor.cpp)
 target_link_libraries(timerig_monitor PUBLIC timerig_conditions)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_monitor)
 
+# The same health as Prometheus metrics, served over HTTP while the monitor runs.
+add_library(timerig_monitor_metrics STATIC metrics_exporter.cpp metrics_server.cpp clock_sync_metrics.cpp)
+target_link_libraries(timerig_monitor_metrics PUBLIC timerig_monitor timerig_rig_host PRIVATE PkgConfig::HTTPLIB)
+set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_monitor_metrics)
+
 add_library(timerig_monitor_procedure STATIC monitor_procedure.cpp)
-target_link_libraries(timerig_monitor_procedure PUBLIC timerig_monitor timerig_live_adapters timerig_rig_host
-                                                       timerig_rig_sync)
+target_link_libraries(timerig_monitor_procedure PUBLIC timerig_monitor timerig_monitor_metrics timerig_live_adapters
+                                                       timerig_rig_host timerig_rig_sync)
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_monitor_procedure)

@@ -9,6 +9,8 @@
 #include "procedures/conditions/mock_pipeline.hpp"
 #include "procedures/live_adapters/camera_latency_feed.hpp"
 #include "procedures/live_adapters/rig_sync_probe.hpp"
+#include "procedures/monitor/clock_sync_metrics.hpp"
+#include "procedures/monitor/metrics_endpoint.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/sync/make_estimator.hpp"
 #include "rig/sync/sync_schedule.hpp"
@@ -82,6 +84,21 @@ Result run(Session& session, const Options& options) {
                    ": nothing to monitor: a real bench needs a camera: or rig: section (a simulated one "
                    "always has its mock pipeline)");
   }
+  std::optional<hm::MetricsEndpoint> metrics;
+  std::optional<hm::ClockSyncMetricsSource> sync_metrics;
+  if (!options.metrics.empty()) {
+    metrics.emplace(options.metrics, bench.name(), rig ? rig->client().identity().serial : "");
+    if (rig) {
+      sync_metrics.emplace(*rig);
+    }
+    if (pipeline && bench.has("camera")) {  // the simulated bench's pipeline carries its camera's frames
+      metrics->collector().set_camera("pipeline", bench.device("camera").node.string_or("model", "mock"));
+    }
+    if (camera) {
+      metrics->collector().set_camera("camera", camera->model());
+    }
+    say(fmt::format("metrics: {}", metrics->url()));
+  }
   say(fmt::format("monitoring {} for {:g} s ({}): {}{}", bench.name(), to_seconds(duration),
                   rt.simulated() ? "simulated time" : "host time", fmt::join(names, ", "),
                   rig ? "" : "; no sync estimator on this bench"));
@@ -90,10 +107,25 @@ Result run(Session& session, const Options& options) {
     if (rig) {
       rig->ensure_connected();
     }
-    for (const auto& h : health.tick(t)) {
+    const auto ticks = health.tick(t);
+    for (const auto& h : ticks) {
       if (options.on_health) {
         options.on_health(h);
       }
+    }
+    if (metrics) {
+      auto& c = metrics->collector();
+      c.update(health, ticks);
+      if (pipeline) {
+        c.set_dropped_frames("pipeline", pipeline->dropped());
+      }
+      if (camera) {
+        c.set_dropped_frames("camera", camera->counters().failed);
+      }
+      if (sync_metrics) {
+        c.set_sync(sync_metrics->at(t));
+      }
+      metrics->publish_and_pace(t - start);
     }
   }
   if (rig) {

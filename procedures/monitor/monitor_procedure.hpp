@@ -18,6 +18,9 @@ struct Options {
   Duration duration = seconds(60);
   /// p99 budget the watchdog compares against (else the bench's `procedures.monitor.budget_p99_ms`).
   std::optional<double> budget_ms;
+  /// HOST:PORT to serve Prometheus metrics on (`/metrics`); the loop then keeps to wall-clock time,
+  /// also on a simulated bench. Empty: no server.
+  std::string metrics;
   /// Every adapter's health, once a second.
   std::function<void(const timerig::monitor::AdapterHealth&)> on_health;
   /// What is being monitored and how it ended, one line each (nothing when unset).
