@@ -1,12 +1,15 @@
 # Coverage of published uncertainties against the simulator's truth. The tally's own tests, and
 # every case of coverage_cases.cpp over a few seeds (test_coverage_cases.cpp, in the suite once a
 # case exists); `bench_coverage` (bench target) over many.
-set(_coverage_case_sources coverage_cases.cpp)
-set(_coverage_case_libs timerig_procedures)
+set(_coverage_case_sources coverage_cases.cpp
+  case_camera_latency.cpp)
+set(_coverage_case_libs timerig_procedures
+  timerig_camera_latency)
 
 timerig_add_test_suite(coverage_tests
   SOURCES
     test_coverage_tally.cpp
+    test_coverage_cases.cpp
     ${_coverage_case_sources}
   LIBS ${_coverage_case_libs}
   LABELS coverage)
