@@ -31,12 +31,14 @@ void register_camera_latency(CLI::App& app, Runner& run) {
       if (j.contains("error")) {
         fmt::print(stderr, "error: {}\n", j["error"].get<std::string>());
       } else if (!session->quiet() && !record.partial()) {
+        const auto& line_time = r["line_time_us"]["value"];
         fmt::print(
-            "shutter {}, exposure {:.1f} us, line time {:.3f} us, stamp->t_measure {:.1f} us, "
+            "shutter {}, exposure {:.1f} us, line time {}, stamp->t_measure {:.1f} us, "
             "t_measure->arrival p50 {:.1f} us p99 {:.1f} us\n",
             r["shutter"].get<std::string>(), r["exposure_us"]["value"].get<double>(),
-            r["line_time_us"]["value"].get<double>(), r["stamp_to_measure_us"]["value"].get<double>(),
-            r["measure_to_arrival_us"]["p50"].get<double>(), r["measure_to_arrival_us"]["p99"].get<double>());
+            line_time.is_null() ? std::string("none") : fmt::format("{:.3f} us", line_time.get<double>()),
+            r["stamp_to_measure_us"]["value"].get<double>(), r["measure_to_arrival_us"]["p50"].get<double>(),
+            r["measure_to_arrival_us"]["p99"].get<double>());
       }
       return exit_code_for(record);
     };

@@ -17,6 +17,10 @@ struct FiredPulse {
   Duration uncertainty{0};  ///< one sigma of `fired` (clock-model uncertainty included)
   Duration width{0};        ///< achieved width
   bool late = false;        ///< requested time was already past when it reached the device
+  /// The part of `uncertainty` shared by pulses fired close together (a clock model's error, which
+  /// wanders slowly): averaging over many pulses does not reduce it. 0 when every pulse's error is
+  /// its own (a jitter), which their scatter shows.
+  Duration shared_uncertainty{0};
 };
 
 class PulseOutput {

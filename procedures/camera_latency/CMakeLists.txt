@@ -3,6 +3,7 @@ add_library(timerig_camera_latency STATIC
   led_detector.cpp
   timing_fit.cpp
   results.cpp
+  quantile_interval.cpp
   camera_latency.cpp
   led_output.cpp
 )

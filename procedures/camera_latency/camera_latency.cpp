@@ -60,7 +60,6 @@ struct FrameInfo {
   bool incomplete = false;
   std::optional<Band> band;
   double light = 0.0;
-  double row_slope = 0.0;
 };
 
 struct FrameClock {
@@ -122,6 +121,7 @@ class Run {
   void phase_flashes();
   void phase_sweep();
   std::vector<FlashObservation> observations();
+  FlashPhases flash_phases();
   void analyse();
   [[nodiscard]] double period_us() const { return clock_.period_ns * 1e-3; }
 
@@ -177,18 +177,11 @@ void Run::process(const Frame& frame) {
   if (roi_.area() > 0 && !frame.incomplete) {
     row_profile(frame.view(), roi_, profile_);
     double sum = 0;
-    double sxy = 0;
-    double sxx = 0;
-    const double mid = 0.5 * (static_cast<double>(profile_.size()) - 1.0);
     for (std::size_t i = 0; i < profile_.size(); ++i) {
       profile_[i] -= dark_profile_[i];
       sum += profile_[i];
-      const double x = static_cast<double>(i) - mid;
-      sxy += x * profile_[i];
-      sxx += x * x;
     }
     info.light = sum / static_cast<double>(profile_.size());
-    info.row_slope = sxx > 0 ? sxy / sxx : 0.0;
     info.band = find_band(profile_, high_, low_);
     if (info.band) {
       info.band->centroid += roi_.y;
@@ -311,7 +304,8 @@ void Run::phase_locate() {
   if (!first_lit) {
     throw LedFailure("the LED was seen in one frame but its region shows no band (flickering light source?)");
   }
-  const HostTime before = clock_.predict(frames_[*first_lit].id - 1);
+  // The frame received before it was dark (a dropped frame between them may not have been).
+  const HostTime before = frames_[*first_lit - 1].stamp;
   e_end_hi_us_ = to_microseconds(f0 - before);
   locate_frame_count_ = frames_.size();
   spdlog::debug("camera-latency: LED at {}x{}+{}+{}, row noise {:.2f} DN, stamp->readout end < {:.0f} us", roi_.width,
@@ -346,23 +340,30 @@ void Run::phase_flashes() {
 
 void Run::phase_sweep() {
   // Pulses stepped across each exposure edge found so far, so that many straddle it.
-  const auto coarse = fit_global(observations(), period_us() * 4 / std::max(1, options_.flashes));
+  const auto coarse = fit_global(observations(), flash_phases());
   if (!coarse) {
     return;
   }
   clock_ = fit_frame_clock(frames_);
   const double w = to_microseconds(options_.pulse);
-  const double reach = w + 4.0 * period_us() / std::max(1, options_.flashes);
-  const double start = coarse->start_us.value;
-  const double end = start + coarse->exposure_us.value;
   const Duration period{static_cast<std::int64_t>(clock_.period_ns)};
   std::uint64_t target = frames_.back().id + 3;
   HostTime last{};
-  for (int edge = 0; edge < 2; ++edge) {
-    for (int i = 0; i < options_.sweep_flashes && !rt_.stop_requested(); ++i) {
+  // A flash straddles an edge at S when it rises in (S - w, S): the sweep's rises cover that for
+  // every S the coarse fit left possible, a tenth of the pulse beyond on either side. The two
+  // edges' flashes alternate over sweeps of one width, so that the flashes straddling either edge
+  // come at the same times and see the same wander of the LED's clock model (a rig's sync), which
+  // then cancels from the exposure, their difference.
+  const std::array<std::array<double, 2>, 2> ranges = {coarse->start_range_us, coarse->end_range_us};
+  double half = 0;
+  for (const auto& range : ranges) {
+    half = std::max(half, 0.5 * (range[1] - range[0]) + 0.6 * w);
+  }
+  for (int i = 0; i < options_.sweep_flashes && !rt_.stop_requested(); ++i) {
+    for (const auto& range : ranges) {
       const double frac = (i + 0.5) / options_.sweep_flashes;
-      // Rising edges from (edge - w - reach) to (edge + reach - w) around the start; mirrored at the end.
-      const double rise = edge == 0 ? start - w - reach + frac * (w + 2 * reach) : end - reach + frac * (2 * reach) - w;
+      const double centre = 0.5 * (range[0] + range[1]) - 0.5 * w;
+      const double rise = centre - half + frac * 2 * half;
       HostTime at = clock_.predict(target) + from_microseconds(rise);
       while (at < rt_.now() + led_.lead_time() + period / 2) {
         target += static_cast<std::uint64_t>(options_.flash_spacing_frames);
@@ -409,7 +410,7 @@ std::vector<FlashObservation> Run::observations() {
     o.band_sum = f.band->sum;
     o.plateau = f.band->plateau;
     o.light = f.light;
-    o.row_slope = f.row_slope;
+    o.shared_sigma_us = to_microseconds(pulse.shared_uncertainty);
     o.touches_edge = f.band->first <= 0 || f.band->last >= roi_.height - 1;
     o.spans_region = f.band->first <= 0 && f.band->last >= roi_.height - 1;
     out.push_back(o);
@@ -438,6 +439,19 @@ std::vector<FlashObservation> Run::observations() {
                     saturated, out.size()));
   }
   return out;
+}
+
+FlashPhases Run::flash_phases() {
+  // Phases against the frame clock of the whole run (the camera's period in canonical time).
+  const FrameClock clock = fit_frame_clock(frames_);
+  FlashPhases phases;
+  phases.period_us = clock.period_ns * 1e-3;
+  for (const auto& p : fired_) {
+    if (std::abs(to_microseconds(p.width - options_.pulse)) < 0.5 * to_microseconds(options_.pulse)) {
+      phases.rise_us.push_back(std::fmod(to_microseconds(p.fired - clock.origin), phases.period_us));
+    }
+  }
+  return phases;
 }
 
 record::Record Run::execute() {
@@ -487,12 +501,11 @@ void Run::analyse() {
     line_time = rolling_fit_->line_time_us;
     stamp_to_measure = rolling_fit_->stamp_to_measure_us;
   } else {
-    global_fit_ = fit_global(obs, period_us() * 4 / std::max(1, options_.flashes));
+    global_fit_ = fit_global(obs, flash_phases());
     if (!global_fit_) {
       throw LedFailure("no flash fell wholly inside an exposure (more --flashes or a shorter pulse_us)");
     }
     exposure = global_fit_->exposure_us;
-    line_time = global_fit_->line_time_us;
     stamp_to_measure = global_fit_->stamp_to_measure_us;
   }
 
@@ -517,11 +530,11 @@ void Run::analyse() {
     ages_us.push_back(age);
     histogram.add(from_microseconds(age));
   }
-  write_results(
-      record_,
-      ResultsInput{camera_.model(), rolling_, exposure, line_time, stamp_to_measure, ages_us, histogram, obs, dropped,
-                   duplicated, incomplete, fired_.size(), roi_, stamp_meaning_,
-                   rolling_fit_ ? std::optional<double>(rolling_fit_->residual_us) : std::nullopt, centre_row});
+  write_results(record_,
+                ResultsInput{camera_.model(), rolling_, exposure, line_time, stamp_to_measure, ages_us, histogram, obs,
+                             dropped, duplicated, incomplete, fired_.size(), roi_, stamp_meaning_,
+                             rolling_fit_ ? std::optional<double>(rolling_fit_->residual_us) : std::nullopt, centre_row,
+                             shared_sigma_us(obs)});
 }
 
 }  // namespace

@@ -1,24 +1,13 @@
 #include "procedures/camera_latency/results.hpp"
 
+#include "procedures/camera_latency/quantile_interval.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace timerig::procedures::camera_latency {
 
 using nlohmann::json;
-
-double quantile_sigma(const std::vector<double>& sorted, double p) {
-  const double n = static_cast<double>(sorted.size());
-  if (sorted.size() < 2) {
-    return 0.0;
-  }
-  const double half = 1.96 * std::sqrt(n * p * (1.0 - p));
-  const auto at = [&](double rank) {
-    const auto i = static_cast<std::size_t>(std::clamp(rank, 0.0, n - 1.0));
-    return sorted[i];
-  };
-  return (at(std::ceil(n * p + half)) - at(std::floor(n * p - half))) / 3.92;
-}
 
 namespace {
 
@@ -97,8 +86,12 @@ void write_results(record::Record& record, const ResultsInput& in) {
   std::vector<double> sorted = in.measure_to_arrival_us;
   std::sort(sorted.begin(), sorted.end());
   const double s2m_sigma = in.stamp_to_measure_us.sigma;
-  const auto q = [&](double p) { return stats::sample_quantile(sorted, p); };
-  const auto q_sigma = [&](double p) { return std::hypot(quantile_sigma(sorted, p), s2m_sigma); };
+  // Every age subtracts the same calibrated stamp offset: its error shifts every quantile alike.
+  const auto q = [&](double p) { return widen(quantile_interval(sorted, p), s2m_sigma); };
+  const QuantileInterval p50 = q(0.5);
+  const QuantileInterval p90 = q(0.9);
+  const QuantileInterval p99 = q(0.99);
+  const QuantileInterval p999 = q(0.999);
   double mean = 0.0;
   for (const double v : sorted) {
     mean += v;
@@ -110,12 +103,24 @@ void write_results(record::Record& record, const ResultsInput& in) {
   }
   const double sd = sorted.size() > 1 ? std::sqrt(ss / static_cast<double>(sorted.size() - 1)) : 0.0;
 
-  json arrival{{"p50", q(0.5)},        {"p90", q(0.9)},         {"p99", q(0.99)}, {"p999", q(0.999)},
-               {"max", sorted.back()}, {"min", sorted.front()}, {"mean", mean},   {"n", sorted.size()}};
-  arrival["uncertainty_us"] =
-      json{{"p50", q_sigma(0.5)},  {"p90", q_sigma(0.9)},
-           {"p99", q_sigma(0.99)}, {"p999", q_sigma(0.999)},
-           {"max", s2m_sigma},     {"mean", std::hypot(sd / std::sqrt(static_cast<double>(sorted.size())), s2m_sigma)}};
+  const auto or_null = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  json arrival{{"p50", p50.value},     {"p90", p90.value},      {"p99", p99.value}, {"p999", p999.value},
+               {"max", sorted.back()}, {"min", sorted.front()}, {"mean", mean},     {"n", sorted.size()}};
+  json sigmas{{"max", s2m_sigma}, {"mean", std::hypot(sd / std::sqrt(static_cast<double>(sorted.size())), s2m_sigma)}};
+  json ci95 = json::object();
+  json reasons = json::object();
+  for (const auto& [key, qi] : {std::pair{"p50", &p50}, {"p90", &p90}, {"p99", &p99}, {"p999", &p999}}) {
+    sigmas[key] = or_null(qi->sigma());
+    ci95[key] = json::array({or_null(qi->low), or_null(qi->high)});
+    if (!qi->unbounded_reason.empty()) {
+      reasons[key] = qi->unbounded_reason;
+    }
+  }
+  arrival["uncertainty_us"] = sigmas;
+  arrival["ci95_us"] = ci95;
+  if (!reasons.empty()) {
+    arrival["unbounded"] = reasons;
+  }
 
   std::size_t clear = 0;
   for (const auto& o : in.observations) {
@@ -124,7 +129,14 @@ void write_results(record::Record& record, const ResultsInput& in) {
   auto& r = record.results();
   r["shutter"] = in.rolling ? "rolling" : "global";
   r["exposure_us"] = estimate_json(in.exposure_us);
-  r["line_time_us"] = estimate_json(in.line_time_us);
+  if (in.rolling) {
+    r["line_time_us"] = estimate_json(in.line_time_us);
+  } else {
+    r["line_time_us"] = {
+        {"value", nullptr},
+        {"uncertainty_us", nullptr},
+        {"reason", "global shutter: every row exposes over the same window, so there is no line time"}};
+  }
   r["stamp_to_measure_us"] = estimate_json(in.stamp_to_measure_us);
   r["measure_to_arrival_us"] = arrival;
   r["stamp_meaning"] = in.stamp_meaning;
@@ -134,21 +146,39 @@ void write_results(record::Record& record, const ResultsInput& in) {
                  {"incomplete", in.incomplete}};
   r["flashes"] = {{"fired", in.flashes_fired}, {"seen", in.observations.size()}, {"clear_of_edges", clear}};
   r["led_roi"] = {{"x", in.led_roi.x}, {"y", in.led_roi.y}, {"width", in.led_roi.width}, {"height", in.led_roi.height}};
+  // The LED's clock model (a rig's sync): one error for every flash, added once to the offset.
+  r["led_shared_uncertainty_us"] = in.led_shared_sigma_us;
   if (in.band_residual_us) {
     r["band_residual_us"] = *in.band_residual_us;
   }
-  const auto cal = [&](const std::string& quantity, double value, double sigma) {
-    return json{{"kind", "sensor_model"}, {"key", in.model}, {"quantity", quantity},
-                {"value", value},         {"unit", "us"},    {"uncertainty", sigma}};
+  const auto cal = [&](const std::string& quantity, double value, std::optional<double> sigma) {
+    json v{{"kind", "sensor_model"}, {"key", in.model}, {"quantity", quantity}, {"value", value}, {"unit", "us"}};
+    if (sigma) {
+      v["uncertainty"] = *sigma;
+    }
+    return v;
   };
-  r["calibration"] = json::array(
-      {cal("exposure_us", in.exposure_us.value, in.exposure_us.sigma),
-       cal("line_time_us", in.line_time_us.value, in.line_time_us.sigma),
-       cal("stamp_to_measure_us", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma),
-       cal("measure_to_arrival_p50_us", q(0.5), q_sigma(0.5)), cal("measure_to_arrival_p99_us", q(0.99), q_sigma(0.99)),
-       cal("measure_to_arrival_p999_us", q(0.999), q_sigma(0.999))});
+  const auto cal_quantile = [&](const std::string& quantity, const QuantileInterval& qi) {
+    json v = cal(quantity, qi.value, qi.sigma());
+    if (qi.low) {
+      v["ci95_low"] = *qi.low;
+    }
+    if (qi.high) {
+      v["ci95_high"] = *qi.high;
+    }
+    return v;
+  };
+  r["calibration"] =
+      json::array({cal("exposure_us", in.exposure_us.value, in.exposure_us.sigma),
+                   cal("stamp_to_measure_us", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma),
+                   cal_quantile("measure_to_arrival_p50_us", p50), cal_quantile("measure_to_arrival_p99_us", p99),
+                   cal_quantile("measure_to_arrival_p999_us", p999)});
+  if (in.rolling) {
+    r["calibration"].push_back(cal("line_time_us", in.line_time_us.value, in.line_time_us.sigma));
+  }
 
-  const auto measure = [&](const std::string& name, double value, double sigma, const std::string& what) {
+  const auto measure = [&](const std::string& name, double value, std::optional<double> sigma,
+                           const std::string& what) {
     record::Measurement m;
     m.name = name;
     m.value = value;
@@ -157,13 +187,20 @@ void write_results(record::Record& record, const ResultsInput& in) {
     m.description = what;
     record.measure(m);
   };
+  const auto quantile_what = [](const std::string& what, const QuantileInterval& qi) {
+    return qi.unbounded_reason.empty() ? what : what + " (" + qi.unbounded_reason + ")";
+  };
   measure("exposure", in.exposure_us.value, in.exposure_us.sigma, "exposure of a row");
-  measure("line_time", in.line_time_us.value, in.line_time_us.sigma, "rolling-shutter row-to-row delay");
+  if (in.rolling) {
+    measure("line_time", in.line_time_us.value, in.line_time_us.sigma, "rolling-shutter row-to-row delay");
+  }
   measure("stamp_to_measure", in.stamp_to_measure_us.value, in.stamp_to_measure_us.sigma,
           "t_measure (centre row's exposure midpoint) - driver stamp");
-  measure("measure_to_arrival_p50", q(0.5), q_sigma(0.5), "median age of a frame on arrival");
-  measure("measure_to_arrival_p99", q(0.99), q_sigma(0.99), "99th percentile age of a frame on arrival");
-  measure("measure_to_arrival_p999", q(0.999), q_sigma(0.999), "99.9th percentile age of a frame on arrival");
+  measure("measure_to_arrival_p50", p50.value, p50.sigma(), quantile_what("median age of a frame on arrival", p50));
+  measure("measure_to_arrival_p99", p99.value, p99.sigma(),
+          quantile_what("99th percentile age of a frame on arrival", p99));
+  measure("measure_to_arrival_p999", p999.value, p999.sigma(),
+          quantile_what("99.9th percentile age of a frame on arrival", p999));
 
   record.raw()["measure_to_arrival_histogram_us"] = in.histogram.buckets_json();
   record.raw()["plots"] = json::array({histogram_plot(sorted, arrival), timing_plot(in)});

@@ -32,12 +32,9 @@ struct ResultsInput {
   std::string stamp_meaning;
   std::optional<double> band_residual_us;
   double centre_row = 0.0;
+  double led_shared_sigma_us = 0.0;  ///< the flash times' error shared by every flash (in the sigmas)
 };
 
 void write_results(record::Record& record, const ResultsInput& in);
-
-/// One sigma of the p-quantile of a sample from the spread of the order statistics around it
-/// (the distribution-free 95 % interval divided by 3.92). `sorted` must be ascending.
-double quantile_sigma(const std::vector<double>& sorted, double p);
 
 }  // namespace timerig::procedures::camera_latency

@@ -13,9 +13,17 @@
 //
 // Global shutter: every row shares [c, c + E]. A flash straddling an edge delivers the fraction of
 // its width inside the window, which places that edge to a fraction of the pulse width: the start
-// edge at t + w(1 - f), the end edge at t + f w (t = the flash's rising edge after the stamp).
-// Any residual slope of that fraction over rows is a line time too small to show as a band.
+// edge at t + w(1 - f), the end edge at t + f w (t = the flash's rising edge after the stamp). An
+// edge no flash straddled lies between the nearest fired flash phases on either side of it. There
+// is no line time to measure.
+//
+// The flash times carry two errors: each flash's own (jitter, in the scatter the sigmas come from)
+// and one shared by all of them (the LED's clock model, e.g. a rig's clock sync), which averaging
+// does not reduce. It moves every edge alike: it is added once to the stamp -> t_measure offset and
+// cancels from the exposure and the line time, which are differences of edges measured over the
+// same span of time.
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -30,12 +38,12 @@ struct FlashObservation {
   double tau_us = 0.0;    ///< flash centre - driver stamp
   double width_us = 0.0;  ///< flash width
   double centroid_row = 0.0;
-  double band_sum = 0.0;      ///< DN-rows
-  double plateau = 0.0;       ///< DN of a fully lit row
-  double light = 0.0;         ///< mean over all region rows, DN
-  double row_slope = 0.0;     ///< d light / d row over the region, DN per row
-  bool touches_edge = false;  ///< the band reaches the region's first or last row
-  bool spans_region = false;  ///< the band covers every row of the region
+  double band_sum = 0.0;         ///< DN-rows
+  double plateau = 0.0;          ///< DN of a fully lit row
+  double light = 0.0;            ///< mean over all region rows, DN
+  double shared_sigma_us = 0.0;  ///< the part of the flash time's error shared by every flash
+  bool touches_edge = false;     ///< the band reaches the region's first or last row
+  bool spans_region = false;     ///< the band covers every row of the region
 };
 
 struct RollingFit {
@@ -49,18 +57,29 @@ struct RollingFit {
 struct GlobalFit {
   Estimate exposure_us;
   Estimate start_us;  ///< exposure start after the stamp
-  Estimate line_time_us;
   Estimate stamp_to_measure_us;
-  int start_edges = 0;
+  int start_edges = 0;  ///< flashes straddling the start edge
   int end_edges = 0;
+  /// Where each edge can be (after the stamp): its bracket, or +-3 sigma of its straddles.
+  std::array<double, 2> start_range_us{};
+  std::array<double, 2> end_range_us{};
+};
+
+/// The rising edge of every fired flash after the frame stamp, modulo the frame period (lit or not):
+/// the phases that bracket an exposure edge no flash straddled.
+struct FlashPhases {
+  std::vector<double> rise_us;
+  double period_us = 0.0;
 };
 
 /// nullopt with fewer than 8 observations clear of the region's edges.
 std::optional<RollingFit> fit_rolling(const std::vector<FlashObservation>& obs, double centre_row);
 
-/// `resolution_us`: the spacing of flash phases, the edge uncertainty when no flash straddled it.
 /// nullopt when no flash was fully inside the exposure.
-std::optional<GlobalFit> fit_global(const std::vector<FlashObservation>& obs, double resolution_us);
+std::optional<GlobalFit> fit_global(const std::vector<FlashObservation>& obs, const FlashPhases& phases);
+
+/// The root mean square of the observations' shared flash-time sigma.
+double shared_sigma_us(const std::vector<FlashObservation>& obs);
 
 /// The fraction of a full flash each observation collected (global shutter), from the brightest ones.
 double full_flash_light(const std::vector<FlashObservation>& obs);

@@ -31,7 +31,9 @@ std::vector<drivers::FiredPulse> RigPulseOutput::take_fired() {
     const SyncEstimate now = rig_.sync().estimate(report.arrival);
     const HostTime fired = now.model.invert(report.fired);
     const SyncEstimate at_fire = rig_.sync().estimate(fired);
-    out.push_back(drivers::FiredPulse{report.pulse_id, fired, at_fire.uncertainty, report.width, report.late});
+    // The sync error is the same for every pulse near this one: all of it is shared.
+    out.push_back(drivers::FiredPulse{report.pulse_id, fired, at_fire.uncertainty, report.width, report.late,
+                                      at_fire.uncertainty});
   }
   return out;
 }

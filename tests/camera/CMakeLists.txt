@@ -2,6 +2,7 @@ timerig_add_test_suite(camera_tests
   SOURCES
     test_mock_camera.cpp
     test_camera_latency.cpp
+    test_timing_fit.cpp
     test_v4l2_stamps.cpp
   LIBS timerig_camera_latency
   LABELS camera)

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 
 #include "core/sim/rng.hpp"
 #include "core/stats/latency_histogram.hpp"
@@ -12,6 +14,7 @@
 #include "procedures/camera_latency/camera_latency.hpp"
 #include "procedures/camera_latency/led_output.hpp"
 #include "tests/camera/bench_files.hpp"
+#include "tests/support/paths.hpp"
 #include "tests/support/schema.hpp"
 
 using namespace timerig;
@@ -29,9 +32,9 @@ struct Outcome {
   double truth_p99_us;
 };
 
-Outcome run_case(const std::string& tag, const test::MockCameraSpec& spec, int flashes = 500) {
+Outcome run_bench(const std::string& bench_path, int flashes) {
   SessionOptions so;
-  so.bench_path = test::write_camera_bench(tag, spec);
+  so.bench_path = bench_path;
   so.quiet = true;
   Session session(so);
   auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
@@ -60,6 +63,10 @@ Outcome run_case(const std::string& tag, const test::MockCameraSpec& spec, int f
           stats::sample_quantile(truth, 0.99)};
 }
 
+Outcome run_case(const std::string& tag, const test::MockCameraSpec& spec, int flashes = 500) {
+  return run_bench(test::write_camera_bench(tag, spec), flashes);
+}
+
 void check_against_truth(const Outcome& o, bool rolling) {
   const auto& r = o.record["results"];
   INFO(r.dump(1));
@@ -67,11 +74,17 @@ void check_against_truth(const Outcome& o, bool rolling) {
   CHECK(r["shutter"] == (rolling ? "rolling" : "global"));
   CHECK(std::abs(r["exposure_us"]["value"].get<double>() - o.truth_exposure_us) < 50.0);
   CHECK(std::abs(r["stamp_to_measure_us"]["value"].get<double>() - o.truth_stamp_to_measure_us) < 50.0);
-  const double line_time = r["line_time_us"]["value"].get<double>();
   if (rolling) {
+    const double line_time = r["line_time_us"]["value"].get<double>();
     CHECK(std::abs(line_time - o.truth_line_time_us) < 0.02 * o.truth_line_time_us);
   } else {
-    CHECK(std::abs(line_time) < 0.5);
+    // Every row of a global shutter exposes together: there is no line time to publish.
+    CHECK(r["line_time_us"]["value"].is_null());
+    CHECK(r["line_time_us"]["uncertainty_us"].is_null());
+    CHECK_THAT(r["line_time_us"]["reason"].get<std::string>(), Catch::Contains("global shutter"));
+    for (const auto& c : r["calibration"]) {
+      CHECK(c["quantity"] != "line_time_us");
+    }
   }
   const auto& arrival = r["measure_to_arrival_us"];
   CHECK(std::abs(arrival["p50"].get<double>() - o.truth_p50_us) < 0.02 * o.truth_p50_us);
@@ -124,8 +137,9 @@ TEST_CASE("camera-latency: global shutter, stamp at end of readout, two stages")
 
 TEST_CASE("camera-latency: reruns under one seed give identical records; the record follows the schema") {
   test::MockCameraSpec spec;
-  auto a = run_case("rerun", spec, 120).record;
-  auto b = run_case("rerun", spec, 120).record;
+  const std::string bench = test::write_camera_bench("rerun", spec);
+  auto a = run_bench(bench, 120).record;
+  auto b = run_bench(bench, 120).record;
   CHECK(a["record_id"] != b["record_id"]);
   CHECK(test::validate_record_json(a, "camera-latency") == 0);
   a.erase("record_id");
@@ -179,20 +193,85 @@ TEST_CASE("camera-latency: fails clearly when the LED is seen in every frame") {
   CHECK_THAT(r["error"].get<std::string>(), Catch::Contains("every frame"));
 }
 
-TEST_CASE("camera-latency through the sim rig's LED output on the demo bench") {
-  SessionOptions so;
-  so.bench_path = test::source_path("fixtures/benches/mock.yaml");
-  so.quiet = true;
-  Session session(so);
-  auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
-  const auto& mock = dynamic_cast<MockCamera&>(*camera);
-  auto led = cl::open_led(session);  // opens the sim rig and waits for its clock sync
-  const auto r = cl::run(session, *camera, *led, cl::options_from_bench(session.bench(), 150)).to_json();
-  INFO(r.dump(1));
-  REQUIRE(r["outcome"] == "pass");
-  CHECK(r["results"]["shutter"] == "rolling");
-  CHECK(std::abs(r["results"]["stamp_to_measure_us"]["value"].get<double>() -
-                 to_microseconds(mock.truth_stamp_to_measure())) < 50.0);
-  CHECK(std::abs(r["results"]["exposure_us"]["value"].get<double>() - to_microseconds(mock.truth_params().exposure)) <
-        50.0);
+namespace {
+/// The demo bench, its camera made a global shutter when asked.
+std::string demo_bench(bool global) {
+  const std::string demo = test::source_path("fixtures/benches/mock.yaml");
+  if (!global) {
+    return demo;
+  }
+  std::ifstream in(demo);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto swap = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+  };
+  swap("shutter: rolling", "shutter: global");
+  swap("line_time_us: 20", "line_time_us: 0");
+  swap("exposure_us: 4000", "exposure_us: 2700");
+  const auto path = test::scratch_dir("camera-demo-global") / "bench.yaml";
+  std::ofstream(path) << text;
+  return path.string();
+}
+}  // namespace
+
+TEST_CASE("camera-latency through the sim rig's LED output: the sync error every flash shares is in the sigmas") {
+  // The rig fires the LED through its clock sync, whose error wanders slowly: every flash of a
+  // run carries nearly the same error, which their scatter cannot show and averaging cannot
+  // remove. Without it the stamp offset claimed ~1 us against errors of 5-25 us.
+  for (const bool global : {false, true}) {
+    for (const std::uint64_t seed : {1, 2, 3}) {
+      SessionOptions so;
+      so.bench_path = demo_bench(global);
+      so.seed = seed;
+      so.quiet = true;
+      Session session(so);
+      auto camera = drivers::camera::make_frame_source(session.bench(), session.runtime());
+      const auto& mock = dynamic_cast<MockCamera&>(*camera);
+      auto led = cl::open_led(session);  // opens the sim rig and waits for its clock sync
+      const auto r = cl::run(session, *camera, *led, cl::options_from_bench(session.bench(), 150)).to_json();
+      INFO((global ? "global" : "rolling") << " seed " << seed << "\n" << r["results"].dump(1));
+      REQUIRE(r["outcome"] == "pass");
+      const auto& res = r["results"];
+      CHECK(res["shutter"] == (global ? "global" : "rolling"));
+      const double shared = res["led_shared_uncertainty_us"].get<double>();
+      CHECK(shared > 1.0);  // the rig's sync sigma, several us on this link
+      const auto& s2m = res["stamp_to_measure_us"];
+      CHECK(s2m["uncertainty_us"].get<double>() >= shared);
+      CHECK(std::abs(s2m["value"].get<double>() - to_microseconds(mock.truth_stamp_to_measure())) <
+            3.0 * s2m["uncertainty_us"].get<double>());
+      const auto& exposure = res["exposure_us"];
+      CHECK(std::abs(exposure["value"].get<double>() - to_microseconds(mock.truth_params().exposure)) <
+            3.0 * exposure["uncertainty_us"].get<double>() + 1.0);
+    }
+  }
+}
+
+TEST_CASE("camera-latency: a quantile the sample cannot bound from above is published unbounded on that side") {
+  // ~600 frames: p99.9's upper 95 % order statistic would rank past the last frame.
+  test::MockCameraSpec spec;
+  const auto o = run_case("p999", spec, 150);
+  const auto& arrival = o.record["results"]["measure_to_arrival_us"];
+  INFO(arrival.dump(1));
+  REQUIRE(o.record["outcome"] == "pass");
+  CHECK(arrival["n"].get<int>() < 3000);
+  CHECK(arrival["uncertainty_us"]["p999"].is_null());
+  CHECK(arrival["ci95_us"]["p999"][1].is_null());
+  CHECK(arrival["ci95_us"]["p999"][0].get<double>() <= arrival["p999"].get<double>());
+  CHECK_THAT(arrival["unbounded"]["p999"].get<std::string>(), Catch::Contains("from above"));
+  // p50 and p99 are bounded on both sides, and their interval holds the quantile.
+  for (const char* key : {"p50", "p99"}) {
+    CHECK(arrival["ci95_us"][key][0].get<double>() <= arrival[key].get<double>());
+    CHECK(arrival["ci95_us"][key][1].get<double>() >= arrival[key].get<double>());
+    CHECK(arrival["uncertainty_us"][key].get<double>() > 0);
+  }
+  for (const auto& c : o.record["results"]["calibration"]) {
+    if (c["quantity"] == "measure_to_arrival_p999_us") {
+      CHECK_FALSE(c.contains("uncertainty"));
+      CHECK_FALSE(c.contains("ci95_high"));
+      CHECK(c.contains("ci95_low"));
+    }
+  }
+  CHECK(test::validate_record_json(o.record, "camera-latency-p999") == 0);
 }
