@@ -10,6 +10,7 @@ add_library(timerig_trigger_sync STATIC
   frame_matching.cpp
   sim_triggered_camera.cpp
   trigger_line.cpp
+  trigger_delay.cpp
   trigger_sync_procedure.cpp
 )
 target_link_libraries(timerig_trigger_sync PUBLIC timerig_procedures timerig_rig_host timerig_camera PRIVATE timerig_gpio Eigen3::Eigen PkgConfig::ARAVIS)

@@ -10,6 +10,7 @@
 #include "procedures/trigger_sync/aravis_acquisition.hpp"
 #include "procedures/trigger_sync/camera_clock_fit.hpp"
 #include "procedures/trigger_sync/sim_triggered_camera.hpp"
+#include "procedures/trigger_sync/trigger_delay.hpp"
 #include "procedures/trigger_sync/trigger_line.hpp"
 
 namespace timerig::trigger_sync {
@@ -169,30 +170,28 @@ void analyse_into(record::Record& rec, Session& session, const Acquisition& a, c
                      {"series", json::array({{{"label", a.camera_model}, {"x", x}, {"y", y}, {"style", "points"}}})}});
   }
   if (!delays_ns.empty()) {
-    double mean = 0;
-    for (const double d : delays_ns) {
-      mean += d / static_cast<double>(delays_ns.size());
-    }
-    double ss = 0;
-    for (const double d : delays_ns) {
-      ss += (d - mean) * (d - mean);
-    }
-    const double sd = std::sqrt(ss / std::max<double>(1.0, static_cast<double>(delays_ns.size()) - 1.0));
+    const TriggerDelay delay = estimate_trigger_delay(delays_ns);
     r["trigger_delay_us"] = summary_us(delays_ns);
-    r["trigger_delay_mean_us"] = mean * 1e-3;
-    r["trigger_jitter_us"] = sd * 1e-3;
+    r["trigger_delay_mean_us"] = delay.mean_ns * 1e-3;
+    r["trigger_delay_estimate_us"] = record::with_uncertainty(delay.mean_ns * 1e-3, delay.mean_sigma_ns * 1e-3);
+    r["trigger_jitter_us"] = delay.jitter_ns * 1e-3;
     rec.measure({.name = "trigger_delay_us",
-                 .value = mean * 1e-3,
+                 .value = delay.mean_ns * 1e-3,
                  .unit = "us",
-                 .uncertainty = sd * 1e-3 / std::sqrt(static_cast<double>(delays_ns.size())),
+                 .uncertainty = delay.mean_sigma_ns * 1e-3,
                  .description = "trigger edge -> exposure start"});
-    rec.measure({.name = "trigger_jitter_us", .value = sd * 1e-3, .unit = "us"});
-    r["calibration"].push_back({{"kind", "sensor_model"},
-                                {"key", a.camera_model},
-                                {"quantity", "trigger_delay_us"},
-                                {"value", mean * 1e-3},
-                                {"unit", "us"},
-                                {"uncertainty", sd * 1e-3}});
+    rec.measure({.name = "trigger_jitter_us",
+                 .value = delay.jitter_ns * 1e-3,
+                 .unit = "us",
+                 .uncertainty = delay.jitter_sigma_ns * 1e-3,
+                 .description = "spread of single frames' delay about it"});
+    // The delay's uncertainty is its estimate's; the jitter is its own quantity.
+    const auto cal = [&](const char* quantity, double value_ns, double sigma_ns) {
+      return json{{"kind", "sensor_model"},   {"key", a.camera_model}, {"quantity", quantity},
+                  {"value", value_ns * 1e-3}, {"unit", "us"},          {"uncertainty", sigma_ns * 1e-3}};
+    };
+    r["calibration"].push_back(cal("trigger_delay_us", delay.mean_ns, delay.mean_sigma_ns));
+    r["calibration"].push_back(cal("trigger_jitter_us", delay.jitter_ns, delay.jitter_sigma_ns));
     stats::LatencyHistogram h;
     for (const double d : delays_ns) {
       h.add_ns(std::llround(d));

@@ -58,6 +58,19 @@ TEST_CASE("trigger sync on the mock camera: clock offset within 10 us, drift wit
   CHECK(r["unmatched_frames"] == 0);
   CHECK(r["calibration"][0]["kind"] == "sensor_model");
   CHECK(r["calibration"][0]["key"] == "acme-gs-640");
+  // The stored delay's uncertainty is one sigma of the estimate (jitter / sqrt(frames)), not the
+  // jitter of single frames, which is a quantity of its own.
+  const double matched = r["matched"].get<double>();
+  const double jitter = r["trigger_jitter_us"].get<double>();
+  REQUIRE(r["calibration"].size() == 2);
+  CHECK(r["calibration"][0]["quantity"] == "trigger_delay_us");
+  CHECK(r["calibration"][0]["uncertainty"].get<double>() == Approx(jitter / std::sqrt(matched)));
+  CHECK(r["trigger_delay_estimate_us"]["uncertainty_us"].get<double>() == Approx(jitter / std::sqrt(matched)));
+  CHECK(std::abs(r["trigger_delay_estimate_us"]["value"].get<double>() - 18.0) <
+        3.0 * r["trigger_delay_estimate_us"]["uncertainty_us"].get<double>());
+  CHECK(r["calibration"][1]["quantity"] == "trigger_jitter_us");
+  CHECK(r["calibration"][1]["value"].get<double>() == Approx(jitter));
+  CHECK(r["calibration"][1]["uncertainty"].get<double>() == Approx(jitter / std::sqrt(2.0 * (matched - 1))));
   CHECK(test::validate_record_json(rec, "trigger-sync") == 0);
 }
 
