@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "core/sim/sim_world.hpp"
+
 namespace timerig::conditions {
 
 ConditionsScope::ConditionsScope(Session& session) : session_(session) {
@@ -17,11 +19,14 @@ ConditionsScope::ConditionsScope(Session& session) : session_(session) {
     if (const auto procs = session.bench().root().optional_child("procedures")) {
       settings = procs->optional_child("endurance");
     }
-    std::function<std::optional<std::size_t>()> probe;
-    if (session.world() == nullptr) {
-      probe = process_rss_kb;
+    // The process's resident memory on every bench (a leak is the process's, simulated or not);
+    // on a simulated one also the world's pending events, which grow with work that never ends.
+    EnduranceWindows::Probe objects;
+    if (sim::SimWorld* world = session.world()) {
+      objects = [world] { return std::optional<std::size_t>(world->scheduler().pending()); };
     }
-    windows_ = std::make_unique<EnduranceWindows>(EnduranceConfig::parse(settings), session.runtime().now(), probe);
+    windows_ = std::make_unique<EnduranceWindows>(EnduranceConfig::parse(settings), session.runtime().now(),
+                                                  process_rss_kb, objects);
   }
 }
 
@@ -51,9 +56,10 @@ void ConditionsScope::finish(record::Record& rec, HostTime end) {
   if (windows_) {
     const auto verdict = windows_->finish(end);
     windows_->apply_to(rec, verdict);
-    rec.note(fmt::format("endurance: {} windows, windowed p99 {} (Mann-Kendall p = {:.3g}), memory growth {:.2f}x",
-                         windows_->windows().size(), verdict.creeping ? "CREEPS" : "stable", verdict.trend.p_value,
-                         verdict.memory_growth));
+    rec.note(fmt::format(
+        "endurance: {} windows, windowed p99 {} (Mann-Kendall p = {:.3g}), memory growth {:.2f}x, memory {}",
+        windows_->windows().size(), verdict.creeping ? "CREEPS" : "stable", verdict.trend.p_value,
+        verdict.memory_growth, verdict.memory_flat ? "flat" : "GROWS"));
   }
 }
 

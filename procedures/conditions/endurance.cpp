@@ -14,12 +14,13 @@ EnduranceConfig EnduranceConfig::parse(const std::optional<config::ConfigNode>& 
   if (!node) {
     return c;
   }
-  node->expect_map("an endurance map {window_s, alpha, max_creep_pct, max_memory_growth}");
-  node->expect_keys({"window_s", "alpha", "max_creep_pct", "max_memory_growth"});
+  node->expect_map("an endurance map {window_s, alpha, max_creep_pct, max_memory_growth, max_memory_creep_kb}");
+  node->expect_keys({"window_s", "alpha", "max_creep_pct", "max_memory_growth", "max_memory_creep_kb"});
   c.window = from_seconds(node->number_or("window_s", to_seconds(c.window), config::Range::positive()));
   c.alpha = node->number_or("alpha", c.alpha, {0.0, 0.5, true, false});
   c.max_creep_pct = node->number_or("max_creep_pct", c.max_creep_pct, config::Range::non_negative());
   c.max_memory_growth = node->number_or("max_memory_growth", c.max_memory_growth, {1.0, 1e9});
+  c.max_memory_creep_kb = node->number_or("max_memory_creep_kb", c.max_memory_creep_kb, config::Range::non_negative());
   return c;
 }
 
@@ -32,9 +33,12 @@ std::optional<std::size_t> process_rss_kb() {
   return resident * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE)) / 1024;
 }
 
-EnduranceWindows::EnduranceWindows(EnduranceConfig config, HostTime start,
-                                   std::function<std::optional<std::size_t>()> memory_probe)
-    : config_(config), start_(start), window_start_(start), memory_probe_(std::move(memory_probe)) {}
+EnduranceWindows::EnduranceWindows(EnduranceConfig config, HostTime start, Probe memory_probe, Probe objects_probe)
+    : config_(config),
+      start_(start),
+      window_start_(start),
+      memory_probe_(std::move(memory_probe)),
+      objects_probe_(std::move(objects_probe)) {}
 
 void EnduranceWindows::add(HostTime at, Duration latency) {
   while (at >= window_start_ + config_.window) {
@@ -57,10 +61,38 @@ void EnduranceWindows::close_window(HostTime end) {
     if (memory_probe_) {
       w.rss_kb = memory_probe_();
     }
+    if (objects_probe_) {
+      w.live_objects = objects_probe_();
+    }
     windows_.push_back(w);
   }
   current_.clear();
   window_start_ = end;
+}
+
+void EnduranceWindows::judge_memory_trend(EnduranceVerdict& v) const {
+  // The first window holds the start-up (allocators and caches filling): the trend is judged after it.
+  std::vector<double> rss;
+  std::vector<double> objects;
+  for (std::size_t i = windows_.size() > 3 ? 1 : 0; i < windows_.size(); ++i) {
+    if (windows_[i].rss_kb) {
+      rss.push_back(static_cast<double>(*windows_[i].rss_kb));
+    }
+    if (windows_[i].live_objects) {
+      objects.push_back(static_cast<double>(*windows_[i].live_objects));
+    }
+  }
+  const auto significant_rise = [this](const TrendTest& t) { return t.p_value < config_.alpha && t.s > 0; };
+  if (rss.size() >= 3) {
+    v.memory_trend = mann_kendall(rss);
+    v.memory_creep_kb = v.memory_trend.sen_slope * static_cast<double>(rss.size() - 1);
+    v.memory_creeping = significant_rise(v.memory_trend) && v.memory_creep_kb > config_.max_memory_creep_kb;
+  }
+  if (objects.size() >= 3) {
+    v.objects_trend = mann_kendall(objects);
+    const double growth = v.objects_trend.sen_slope * static_cast<double>(objects.size() - 1);
+    v.objects_creeping = significant_rise(v.objects_trend) && growth > 1.0 + 0.1 * stats::sample_quantile(objects, 0.5);
+  }
 }
 
 EnduranceVerdict EnduranceWindows::finish(HostTime end) {
@@ -82,14 +114,15 @@ EnduranceVerdict EnduranceWindows::finish(HostTime end) {
   }
   v.creeping = v.trend.p_value < config_.alpha && v.trend.s > 0 && v.creep_pct > config_.max_creep_pct;
   if (!windows_.empty()) {
-    // Real runs judge the process's resident memory; simulated ones the streaming structures.
+    // The process's resident memory where it could be read, else the streaming structures.
     const bool rss = windows_.front().rss_kb && windows_.back().rss_kb && *windows_.front().rss_kb > 0;
     const double first =
         rss ? static_cast<double>(*windows_.front().rss_kb) : static_cast<double>(windows_.front().histogram_bytes);
     const double last =
         rss ? static_cast<double>(*windows_.back().rss_kb) : static_cast<double>(windows_.back().histogram_bytes);
     v.memory_growth = first > 0 ? last / first : 1.0;
-    v.memory_flat = v.memory_growth <= config_.max_memory_growth;
+    judge_memory_trend(v);
+    v.memory_flat = v.memory_growth <= config_.max_memory_growth && !v.memory_creeping && !v.objects_creeping;
   }
   return v;
 }
@@ -112,7 +145,22 @@ void EnduranceWindows::apply_to(record::Record& rec, const EnduranceVerdict& v) 
                .value = v.memory_growth,
                .unit = "ratio",
                .limits = {.high = config_.max_memory_growth},
-               .description = "memory of the last window over the first (streaming histograms stay flat)"});
+               .description = "resident memory of the last window over the first (the streaming histograms' where "
+                              "it cannot be read)"});
+  rec.measure({.name = "endurance_memory_creep_kb",
+               .value = v.memory_creeping ? v.memory_creep_kb : 0.0,
+               .unit = "kB",
+               .limits = {.high = config_.max_memory_creep_kb},
+               .description = fmt::format("significant growth of the resident memory from window to window (a leak; "
+                                          "Sen slope x windows: {:.0f} kB, Mann-Kendall p = {:.3g})",
+                                          v.memory_creep_kb, v.memory_trend.p_value)});
+  rec.measure({.name = "endurance_live_objects_creeping",
+               .value = v.objects_creeping ? 1.0 : 0.0,
+               .unit = "",
+               .limits = {.high = 0.0},
+               .description = fmt::format("1 when the run's live work objects grow significantly from window to "
+                                          "window, by more than a tenth (Mann-Kendall p = {:.3g})",
+                                          v.objects_trend.p_value)});
   nlohmann::json windows = nlohmann::json::array();
   nlohmann::json t = nlohmann::json::array(), p50 = nlohmann::json::array(), p99 = nlohmann::json::array(),
                  mem = nlohmann::json::array();
@@ -122,6 +170,9 @@ void EnduranceWindows::apply_to(record::Record& rec, const EnduranceVerdict& v) 
         {"p50_us", w.p50_us}, {"p99_us", w.p99_us},   {"max_us", w.max_us}, {"histogram_bytes", w.histogram_bytes}};
     if (w.rss_kb) {
       wj["rss_kb"] = *w.rss_kb;
+    }
+    if (w.live_objects) {
+      wj["live_objects"] = *w.live_objects;
     }
     windows.push_back(wj);
     t.push_back((w.start_s + w.end_s) / 2);
@@ -140,6 +191,10 @@ void EnduranceWindows::apply_to(record::Record& rec, const EnduranceVerdict& v) 
                                 {"creep_pct", v.creep_pct},
                                 {"creeping", v.creeping},
                                 {"memory_growth", v.memory_growth},
+                                {"memory_trend_p_value", v.memory_trend.p_value},
+                                {"memory_creep_kb", v.memory_creep_kb},
+                                {"memory_creeping", v.memory_creeping},
+                                {"live_objects_creeping", v.objects_creeping},
                                 {"memory_flat", v.memory_flat}};
   auto& plots = rec.raw()["plots"];
   if (!plots.is_array()) {

@@ -1,9 +1,11 @@
 #pragma once
 // `--conditions endurance`: a long run split into fixed windows. Each window keeps a streaming
-// histogram (bounded memory), closes with its p50/p99 and the memory it held; at the end the
-// windowed p99 is tested for a monotonic trend (Mann-Kendall) and the run fails on creep: a
-// significant upward trend whose size over the run exceeds a tolerance. Memory per window is
-// reported and must stay flat.
+// histogram (bounded memory), closes with its p50/p99, the process's resident memory and the count
+// of the run's live work objects (on a simulated bench, the world's pending events); at the end
+// the windowed p99 is tested for a monotonic trend (Mann-Kendall) and the run fails on creep: a
+// significant upward trend whose size over the run exceeds a tolerance. Memory fails the same way:
+// resident memory or live objects that grow significantly from window to window (a leak), or a
+// last window holding more than max_memory_growth times the first.
 
 #include <cstdint>
 #include <functional>
@@ -24,8 +26,12 @@ struct EnduranceConfig {
   double alpha = 0.01;             ///< significance of the trend test
   double max_creep_pct = 5.0;      ///< allowed p99 growth over the run, percent of the first windows' p99
   double max_memory_growth = 2.0;  ///< last window's memory / first window's, at most
+  /// Resident memory may grow this much over the run (Sen's slope x windows) before a significant
+  /// upward trend counts as a leak: allocators settle in steps.
+  double max_memory_creep_kb = 2048.0;
 
-  /// From a `endurance:` map {window_s, alpha, max_creep_pct, max_memory_growth}; absent keys keep defaults.
+  /// From a `endurance:` map {window_s, alpha, max_creep_pct, max_memory_growth,
+  /// max_memory_creep_kb}; absent keys keep defaults.
   static EnduranceConfig parse(const std::optional<config::ConfigNode>& node);
 };
 
@@ -37,8 +43,9 @@ struct WindowSummary {
   double p50_us = 0;
   double p99_us = 0;
   double max_us = 0;
-  std::size_t histogram_bytes = 0;    ///< the window's streaming histogram
-  std::optional<std::size_t> rss_kb;  ///< process resident memory at window close (real runs)
+  std::size_t histogram_bytes = 0;          ///< the window's streaming histogram
+  std::optional<std::size_t> rss_kb;        ///< process resident memory at window close
+  std::optional<std::size_t> live_objects;  ///< the run's live work objects at window close
 };
 
 struct EnduranceVerdict {
@@ -47,18 +54,23 @@ struct EnduranceVerdict {
   double creep_pct = 0;      ///< relative to the median p99 of the first three windows
   bool creeping = false;     ///< significant upward trend beyond max_creep_pct
   double memory_growth = 1;  ///< last window's memory / first window's
+  TrendTest memory_trend;    ///< of the resident memory per window (after the first)
+  double memory_creep_kb = 0;
+  bool memory_creeping = false;  ///< a significant upward trend beyond max_memory_creep_kb
+  TrendTest objects_trend;
+  bool objects_creeping = false;  ///< live objects growing significantly, by more than a tenth
   bool memory_flat = true;
 };
 
-/// Reads the process's resident set size (/proc/self/statm), for real benches.
+/// Reads the process's resident set size (/proc/self/statm).
 std::optional<std::size_t> process_rss_kb();
 
 class EnduranceWindows {
  public:
-  /// `memory_probe` is asked at each window close (nullptr on simulated runs: keeps records
-  /// reproducible under a seed).
-  EnduranceWindows(EnduranceConfig config, HostTime start,
-                   std::function<std::optional<std::size_t>()> memory_probe = nullptr);
+  using Probe = std::function<std::optional<std::size_t>()>;
+  /// `memory_probe` (resident memory, kB) and `objects_probe` (live work objects) are asked at each
+  /// window close; either may be null.
+  EnduranceWindows(EnduranceConfig config, HostTime start, Probe memory_probe = nullptr, Probe objects_probe = nullptr);
 
   /// A latency observed at host time `at` (windows close as time passes them).
   void add(HostTime at, Duration latency);
@@ -74,11 +86,13 @@ class EnduranceWindows {
 
  private:
   void close_window(HostTime end);
+  void judge_memory_trend(EnduranceVerdict& v) const;
 
   EnduranceConfig config_;
   HostTime start_;
   HostTime window_start_;
-  std::function<std::optional<std::size_t>()> memory_probe_;
+  Probe memory_probe_;
+  Probe objects_probe_;
   stats::LatencyHistogram current_;
   std::vector<WindowSummary> windows_;
 };

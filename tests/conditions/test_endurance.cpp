@@ -2,6 +2,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <memory>
+#include <vector>
 
 #include "procedures/conditions/endurance.hpp"
 #include "procedures/pipeline_latency/pipeline_latency.hpp"
@@ -28,14 +31,47 @@ std::string write_bench(const std::string& tag, double leak_us_per_min, const st
   return path.string();
 }
 
-record::Record run(const std::string& bench, const std::string& conditions, Duration duration) {
+/// `before` may add to the simulated world (a deliberate leak) before the run starts.
+record::Record run(const std::string& bench, const std::string& conditions, Duration duration,
+                   const std::function<void(Session&)>& before = nullptr) {
   SessionOptions o;
   o.bench_path = bench;
   o.conditions = conditions;
   o.quiet = true;
   Session session(o);
+  if (before) {
+    before(session);
+  }
   return procedures::run_pipeline_latency(session, {.duration = duration});
 }
+
+/// Every simulated second, `bytes` more of the process's memory is taken, written and kept.
+class MemoryLeak {
+ public:
+  MemoryLeak(sim::SimWorld& world, std::size_t bytes) : world_(world), bytes_(bytes) { leak(); }
+
+ private:
+  void leak() {
+    kept_.emplace_back(bytes_, static_cast<char>(kept_.size()));
+    world_.scheduler().schedule_after(seconds(1), [this] { leak(); });
+  }
+  sim::SimWorld& world_;
+  std::size_t bytes_;
+  std::vector<std::vector<char>> kept_;
+};
+
+/// Every simulated second, an event that never comes due.
+class PendingPile {
+ public:
+  explicit PendingPile(sim::EventScheduler& scheduler) : scheduler_(scheduler) { pile(); }
+
+ private:
+  void pile() {
+    scheduler_.schedule_after(seconds(3'600'000), [] {});
+    scheduler_.schedule_after(seconds(1), [this] { pile(); });
+  }
+  sim::EventScheduler& scheduler_;
+};
 }  // namespace
 
 TEST_CASE("an endurance run with a slowly leaking stage is flagged as creeping") {
@@ -68,6 +104,11 @@ TEST_CASE("the same endurance run without the leak passes with flat memory") {
     hi = std::max<std::size_t>(hi, w["histogram_bytes"].get<std::size_t>());
   }
   CHECK(static_cast<double>(hi) / static_cast<double>(lo) < 1.5);
+  // The process's resident memory and the world's pending work, window by window, stay flat too.
+  CHECK(e["windows"][0].contains("rss_kb"));
+  CHECK(e["windows"][0].contains("live_objects"));
+  CHECK(e["memory_creeping"] == false);
+  CHECK(e["live_objects_creeping"] == false);
   CHECK(e["memory_flat"] == true);
   const auto& plots = j["raw"]["plots"];
   CHECK(plots.size() == 3);  // latency histogram, windowed p99, memory per window
@@ -104,4 +145,35 @@ TEST_CASE("loaded conditions add mock traffic that queues on the shared link") {
         cold["results"]["latency_ms"]["p99"].get<double>() + 1.0);
   CHECK(loaded["results"]["load"].get<std::string>().find("1500 Hz") != std::string::npos);
   CHECK(loaded["conditions"] == "loaded");
+}
+
+TEST_CASE("endurance: a process that leaks memory fails the run, simulated bench or not") {
+  // 4 KiB a simulated second: about 480 KiB a window, 28 MB over the run, while every latency and
+  // every streaming histogram stays as it was.
+  std::unique_ptr<MemoryLeak> leak;
+  const auto rec = run(write_bench("rss-leak", 0.0), "endurance", seconds(7200),
+                       [&leak](Session& s) { leak = std::make_unique<MemoryLeak>(*s.world(), 4096); });
+  const auto j = rec.to_json();
+  const auto& e = j["results"]["endurance"];
+  INFO(e.dump(1));
+  CHECK(e["creeping"] == false);
+  CHECK(e["windows"][0].contains("rss_kb"));
+  CHECK(e["memory_creeping"] == true);
+  CHECK(e["memory_creep_kb"].get<double>() > 10000.0);
+  CHECK(e["memory_flat"] == false);
+  CHECK(rec.outcome() == record::RecordOutcome::fail);
+}
+
+TEST_CASE("endurance: work that piles up in the simulated world fails the run") {
+  // Every simulated second an event is scheduled that never comes due: the world's pending work
+  // grows without bound although no latency shows it.
+  std::unique_ptr<PendingPile> pile;
+  const auto rec = run(write_bench("objects-leak", 0.0), "endurance", seconds(7200),
+                       [&pile](Session& s) { pile = std::make_unique<PendingPile>(s.world()->scheduler()); });
+  const auto j = rec.to_json();
+  const auto& e = j["results"]["endurance"];
+  INFO(e.dump(1));
+  CHECK(e["live_objects_creeping"] == true);
+  CHECK(e["memory_flat"] == false);
+  CHECK(rec.outcome() == record::RecordOutcome::fail);
 }
