@@ -341,6 +341,15 @@ UnitCalibration Store::show(const std::string& key) {
   return out;
 }
 
+std::optional<StoredValue> Store::latest_value(const std::string& kind, const std::string& key,
+                                               const std::string& quantity) {
+  auto values = values_where("v.kind = ? AND v.key = ? AND v.quantity = ?", {text(kind), text(key), text(quantity)});
+  if (values.empty()) {
+    return std::nullopt;
+  }
+  return std::move(values.back());  // ordered by the record's start: the last is the latest
+}
+
 std::vector<Commissioning> Store::commissionings(const std::vector<StoredValue>& values) {
   std::vector<Commissioning> out;
   std::map<std::pair<std::string, std::string>, double> previous;  // (key, quantity) -> value

@@ -163,6 +163,10 @@ class Store {
   [[nodiscard]] std::vector<UnitSummary> units();
   /// Latest calibration of a key (unit serial or model name); BadInput when the key is unknown.
   [[nodiscard]] UnitCalibration show(const std::string& key);
+  /// The latest stored value of one quantity of a key of one kind (e.g. an ESC model's
+  /// telemetry_delay_ms), with the record it came from; nothing when none is stored.
+  [[nodiscard]] std::optional<StoredValue> latest_value(const std::string& kind, const std::string& key,
+                                                        const std::string& quantity);
   /// Every commissioning of a key, oldest first; BadInput when the key is unknown.
   [[nodiscard]] std::vector<Commissioning> history(const std::string& key);
   [[nodiscard]] std::vector<DriftFlag> drift(const DriftTolerance& tolerance);

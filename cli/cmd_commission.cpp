@@ -75,7 +75,7 @@ Outcome commission(const SessionOptions& session_options, const std::string& air
   auto previous = std::signal(SIGINT, on_interrupt);
   record::Record rec = [&] {
     try {
-      auto r = commission::run_commission(*session, airframe);
+      auto r = commission::run_commission(*session, airframe, store.get());
       std::signal(SIGINT, previous);
       g_running = nullptr;
       return r;

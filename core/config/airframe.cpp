@@ -4,6 +4,22 @@
 
 namespace timerig::config {
 
+namespace {
+/// A motor's declared ESC telemetry delay (sample -> message on the bus), if it has one.
+std::optional<TelemetryDelay> parse_telemetry_delay(const ConfigNode& m) {
+  if (!m.has("telemetry_delay_ms")) {
+    if (m.has("telemetry_delay_sigma_ms")) {
+      m.fail("telemetry_delay_sigma_ms", "telemetry_delay_ms beside it (a sigma of which delay?)");
+    }
+    return std::nullopt;
+  }
+  TelemetryDelay d;
+  d.ms = m.number("telemetry_delay_ms", Range::between(0, 1000));
+  d.sigma_ms = m.number_or("telemetry_delay_sigma_ms", 0.5 * d.ms, Range::between(0, 1000));
+  return d;
+}
+}  // namespace
+
 Airframe Airframe::load(const std::string& path) { return parse(ConfigNode::load_file(path)); }
 
 Airframe Airframe::parse(const ConfigNode& root) {
@@ -33,11 +49,14 @@ Airframe Airframe::parse(const ConfigNode& root) {
   std::set<std::int64_t> node_ids;
   int index = 0;
   for (const auto& m : items) {
-    m.expect_keys({"position", "esc_node_id", "esc_index", "serial", "mock", "blades"});
+    m.expect_keys({"position", "esc_node_id", "esc_index", "serial", "mock", "blades", "esc_model",
+                   "telemetry_delay_ms", "telemetry_delay_sigma_ms"});
     MotorConfig motor{.position = m.string("position"),
                       .esc_index = static_cast<int>(m.integer_or("esc_index", index, Range::between(0, 19))),
                       .esc_node_id = static_cast<int>(m.integer("esc_node_id", Range::between(1, 127))),
                       .serial = m.string("serial"),
+                      .esc_model = m.string_or("esc_model", ""),
+                      .telemetry_delay = parse_telemetry_delay(m),
                       .mock = m.optional_child("mock"),
                       .node = m};
     if (!serials.insert(motor.serial).second) {

@@ -6,7 +6,8 @@
 //   model: quad-x
 //   limits: {throttle_min: 0.05, throttle_max: 0.6, max_current_a: 40}
 //   motors:
-//     - {position: front_right, esc_node_id: 1, serial: M-1001, mock: {tau_up_ms: 30, ...}}
+//     - {position: front_right, esc_node_id: 1, serial: M-1001, esc_model: blheli32-45a,
+//        telemetry_delay_ms: 2, telemetry_delay_sigma_ms: 0.2, mock: {tau_up_ms: 30, ...}}
 
 #include <optional>
 #include <string>
@@ -16,11 +17,21 @@
 
 namespace timerig::config {
 
+/// The delay of an ESC's telemetry (from its sample to its message on the bus), as declared.
+struct TelemetryDelay {
+  double ms = 0;
+  double sigma_ms = 0;  ///< one sigma; default half the delay
+};
+
 struct MotorConfig {
   std::string position;
   int esc_index = 0;    ///< index in the RawCommand array (0-based)
   int esc_node_id = 0;  ///< DroneCAN node id of the ESC
   std::string serial;   ///< the unit serial the calibration DB keys on
+  /// The ESC's model (`esc_model`): the calibration store keeps its telemetry delay per model.
+  std::string esc_model;
+  /// `telemetry_delay_ms` (and `telemetry_delay_sigma_ms`), when the motor entry declares it.
+  std::optional<TelemetryDelay> telemetry_delay;
   std::optional<ConfigNode> mock;
   ConfigNode node;
 };

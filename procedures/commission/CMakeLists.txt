@@ -1,6 +1,8 @@
 # Actuator commissioning: step plans, the first-order-plus-dead-time fit, the procedure.
 add_library(timerig_commission STATIC
   fopdt_fit.cpp
+  step_chain_model.cpp
+  telemetry_delay.cpp
   rpm_series.cpp
   step_plan.cpp
   commission.cpp

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "core/errors.hpp"
@@ -20,6 +21,7 @@
 #include "procedures/commission/fopdt_fit.hpp"
 #include "procedures/commission/rpm_series.hpp"
 #include "procedures/commission/step_plan.hpp"
+#include "procedures/commission/telemetry_delay.hpp"
 #include "procedures/commission/unit_history.hpp"
 #include "rig/host/rig_edge_source.hpp"
 #include "rig/sync/make_estimator.hpp"
@@ -235,7 +237,8 @@ class Controller {
           over_current_ = fmt::format("over-current: ESC node {} reports {:.1f} A (limit {:.1f} A)", t.node_id,
                                       t.current_a, airframe_.limits().max_current_a);
         }
-        current_.run->telemetry.push_back({t.received, t.rpm});
+        // The sample is older than its message by the ESC's delay and the transfer's time on the bus.
+        current_.run->telemetry.push_back({t.transfer_start, t.rpm});
         last_telemetry_ = t.received;
         last_rpm_ = t.rpm;
       }
@@ -331,6 +334,9 @@ std::vector<StepData> steps_from(const MotorRun& run, const std::vector<RpmPoint
     const HostTime start = st.command - std::min(hold * 3 / 10, milliseconds(300));
     out.push_back(points != nullptr ? cut_step(*points, st.command, start, st.window_end, st.up)
                                     : cut_step(*intervals, st.command, start, st.window_end, st.up));
+    if (i > 0) {
+      out.back().since_previous = to_seconds(st.command - run.steps[i - 1].command);
+    }
   }
   return out;
 }
@@ -397,9 +403,9 @@ json step_plot(const std::string& id, const std::string& title, const std::vecto
 
 }  // namespace
 
-record::Record run_commission(Session& session, const config::Airframe& airframe) {
+record::Record run_commission(Session& session, const config::Airframe& airframe, calibration::Store* store) {
   CommissionHardware hw = open_hardware(session, airframe);
-  return run_commission(session, airframe, hw);
+  return run_commission(session, airframe, hw, store);
 }
 
 calibration::ImportResult store_results(calibration::Store& store, record::Record& record) {
@@ -407,7 +413,8 @@ calibration::ImportResult store_results(calibration::Store& store, record::Recor
   return store.import_record(record.to_json());
 }
 
-record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw) {
+record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw,
+                              calibration::Store* store) {
   const StepPlan plan = load_step_plan(airframe);
   record::Record rec(kProcedureName, kProcedureVersion, session.provenance());
   rec.provenance().backends["can"] = hw.bus->name();
@@ -437,9 +444,8 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
   }
   json plots = json::array();
   Controller ctl(session, airframe, hw);
-  if (hw.rpm_source != "tachometer") {
-    rec.note("no tachometer: dead time is measured from ESC telemetry and includes its delivery delay");
-  }
+  std::map<std::string, std::vector<Estimate>> esc_model_delays;  // telemetry latency per ESC model
+  std::vector<std::string> delay_unknown;                         // motors timed command -> telemetry
 
   for (std::size_t k = 0; k < airframe.motors().size(); ++k) {
     const auto& motor = airframe.motors()[k];
@@ -478,9 +484,10 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
     if (hw.tachos[k]) {
       mj["tachometer_lost_edges"] = hw.tachos[k]->lost_edges();
     }
+    Duration tacho_sync_sigma{0};
     if (hw.rig) {
-      const auto sync = hw.rig->sync().estimate(session.runtime().now());
-      mj["tachometer_sync_uncertainty_us"] = to_microseconds(sync.uncertainty);
+      tacho_sync_sigma = hw.rig->sync().estimate(session.runtime().now()).uncertainty;
+      mj["tachometer_sync_uncertainty_us"] = to_microseconds(tacho_sync_sigma);
     }
     if (!completed) {
       mj["status"] = "aborted";
@@ -510,14 +517,30 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
         primary = fit_fopdt(primary_steps);
         from_tacho = true;
         mj["tachometer_fit"] = fit_json(primary, "tachometer");
+        // The rig's edges reach canonical time through its clock sync, the command through the
+        // host's: the sync error shifts every edge alike, which the fit's scatter cannot show.
+        primary.dead_time = motor_dead_time(primary.dead_time, {0.0, to_seconds(tacho_sync_sigma)});
         if (tel_fit) {
           // The telemetry's dead time is the motor's plus the ESC's sample-to-message delay.
           const Estimate latency{tel_fit->dead_time.value - primary.dead_time.value,
                                  std::hypot(tel_fit->dead_time.sigma, primary.dead_time.sigma)};
           mj["telemetry_latency_ms"] = estimate_json(latency, 1e3);
+          if (!motor.esc_model.empty()) {
+            esc_model_delays[motor.esc_model].push_back(latency);
+          }
         }
+        mj["dead_time_reference"] = "command_to_motor";
       } else {
         primary = *tel_fit;
+        if (const auto known = known_telemetry_delay(motor, store)) {
+          primary.dead_time = motor_dead_time(primary.dead_time, known->delay);
+          mj["telemetry_delay"] = telemetry_delay_json(*known);
+          mj["dead_time_reference"] = "command_to_motor";
+        } else {
+          // Telemetry alone cannot tell its own delay from the motor's dead time.
+          mj["dead_time_reference"] = "command_to_telemetry";
+          delay_unknown.push_back(motor.position);
+        }
       }
       mj["rpm_source"] = from_tacho ? "tachometer" : "esc_telemetry";
       const std::map<std::string, const Estimate*> quantities = {
@@ -563,6 +586,24 @@ record::Record run_commission(Session& session, const config::Airframe& airframe
     results["motors"].push_back(mj);
   }
   ctl.hold_zero();
+  for (const auto& [esc_model, delays] : esc_model_delays) {
+    const Estimate d = combine_delays(delays);
+    results["calibration"].push_back({{"kind", "sensor_model"},
+                                      {"key", esc_model},
+                                      {"quantity", kTelemetryDelayQuantity},
+                                      {"value", d.value * 1e3},
+                                      {"unit", "ms"},
+                                      {"uncertainty", d.sigma * 1e3},
+                                      {"ci95_low", d.ci95_low() * 1e3},
+                                      {"ci95_high", d.ci95_high() * 1e3}});
+  }
+  if (!delay_unknown.empty()) {
+    rec.note(fmt::format(
+        "dead time of motor(s) {} is command -> telemetry: it includes the ESC's telemetry delay, which telemetry "
+        "alone cannot tell apart (declare telemetry_delay_ms in the airframe, or commission the ESC model once with "
+        "the tachometer and give its esc_model)",
+        fmt::join(delay_unknown, ", ")));
+  }
   rec.results() = results;
   rec.raw()["plots"] = plots;
   rec.raw()["can"] = {{"commands_sent", ctl.link().commands_sent()},

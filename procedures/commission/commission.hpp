@@ -56,8 +56,11 @@ struct CommissionHardware {
 CommissionHardware open_hardware(Session& session, const config::Airframe& airframe);
 
 /// Runs the commissioning of `airframe`. The caller has obtained the operator's confirmation.
-record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw);
-record::Record run_commission(Session& session, const config::Airframe& airframe);
+/// With a `store`, a motor without a tachometer or a declared telemetry delay takes its ESC
+/// model's delay from the store's latest commissioning with a tachometer.
+record::Record run_commission(Session& session, const config::Airframe& airframe, CommissionHardware& hw,
+                              calibration::Store* store = nullptr);
+record::Record run_commission(Session& session, const config::Airframe& airframe, calibration::Store* store = nullptr);
 
 /// Adds `results.moved_since_last` (units whose values moved past the store's drift tolerance since
 /// their last commissioning), then imports the record's per-unit values. Returns what was imported.

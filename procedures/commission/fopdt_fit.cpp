@@ -1,13 +1,16 @@
 #include "procedures/commission/fopdt_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
 
 #include <Eigen/Dense>
 
 #include "core/errors.hpp"
+#include "procedures/commission/step_chain_model.hpp"
 
 namespace timerig::commission {
 
@@ -70,39 +73,6 @@ Eval evaluate(const StepSample& s, const StepLevels& lv, double tau, double dead
   return {lv.y0 + delta * (1 - e), -delta * e * u / (tau * tau), -delta * e / tau, e, 1 - e};
 }
 
-// Parameter vector layout: [tau_up, tau_down, L, y0_0, y1_0, y0_1, y1_1, ...].
-struct Problem {
-  const std::vector<StepData>& steps;
-  std::size_t n = 0;
-  [[nodiscard]] std::size_t p() const { return 3 + 2 * steps.size(); }
-
-  void residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd* jac) const {
-    r.resize(static_cast<Eigen::Index>(n));
-    if (jac != nullptr) {
-      jac->setZero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(p()));
-    }
-    Eigen::Index row = 0;
-    for (std::size_t i = 0; i < steps.size(); ++i) {
-      const auto& st = steps[i];
-      const Eigen::Index tau_col = st.up ? 0 : 1;
-      const auto y0_col = static_cast<Eigen::Index>(3 + 2 * i);
-      const StepLevels lv{x(y0_col), x(y0_col + 1)};
-      for (const auto& s : st.samples) {
-        const Eval e = evaluate(s, lv, x(tau_col), x(2));
-        r(row) = s.value - e.y;
-        if (jac != nullptr) {
-          // Jacobian of the model (the residual's is its negative; the normal equations don't care).
-          (*jac)(row, tau_col) = e.d_tau;
-          (*jac)(row, 2) = e.d_l;
-          (*jac)(row, y0_col) = e.d_y0;
-          (*jac)(row, y0_col + 1) = e.d_y1;
-        }
-        ++row;
-      }
-    }
-  }
-};
-
 std::optional<double> crossing_time(const StepData& st, const StepLevels& lv, double fraction) {
   const double delta = lv.y1 - lv.y0;
   if (std::abs(delta) <= 0) {
@@ -131,6 +101,140 @@ StepLevels step_levels(const StepData& st) {
     }
   }
   return {median(before), median(after)};
+}
+
+using Residuals = std::function<void(const Eigen::VectorXd&, Eigen::VectorXd&, Eigen::MatrixXd*)>;
+
+constexpr double kZ95 = 1.959963984540054;
+constexpr double kChi2Level95 = 3.841458820694124;  // chi-square, 1 degree of freedom, 95 %
+
+struct Minimum {
+  Eigen::VectorXd x;
+  double cost = 0;
+  int iterations = 0;
+  bool converged = false;
+};
+
+void keep_in_bounds(Eigen::VectorXd& x) {
+  x(kTauUpCol) = std::max(x(kTauUpCol), kMinTau);
+  x(kTauDownCol) = std::max(x(kTauDownCol), kMinTau);
+  x(kDeadTimeCol) = std::max(x(kDeadTimeCol), 0.0);
+}
+
+/// Levenberg-Marquardt from `x`; a `fixed` column (or -1) stays where it is.
+Minimum minimize(const Residuals& f, Eigen::VectorXd x, int max_iterations, Eigen::Index fixed = -1) {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd jac;
+  f(x, r, &jac);
+  Minimum m;
+  m.cost = r.squaredNorm();
+  double lambda = 1e-3;
+  for (m.iterations = 0; m.iterations < max_iterations; ++m.iterations) {
+    Eigen::MatrixXd jtj = jac.transpose() * jac;
+    Eigen::VectorXd jtr = jac.transpose() * r;
+    if (fixed >= 0) {
+      jtj.row(fixed).setZero();
+      jtj.col(fixed).setZero();
+      jtj(fixed, fixed) = 1.0;
+      jtr(fixed) = 0.0;
+    }
+    bool improved = false;
+    for (int attempt = 0; attempt < 20 && !improved; ++attempt) {
+      Eigen::MatrixXd a = jtj;
+      a.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-12);
+      const Eigen::VectorXd step = a.ldlt().solve(jtr);
+      Eigen::VectorXd trial = x + step;
+      keep_in_bounds(trial);
+      Eigen::VectorXd r_trial;
+      f(trial, r_trial, nullptr);
+      const double c = r_trial.squaredNorm();
+      if (c < m.cost) {
+        const double gain = (m.cost - c) / std::max(m.cost, 1e-300);
+        x = trial;
+        m.cost = c;
+        lambda = std::max(lambda / 3.0, 1e-12);
+        improved = true;
+        f(x, r, &jac);
+        if (gain < 1e-12 || step.cwiseAbs().maxCoeff() < 1e-12) {
+          m.converged = true;
+        }
+      } else {
+        lambda *= 4.0;
+      }
+    }
+    if (!improved) {
+      m.converged = true;  // no step lowers the cost: at the minimum to working precision
+    }
+    if (m.converged) {
+      break;
+    }
+  }
+  m.x = std::move(x);
+  return m;
+}
+
+struct Interval {
+  double low = 0;
+  double high = 0;
+};
+
+/// The 95 % interval of parameter `k`: where the cost, minimised over every other parameter, stays
+/// within chi-square(1) s^2 of the minimum. Each side is found by probing: the profile is close to a
+/// parabola, so the next probe scales the last by sqrt(target / excess), kept inside the bracket
+/// found so far. Sets `lower` (and stops) when a probe finds a lower minimum than `best`.
+Interval profile_interval(const Residuals& f, const Minimum& best, Eigen::Index k, double n, int max_iterations,
+                          std::optional<Minimum>& lower) {
+  const auto p = static_cast<double>(best.x.size());
+  const double s2 = best.cost / std::max(1.0, n - p);
+  const double target = kChi2Level95 * s2;
+  const double floor = k == kDeadTimeCol ? 0.0 : kMinTau;
+  Eigen::VectorXd r;
+  Eigen::MatrixXd jac;
+  f(best.x, r, &jac);
+  const Eigen::MatrixXd jtj = jac.transpose() * jac;
+  const double wald =
+      std::sqrt(std::max(0.0, s2 * jtj.ldlt().solve(Eigen::MatrixXd::Identity(jtj.rows(), jtj.cols()))(k, k)));
+  const double first = std::isfinite(wald) && wald > 1e-7 ? kZ95 * wald : 1e-4;
+  Interval out{best.x(k), best.x(k)};
+  for (const double side : {-1.0, 1.0}) {
+    double inside = 0;
+    double outside = INFINITY;
+    double delta = first;
+    std::optional<double> reach;
+    Eigen::VectorXd warm = best.x;
+    for (int probe = 0; probe < 12 && !reach; ++probe) {
+      const bool at_floor = side < 0 && best.x(k) - delta <= floor;
+      if (at_floor) {
+        delta = best.x(k) - floor;
+      }
+      Eigen::VectorXd start = warm;
+      start(k) = best.x(k) + side * delta;
+      Minimum m = minimize(f, start, max_iterations, k);
+      const double excess = m.cost - best.cost;
+      if (excess < -1e-9 * std::max(best.cost, 1e-300)) {
+        lower = minimize(f, m.x, max_iterations);
+        return out;
+      }
+      if (std::abs(excess - target) < 0.05 * target || (at_floor && excess <= target)) {
+        reach = delta;  // on the threshold, or the bound itself is inside: the interval reaches it
+        break;
+      }
+      if (excess < target) {
+        inside = delta;
+        warm = m.x;
+      } else {
+        outside = delta;
+      }
+      double next = excess > 0 ? delta * std::sqrt(target / excess) : 2 * delta;
+      if (!(next > inside && next < outside)) {
+        next = std::isfinite(outside) ? 0.5 * (inside + outside) : 2 * std::max(inside, delta);
+      }
+      delta = next;
+    }
+    const double d = reach.value_or(std::isfinite(outside) ? 0.5 * (inside + outside) : inside);
+    (side < 0 ? out.low : out.high) = best.x(k) + side * d;
+  }
+  return out;
 }
 
 }  // namespace
@@ -177,84 +281,78 @@ FopdtFit fit_fopdt(const std::vector<StepData>& steps, int max_iterations) {
   const FopdtGuess guess = initial_guess(steps);
   std::vector<StepData> usable;
   std::vector<StepLevels> start_levels;
+  bool previous_used = false;
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    if (std::isfinite(guess.levels[i].y0) && std::isfinite(guess.levels[i].y1)) {
+    const bool use = std::isfinite(guess.levels[i].y0) && std::isfinite(guess.levels[i].y1);
+    if (use) {
       usable.push_back(steps[i]);
+      if (!previous_used) {
+        usable.back().since_previous = 0;  // the step it followed is not in the fit: a new chain
+      }
       start_levels.push_back(guess.levels[i]);
     }
+    previous_used = use;
   }
-  Problem prob{usable};
-  for (const auto& st : usable) {
-    prob.n += st.samples.size();
-  }
-  const auto p = static_cast<Eigen::Index>(prob.p());
-  if (prob.n <= prob.p()) {
+  const ChainLayout layout = chain_layout(usable);
+  const auto p = layout.parameters;
+  if (layout.samples <= static_cast<std::size_t>(p)) {
     throw BadInput("step fit: fewer samples than parameters");
   }
   Eigen::VectorXd x(p);
-  x(0) = guess.tau_up;
-  x(1) = guess.tau_down;
-  x(2) = guess.dead_time;
+  x(kTauUpCol) = std::max(guess.tau_up, 1e-3);
+  x(kTauDownCol) = std::max(guess.tau_down, 1e-3);
+  x(kDeadTimeCol) = guess.dead_time;
   for (std::size_t i = 0; i < usable.size(); ++i) {
-    x(static_cast<Eigen::Index>(3 + 2 * i)) = start_levels[i].y0;
-    x(static_cast<Eigen::Index>(4 + 2 * i)) = start_levels[i].y1;
+    if (layout.y0_col[i] >= 0) {
+      x(layout.y0_col[i]) = start_levels[i].y0;
+    }
+    x(layout.y1_col[i]) = start_levels[i].y1;
   }
-
-  Eigen::VectorXd r;
-  Eigen::MatrixXd jac;
-  prob.residuals(x, r, &jac);
-  double cost = r.squaredNorm();
-  double lambda = 1e-3;
+  const Residuals residuals = [&](const Eigen::VectorXd& at, Eigen::VectorXd& r, Eigen::MatrixXd* jac) {
+    chain_residuals(usable, layout, at, r, jac);
+  };
+  // Sparse telemetry can leave the crossing-time guess far off (a whole transient between two
+  // samples reads as tau ~ 0): start from it and from a few time constants, keep the best.
+  Minimum best = minimize(residuals, x, max_iterations);
+  for (const double tau : {0.01, 0.04, 0.15}) {
+    Eigen::VectorXd start = x;
+    start(kTauUpCol) = tau;
+    start(kTauDownCol) = tau;
+    Minimum m = minimize(residuals, start, max_iterations);
+    if (m.cost < best.cost) {
+      best = std::move(m);
+    }
+  }
   FopdtFit fit;
-  for (fit.iterations = 0; fit.iterations < max_iterations; ++fit.iterations) {
-    const Eigen::MatrixXd jtj = jac.transpose() * jac;
-    const Eigen::VectorXd jtr = jac.transpose() * r;
-    bool improved = false;
-    for (int attempt = 0; attempt < 20 && !improved; ++attempt) {
-      Eigen::MatrixXd a = jtj;
-      a.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-12);
-      Eigen::VectorXd step = a.ldlt().solve(jtr);
-      Eigen::VectorXd trial = x + step;
-      trial(0) = std::max(trial(0), kMinTau);
-      trial(1) = std::max(trial(1), kMinTau);
-      trial(2) = std::max(trial(2), 0.0);
-      Eigen::VectorXd r_trial;
-      prob.residuals(trial, r_trial, nullptr);
-      const double c = r_trial.squaredNorm();
-      if (c < cost) {
-        const double gain = (cost - c) / std::max(cost, 1e-300);
-        x = trial;
-        cost = c;
-        lambda = std::max(lambda / 3.0, 1e-12);
-        improved = true;
-        prob.residuals(x, r, &jac);
-        if (gain < 1e-12 || step.cwiseAbs().maxCoeff() < 1e-12) {
-          fit.converged = true;
-        }
-      } else {
-        lambda *= 4.0;
+  fit.iterations = best.iterations;
+  fit.converged = best.converged;
+  const auto n = static_cast<double>(layout.samples);
+  // Intervals from the profile of the cost, which stays honest where the cost is far from a
+  // parabola (a transient seen by few samples); a lower minimum found on the way restarts them.
+  std::array<Interval, 3> intervals;
+  for (int restart = 0; restart < 3; ++restart) {
+    std::optional<Minimum> lower;
+    for (const Eigen::Index k : {kTauUpCol, kTauDownCol, kDeadTimeCol}) {
+      intervals[static_cast<std::size_t>(k)] = profile_interval(residuals, best, k, n, max_iterations, lower);
+      if (lower) {
+        break;
       }
     }
-    if (!improved) {
-      fit.converged = true;  // no step lowers the cost: at the minimum to working precision
-    }
-    if (fit.converged) {
+    if (!lower) {
       break;
     }
+    best = std::move(*lower);
   }
-
-  const auto n = static_cast<double>(prob.n);
-  const double s2 = cost / (n - static_cast<double>(p));
-  const Eigen::MatrixXd cov = s2 * (jac.transpose() * jac).ldlt().solve(Eigen::MatrixXd::Identity(p, p));
-  auto est = [&](Eigen::Index k) { return Estimate{x(k), std::sqrt(std::max(0.0, cov(k, k)))}; };
-  fit.tau_up = est(0);
-  fit.tau_down = est(1);
-  fit.dead_time = est(2);
-  for (std::size_t i = 0; i < usable.size(); ++i) {
-    fit.levels.push_back({x(static_cast<Eigen::Index>(3 + 2 * i)), x(static_cast<Eigen::Index>(4 + 2 * i))});
-  }
-  fit.residual_rms = std::sqrt(cost / n);
-  fit.samples = prob.n;
+  const auto est = [&](Eigen::Index k) {
+    const Interval& iv = intervals[static_cast<std::size_t>(k)];
+    return Estimate{best.x(k), (iv.high - iv.low) / (2 * kZ95), iv.low, iv.high};
+  };
+  fit.tau_up = est(kTauUpCol);
+  fit.tau_down = est(kTauDownCol);
+  fit.dead_time = est(kDeadTimeCol);
+  fit.levels = chain_levels(usable, layout, best.x);
+  fit.residual_rms = std::sqrt(best.cost / n);
+  fit.samples = layout.samples;
   return fit;
 }
 

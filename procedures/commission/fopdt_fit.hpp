@@ -6,14 +6,21 @@
 //
 //   y(t) = y0 + (y1 - y0) * (1 - exp(-(t - L) / tau))      tau = tau_up or tau_down by direction.
 //
+// A step taken straight after another (`since_previous`) starts from wherever the motor was on
+// the previous step's curve, which it keeps following until L (step_chain_model.hpp).
+//
 // Observations are either point samples (ESC telemetry: the value true at one instant) or means
 // over an interval (a tachometer's revolution time is the mean speed between two edges), each with
 // its closed form. tau_up, tau_down and L are shared by all steps; the levels are per step. The
 // fit is Levenberg-Marquardt on the analytic Jacobian from a robust initial guess (medians of
-// per-step 10 %/63 % crossing times), and the covariance s^2 (J^T J)^-1 at the optimum gives
-// one-sigma and 95 % intervals.
+// per-step 10 %/63 % crossing times) and from a few time constants (sparse telemetry can leave the
+// guess far off); the 95 % intervals of tau_up, tau_down and L come from the profile of the cost
+// (where it stays within chi-square(1) s^2 of its minimum, the other parameters refitted), which
+// matches the covariance s^2 (J^T J)^-1 where the cost is a parabola and stays honest where a
+// transient is seen by few samples.
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace timerig::commission {
@@ -27,13 +34,19 @@ struct StepSample {
 struct StepData {
   bool up = true;
   std::vector<StepSample> samples;  ///< a little before t = 0 (the level before) and after
+  /// Seconds from the previous step's command when this step came straight after it (the motor
+  /// may still be settling from it); 0 when the motor was settled at its level before.
+  double since_previous = 0;
 };
 
 struct Estimate {
   double value = 0;
-  double sigma = 0;  ///< one sigma
-  [[nodiscard]] double ci95_low() const { return value - 1.959964 * sigma; }
-  [[nodiscard]] double ci95_high() const { return value + 1.959964 * sigma; }
+  double sigma = 0;  ///< one sigma (the 95 % interval's width / 3.92)
+  /// The 95 % interval when it is not value +- 1.96 sigma (a profile interval is not symmetric).
+  std::optional<double> low;
+  std::optional<double> high;
+  [[nodiscard]] double ci95_low() const { return low.value_or(value - 1.959964 * sigma); }
+  [[nodiscard]] double ci95_high() const { return high.value_or(value + 1.959964 * sigma); }
 };
 
 struct StepLevels {

@@ -22,17 +22,19 @@ std::vector<RpmInterval> revolutions_from_edges(std::vector<drivers::HostEdge> e
   // A link may deliver edge reports out of order; the capture's numbering is the true order.
   std::stable_sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) { return x.sequence < y.sequence; });
   std::size_t start = 0;
+  bool skip = false;
   for (std::size_t i = 1; i < edges.size(); ++i) {
     const HostTime t = edges[i].canonical;
     const HostTime prev = edges[i - 1].canonical;
-    if (t - prev > max_gap || t <= prev || edges[i].sequence != edges[i - 1].sequence + 1) {
+    if (skip || t - prev > max_gap || t <= prev || edges[i].sequence != edges[i - 1].sequence + 1) {
       start = i;  // the count restarts after a gap
+      skip = false;
       continue;
     }
     if (i - start == static_cast<std::size_t>(blades)) {
       const double dt = to_seconds(t - edges[start].canonical);
       out.push_back({edges[start].canonical, t, 60.0 / dt});
-      start = i;
+      skip = true;  // the next revolution starts at the next edge: no edge shared, no error shared
     }
   }
   return out;

@@ -2,9 +2,10 @@
 // From what the host receives to what the step fit reads.
 //
 // ESC telemetry is sample-and-hold: the ESC measures, then repeats that value for several messages,
-// each arriving a fixed delay after its sample. Only the first message of each run of equal values
-// is new information, and its receive stamp is the sample instant plus a constant delay (which the
-// fit's dead time absorbs, and the tachometer separates). The tachometer's edges give, per
+// each leaving a fixed delay after its sample. Only the first message of each run of equal values
+// is new information, and the start of its transfer on the bus is the sample instant plus that
+// constant delay (which the fit's dead time absorbs, and the tachometer or a declared delay
+// separates). The tachometer's edges give, per
 // revolution, the mean speed over that revolution: an interval observation, not a point.
 
 #include <vector>
@@ -29,8 +30,10 @@ struct RpmInterval {
 /// Keeps the first message of each run of repeated values.
 std::vector<RpmPoint> first_of_each_hold(const std::vector<RpmPoint>& telemetry);
 
-/// Mean speed of each whole revolution (`blades` consecutive edge intervals), revolutions not
-/// overlapping. The count restarts after a gap longer than `max_gap` (the motor stopped) and after
+/// Mean speed of each whole revolution (`blades` consecutive edge intervals), each starting at the
+/// edge after the previous one's last: revolutions that shared an edge would share its timing
+/// error (one longer, the next shorter), which a fit treating them as independent would read as
+/// more precision than there is. The count restarts after a gap longer than `max_gap` (the motor stopped) and after
 /// a gap in the edges' sequence numbers (an edge lost on the way): a revolution counted across a
 /// lost edge would span more than one turn. Edges are taken in sequence order.
 std::vector<RpmInterval> revolutions_from_edges(std::vector<drivers::HostEdge> edges, int blades, Duration max_gap);

@@ -4,6 +4,7 @@ timerig_add_test_suite(actuator_tests
     test_cli_commission.cpp
     test_commission_prompt.cpp
     test_commission_store.cpp
+    test_commission_timing.cpp
     test_dronecan.cpp
     test_fopdt_fit.cpp
     test_mock_can_bus.cpp

@@ -78,14 +78,18 @@ TEST_CASE("rpm series: first of each hold, revolutions from edges, and step wind
       first_of_each_hold({{t(0.00), 100}, {t(0.01), 100}, {t(0.02), 100}, {t(0.03), 130}, {t(0.04), 130}});
   REQUIRE(held.size() == 2);
   CHECK(held[1].t == t(0.03));
-  // Two blades: every second edge closes a revolution; a long gap restarts the count.
-  const auto revs = revolutions_from_edges({t(0.000), t(0.005), t(0.010), t(0.015), t(0.020), t(1.0), t(1.01), t(1.02)},
-                                           2, milliseconds(100));
+  // Two blades: every second edge closes a revolution, and the next starts at the edge after it, so
+  // that no two revolutions share an edge (and its timing error); a long gap restarts the count.
+  const auto revs = revolutions_from_edges(
+      {t(0.000), t(0.005), t(0.010), t(0.015), t(0.020), t(0.025), t(0.030), t(1.0), t(1.01), t(1.02)}, 2,
+      milliseconds(100));
   REQUIRE(revs.size() == 3);
   CHECK(revs[0].rpm == Approx(6000));
+  CHECK(revs[1].a == t(0.015));
+  CHECK(revs[1].b == t(0.025));
   CHECK(revs[2].a == t(1.0));
   CHECK(revs[2].rpm == Approx(3000));
   const auto st = cut_step(revs, t(0.0), t(-0.1), t(0.5), true);
   CHECK(st.samples.size() == 2);
-  CHECK(st.samples[1].t_a == Approx(0.010));
+  CHECK(st.samples[1].t_a == Approx(0.015));
 }

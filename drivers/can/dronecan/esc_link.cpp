@@ -47,6 +47,11 @@ void EscLink::poll(const std::function<void(const EscTelemetry&)>& on_status) {
     if (!status) {
       continue;
     }
+    // A transfer of more than 7 bytes carries its payload and a 2-byte CRC, 7 bytes a frame.
+    const std::size_t bytes = transfer->payload.size();
+    const auto frames = static_cast<std::int64_t>(bytes <= 7 ? 1 : (bytes + 2 + 6) / 7);
+    const Duration frame_time =
+        frames > 1 ? (transfer->received - transfer->first_frame_received) / (frames - 1) : Duration{0};
     on_status(EscTelemetry{.node_id = transfer->id.source_node_id,
                            .esc_index = status->esc_index,
                            .rpm = static_cast<double>(status->rpm),
@@ -55,7 +60,8 @@ void EscLink::poll(const std::function<void(const EscTelemetry&)>& on_status) {
                            .temperature_c = static_cast<double>(status->temperature_k) - 273.15,
                            .error_count = status->error_count,
                            .power_rating_pct = status->power_rating_pct,
-                           .received = transfer->received});
+                           .received = transfer->received,
+                           .transfer_start = transfer->first_frame_received - frame_time});
   }
 }
 

@@ -26,7 +26,11 @@ struct EscTelemetry {
   double temperature_c = 0;
   std::uint32_t error_count = 0;
   int power_rating_pct = 0;
-  HostTime received{};
+  HostTime received{};  ///< the transfer's last frame
+  /// When the transfer began on the wire: its first frame's stamp less one frame's wire time
+  /// (the frames of a multi-frame transfer follow each other). The ESC sent it then or, on a busy
+  /// bus, a little earlier.
+  HostTime transfer_start{};
 };
 
 class EscLink {
