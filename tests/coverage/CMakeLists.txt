@@ -2,9 +2,13 @@
 # every case of coverage_cases.cpp over a few seeds (test_coverage_cases.cpp, in the suite once a
 # case exists); `bench_coverage` (bench target) over many.
 set(_coverage_case_sources coverage_cases.cpp
-  case_camera_latency.cpp)
+  case_camera_latency.cpp
+  case_commission.cpp
+  case_trigger_sync.cpp)
 set(_coverage_case_libs timerig_procedures
-  timerig_camera_latency)
+  timerig_camera_latency
+  timerig_commission
+  timerig_trigger_sync)
 
 timerig_add_test_suite(coverage_tests
   SOURCES
@@ -16,5 +20,7 @@ timerig_add_test_suite(coverage_tests
 
 add_executable(bench_coverage bench_coverage.cpp ${_coverage_case_sources})
 target_link_libraries(bench_coverage PRIVATE ${_coverage_case_libs})
+# The cases read fixtures from the source tree, as the suites do.
+target_compile_definitions(bench_coverage PRIVATE TIMERIG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TIMERIG_BINARY_DIR="${CMAKE_BINARY_DIR}")
 add_custom_target(run_bench_coverage COMMAND bench_coverage DEPENDS bench_coverage)
 add_dependencies(bench run_bench_coverage)

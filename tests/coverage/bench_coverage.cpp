@@ -1,6 +1,7 @@
 // Coverage table of every published uncertainty: each case over many seeds (default 200, or the
-// first argument), the fraction of trials whose 95 % interval held the truth, per quantity. Exits 1
-// when a row is outside the 90-99 % goal band with evidence (binomial test).
+// first argument; a second argument keeps only the cases whose name contains it), the fraction of trials whose 95 %
+// interval held the truth, per quantity. Exits 1 when a row is outside the 90-99 % goal band with evidence (binomial
+// test).
 
 #include <cstdio>
 #include <cstdlib>
@@ -12,8 +13,12 @@ using namespace timerig::coverage;
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 200;
+  const std::string only = argc > 2 ? argv[2] : "";
   Tally all;
   for (const CoverageCase& c : coverage_cases()) {
+    if (c.name.find(only) == std::string::npos) {
+      continue;
+    }
     Tally tally;
     for (int s = 1; s <= seeds; ++s) {
       c.run(static_cast<std::uint64_t>(s), tally);
