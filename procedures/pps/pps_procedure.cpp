@@ -18,6 +18,7 @@
 #include "procedures/pps/sync_truth_check.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"
+#include "rig/sync/error_bound.hpp"
 #include "rig/sync/make_estimator.hpp"
 
 namespace timerig::pps {
@@ -32,7 +33,7 @@ constexpr Duration kStep = milliseconds(500);
 struct Acquired {
   std::string host_name;
   std::vector<drivers::HostEdge> host_edges;
-  std::uint64_t host_lost = 0;
+  drivers::EdgeLosses host_lost;
   std::string rig_name;
   std::vector<drivers::RigEdge> rig_edges;
   std::vector<drivers::QuantizationReport> reports;
@@ -42,7 +43,8 @@ struct Acquired {
   std::size_t exchanges_rejected = 0;
   std::string rig_serial;
   std::string rig_firmware;
-  std::uint64_t rig_lost = 0;  ///< edges the rig's capture lost (log overflow, link)
+  json rig_link = json::object();
+  drivers::EdgeLosses rig_lost;  ///< edges the rig's capture lost (log overflow, link)
   bool has_rig = false;
   bool reports_quantization = false;
 };
@@ -100,25 +102,29 @@ HostObserver open_host_observer(Session& session) {
                                  Duration{std::llround(params.host_jitter_ns)}});
     h.name = h.source->name();
   } else if (section.driver == "rfc2783") {
-    node.expect_keys({"driver", "device", "edges", "assert_is_rising", "rig_channel"});
+    node.expect_keys(
+        {"driver", "device", "edges", "assert_is_rising", "rig_channel", "host_latency_us", "host_latency_sigma_us"});
     drivers::Rfc2783Options o;
     const auto edges = node.choice_or("edges", {"assert", "clear", "both"}, "assert");
     o.capture_assert = edges != "clear";
     o.capture_clear = edges != "assert";
     o.assert_is_rising = node.boolean_or("assert_is_rising", true);
-    o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
     const auto path = node.string("device");
-    auto source = std::make_shared<drivers::Rfc2783Source>(path, std::make_unique<drivers::TimeppsApi>(path), o);
+    auto source =
+        std::make_shared<drivers::Rfc2783Source>(path, std::make_unique<drivers::TimeppsApi>(path), o,
+                                                 std::make_unique<SystemRealtimeClock>(session.runtime().clock()));
     h.pump = pump_with(session, source, "rfc2783");
     h.source = source;
     h.name = path;
   } else {
-    node.expect_keys({"driver", "chip", "line", "debounce_us", "kernel_stamps", "rig_channel"});
+    node.expect_keys({"driver", "chip", "line", "debounce_us", "kernel_stamps", "rig_channel", "host_latency_us",
+                      "host_latency_sigma_us"});
     drivers::GpiodEdgeOptions o;
     o.chip = node.string("chip");
     o.offset = static_cast<unsigned>(node.integer("line", config::Range::between(0, 4095)));
     o.edges = drivers::EdgeRequest::rising;
     o.debounce = from_microseconds(node.number_or("debounce_us", 0.0, config::Range::non_negative()));
+    o.expected_period = seconds(1);
     // Kernels before 5.7 stamp GPIO events on CLOCK_REALTIME.
     if (node.choice_or("kernel_stamps", {"monotonic", "realtime"}, "monotonic") == "realtime") {
       o.realtime_minus_monotonic = drivers::measure_realtime_minus_monotonic();
@@ -146,14 +152,18 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
 
   std::unique_ptr<rig::host::RigDevice> rig;
   std::unique_ptr<rig::host::RigCapturedEdgeSource> capture;
+  rig::SyncErrorBound error_bound;
   if (rig_channel >= 0 && bench.has("rig")) {
     rig = rig::host::open_rig(bench, runtime, make_estimator(options.estimator));
-    rig->sync().set_acquisition_rate(rig::host::kAcquisitionRateHz);
-    rig->sync().start(1.0 / to_seconds(kStep));
+    error_bound.set_timer_hz(rig->client().identity().timer_hz);
+    rig->sync().observe([&error_bound](const rig::SyncExchange& x, bool /*used*/) { error_bound.add(x); });
+    rig->client().on_reset([&error_bound](const rig::host::RigIdentity&) { error_bound.clear(); });
+    rig->sync().start(rig::kDefaultSyncSchedule);
     capture = std::make_unique<rig::host::RigCapturedEdgeSource>(*rig, static_cast<std::uint8_t>(rig_channel));
     a.rig_name = capture->name();
     a.rig_serial = rig->client().identity().serial;
     a.rig_firmware = rig->client().identity().firmware;
+    a.rig_link = rig->link().provenance();
     a.has_rig = true;
   }
 
@@ -161,12 +171,12 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
   // The counts and the final model are kept however the acquisition ends: a device lost mid-run
   // leaves its edges so far for the analysis, and the record says it is partial.
   const auto finish = [&] {
-    a.host_lost = host.source->lost_edges();
+    a.host_lost = host.source->losses();
     if (rig) {
       rig->sync().stop();
       a.exchanges = rig->sync().accepted() + rig->sync().rejected();
       a.exchanges_rejected = rig->sync().rejected();
-      a.rig_lost = capture->lost_edges();
+      a.rig_lost = capture->losses();
       if (const auto est = rig->sync().estimate(runtime.now()); est.converged) {
         a.final_model = est.model;
       }
@@ -192,7 +202,7 @@ void acquire(Session& session, const PpsOptions& options, Acquired& a) {
         if (rig && e.polarity == drivers::Polarity::rising) {
           const auto est = rig->sync().estimate(e.canonical);
           if (est.converged) {
-            a.estimates.push_back({e.canonical, est.model, est.uncertainty});
+            a.estimates.push_back({e.canonical, est.model, est.uncertainty, error_bound.at(est, e.canonical)});
           }
         }
         a.host_edges.push_back(e);
@@ -228,7 +238,7 @@ struct SourceAnalysis {
   std::string clock;
   PulseTrainResult raw;
   std::optional<PulseTrainResult> corrected;
-  std::uint64_t lost = 0;
+  drivers::EdgeLosses lost;
   std::uint64_t pulses_lost = 0;  ///< gaps in the train that the observer lost (not the source's misses)
   [[nodiscard]] const PulseTrainResult& best() const { return corrected ? *corrected : raw; }
 };
@@ -273,7 +283,7 @@ json source_json(const SourceAnalysis& s) {
             {"pulses", r.pulses.size()},
             {"missed_pulses", r.missed},
             {"spurious_pulses", r.spurious},
-            {"lost_edges", s.lost},
+            {"lost_edges", s.lost.count ? json(*s.lost.count) : json(nullptr)},
             {"pulses_lost_by_observer", s.pulses_lost},
             {"period_ns", r.period_ns},
             {"period_sigma_ns", r.period_sigma_ns},
@@ -282,11 +292,47 @@ json source_json(const SourceAnalysis& s) {
             {"jitter_rms_ns", r.jitter_rms_ns},
             {"quantization_corrected", s.corrected.has_value()},
             {"adev", adev}};
+  if (!s.lost.count) {
+    j["lost_edges_unknown"] = s.lost.unknown_because;
+  }
   if (s.corrected) {
     j["jitter_uncorrected_ns"] = s.raw.abs_jitter.summary_json(1.0);
     j["jitter_rms_uncorrected_ns"] = s.raw.jitter_rms_ns;
   }
   return j;
+}
+
+/// The sync estimate's error bound once PPS truth has measured the link asymmetry. Ping-pong's
+/// bound allows the whole round trip's split to be unknown; with the asymmetry measured as
+/// a +- sigma, an estimate corrected by a/2 is off by at most that bound less |a|/2 (the split's
+/// known part), plus three sigmas of a/2. Uncorrected, the bound stays the ping-pong one. Checked
+/// against the truth at every edge.
+struct SyncErrorBoundWithPps {
+  std::optional<double> final_us;
+  std::size_t violations = 0;
+};
+
+SyncErrorBoundWithPps pps_error_bound(const TruthCheckResult& t, bool applied) {
+  SyncErrorBoundWithPps out;
+  const double known_ns = applied ? std::abs(t.asymmetry_ns) / 2.0 - 3.0 * t.asymmetry_sigma_ns / 2.0 : 0.0;
+  for (std::size_t i = 0; i < t.pairs.size(); ++i) {
+    if (!t.pairs[i].error_bound_ns) {
+      continue;
+    }
+    const double bound_ns = *t.pairs[i].error_bound_ns - std::max(0.0, known_ns);
+    const double error_ns = applied ? t.corrected_residuals_ns[i] : t.pairs[i].residual_ns();
+    out.violations += std::abs(error_ns) > bound_ns ? 1 : 0;
+    out.final_us = bound_ns * 1e-3;
+  }
+  return out;
+}
+
+/// The host observer's stamping latency as the bench declares it: `pps.host_latency_us` (default 0)
+/// and its one sigma `pps.host_latency_sigma_us` (default half the latency).
+HostStampLatency declared_host_latency(const config::ConfigNode& pps) {
+  const double latency_us = pps.number_or("host_latency_us", 0.0, config::Range::non_negative());
+  const double sigma_us = pps.number_or("host_latency_sigma_us", latency_us / 2.0, config::Range::non_negative());
+  return {from_microseconds(latency_us), from_microseconds(sigma_us)};
 }
 
 /// The quantization error reported for the pulse that arrived at host time `h`, if any: the
@@ -306,12 +352,13 @@ std::optional<Duration> qerr_for(const std::vector<drivers::QuantizationReport>&
 /// Each observer's pulse train (quantization-corrected where the receiver reports its error) and,
 /// with a rig, the sync truth check. Throws BadInput when there are too few pulses to analyse.
 std::vector<SourceAnalysis> analyse_sources(const Acquired& a, const PpsOptions& options,
+                                            const HostStampLatency& host_latency,
                                             std::optional<TruthCheckResult>& truth) {
   std::vector<SourceAnalysis> sources;
   const auto host_rising = rising(a.host_edges);
   const auto rig_rising = rising(a.rig_edges);
   if (a.has_rig) {
-    truth = run_truth_check(a.estimates, rig_rising);
+    truth = run_truth_check(a.estimates, rig_rising, host_latency);
   }
   // Host observer: each edge's reported quantization error found by arrival order.
   {
@@ -367,6 +414,7 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   const std::string started = session.runtime().wall_clock().utc_iso();
   auto clock_s = [&session] { return session.elapsed_s(); };
 
+  const HostStampLatency host_latency = declared_host_latency(pps_section.node);
   Acquired a;
   if (!rec.phase("acquire", clock_s, [&] { acquire(session, options, a); }) && !rec.partial()) {
     rec.set_times(started, session.runtime().wall_clock().utc_iso());
@@ -374,12 +422,13 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
   }
   rec.provenance().rig_serial = a.rig_serial;
   rec.provenance().rig_firmware = a.rig_firmware;
+  rec.provenance().rig_link = a.rig_link;
 
   std::vector<SourceAnalysis> sources;
   std::optional<TruthCheckResult> truth;
   rec.phase("analyse", clock_s, [&] {
     try {
-      sources = analyse_sources(a, options, truth);
+      sources = analyse_sources(a, options, host_latency, truth);
     } catch (const BadInput& e) {
       if (!rec.partial()) {
         throw;
@@ -471,16 +520,25 @@ record::Record run_pps(Session& session, const PpsOptions& options) {
       ry.push_back(t.pairs[i].residual_ns() * 1e-3);
       cy.push_back(t.corrected_residuals_ns[i] * 1e-3);
     }
+    const SyncErrorBoundWithPps bound = pps_error_bound(t, options.apply_asymmetry);
     json sync = {{"estimator", options.estimator},
                  {"pairs", t.pairs.size()},
                  {"unpaired_host_edges", t.unpaired_host},
                  {"exchanges", a.exchanges},
                  {"exchanges_rejected", a.exchanges_rejected},
+                 {"host_latency_us", to_microseconds(t.host_latency.latency)},
+                 {"host_latency_sigma_us", to_microseconds(t.host_latency.sigma)},
                  {"residual_mean_us", t.residual_mean_ns * 1e-3},
+                 {"residual_mean_sigma_us", t.residual_mean_sigma_ns * 1e-3},
                  {"residual_sd_us", t.residual_sd_ns * 1e-3},
+                 {"residual_correlation_edges", t.residual_correlation_edges},
+                 {"effective_samples", t.effective_samples},
                  {"residual_p99_us", stats::sample_quantile(abs_res, 0.99) * 1e-3},
+                 {"error_bound_us", bound.final_us ? json(*bound.final_us) : json(nullptr)},
+                 {"error_bound_violations", bound.violations},
                  {"asymmetry_applied", options.apply_asymmetry}};
     if (options.apply_asymmetry) {
+      sync["applied_asymmetry_us"] = t.asymmetry_ns * 1e-3;
       sync["corrected_residual_p99_us"] = stats::sample_quantile(abs_corr, 0.99) * 1e-3;
     }
     results["sync_truth"] = sync;

@@ -10,10 +10,8 @@ RigSync::RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimato
     if (alive.expired()) {
       return;
     }
-    const bool accepted = estimator_->add(x);
-    ++(accepted ? accepted_ : rejected_);
-    for (const auto& observer : observers_) {
-      observer(x, accepted);
+    for (const BurstPick& pick : bursts_.offer(x)) {
+      feed(pick);
     }
   });
   client_.on_reset([this, alive = std::weak_ptr<bool>(alive_)](const RigIdentity&) {
@@ -22,11 +20,22 @@ RigSync::RigSync(RigClient& client, std::unique_ptr<ClockSyncEstimator> estimato
     }
     // The rig's counter restarted: every earlier exchange describes a clock that no longer exists.
     estimator_->reset();
+    bursts_.clear();
     ++resets_;
   });
   if (auto* real = dynamic_cast<RealRuntime*>(&client_.runtime())) {
     pump_ = real->add_pump([this](Duration /*max_wait*/) {
-      if (running_ && !(client_.runtime().now() < next_due_)) {
+      if (!running_) {
+        return;
+      }
+      const HostTime now = client_.runtime().now();
+      // The rest of the burst, one exchange each time its send time has come.
+      if (burst_left_ > 0 && !(now < burst_next_) && client_.link().is_open()) {
+        client_.send_timesync();
+        --burst_left_;
+        burst_next_ += burst_gap_;
+      }
+      if (!(now < next_due_)) {
         tick();
       }
     });
@@ -38,10 +47,22 @@ RigSync::~RigSync() {
   *alive_ = false;
 }
 
+void RigSync::feed(const BurstPick& pick) {
+  const bool accepted = estimator_->add(pick.fastest);
+  for (const SyncExchange& x : pick.members) {
+    const bool used = accepted && x.t1 == pick.fastest.t1 && x.t4 == pick.fastest.t4;
+    ++(used ? accepted_ : rejected_);
+    for (const auto& observer : observers_) {
+      observer(x, used);
+    }
+  }
+}
+
 void RigSync::start(double rate_hz, int burst, Duration burst_gap) {
   period_ = from_seconds(1.0 / rate_hz);
   burst_ = std::max(1, burst);
   burst_gap_ = burst_gap;
+  bursts_ = BurstSelector(burst_, burst_gap_);
   running_ = true;
   ++epoch_;
   next_due_ = client_.runtime().now();
@@ -51,6 +72,9 @@ void RigSync::start(double rate_hz, int burst, Duration burst_gap) {
 }
 
 void RigSync::stop() {
+  if (const auto pick = bursts_.flush()) {
+    feed(*pick);
+  }
   running_ = false;
   ++epoch_;
 }
@@ -72,8 +96,15 @@ void RigSync::tick() {
     running_ = false;
     return;
   }
+  // The previous burst's replies are in by now, or lost.
+  if (const auto pick = bursts_.flush()) {
+    feed(*pick);
+  }
   client_.send_timesync();
   auto* world = client_.runtime().world();
+  // On a real runtime the pump sends the rest of the burst as its times come.
+  burst_left_ = world == nullptr ? burst_ - 1 : 0;
+  burst_next_ = now + burst_gap_;
   for (int i = 1; i < burst_; ++i) {
     if (world != nullptr) {
       const std::uint64_t epoch = epoch_;
