@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       c.run(static_cast<std::uint64_t>(s), tally);
     }
     std::printf("== %s (%d seeds)\n%s", c.name.c_str(), seeds, tally.table().c_str());
+    std::fflush(stdout);  // a long run shows each case as it finishes
     all.merge(tally);
   }
   bool ok = true;

@@ -18,6 +18,7 @@
 #include "drivers/camera/mock_camera.hpp"
 #include "procedures/camera_latency/camera_latency.hpp"
 #include "procedures/camera_latency/led_output.hpp"
+#include "tests/coverage/sim_rig_truth.hpp"
 #include "tests/support/scratch_dir.hpp"
 
 namespace timerig::coverage {
@@ -96,22 +97,8 @@ CameraDraw draw_camera(sim::Rng& rng) {
   return c;
 }
 
-/// A simulated rig on a link of random quality, and its output 0 as the LED. No loss: the rig
-/// client sends a pulse request once, so a lost one leaves the locating flash unfired.
-std::string rig_led_section(sim::Rng& rng) {
-  return fmt::format(R"(rig:
-  driver: sim
-  serial: COV-RIG
-  mock:
-    offset_s: {:.3f}
-    drift_ppm: {:.2f}
-    random_walk_ppm: {:.4f}
-    link: {{latency_us: {:.0f}, jitter_us: {:.0f}, spike_prob: {:.3f}, spike_ms: [10, 40]}}
-led: {{driver: rig, channel: 0}}
-)",
-                     rng.uniform(1, 100), rng.uniform(-50, 50), rng.uniform(0.0005, 0.004), rng.uniform(100, 800),
-                     rng.uniform(20, 250), rng.uniform(0, 0.04));
-}
+/// A simulated rig on a link of random quality, and its output 0 as the LED.
+std::string rig_led_section(sim::Rng& rng) { return lossless_sim_rig_yaml(rng) + "led: {driver: rig, channel: 0}\n"; }
 
 std::string mock_led_section(sim::Rng& rng) {
   return fmt::format("led: {{driver: mock, mock: {{jitter_us: {:.2f}}}}}\n", rng.uniform(0, 5));

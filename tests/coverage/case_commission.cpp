@@ -17,6 +17,7 @@
 #include "core/config/airframe.hpp"
 #include "core/sim/rng.hpp"
 #include "procedures/commission/commission.hpp"
+#include "tests/coverage/sim_rig_truth.hpp"
 #include "tests/support/paths.hpp"
 #include "tests/support/scratch_dir.hpp"
 
@@ -103,28 +104,12 @@ config::Airframe airframe_of(const AirframeDraw& a, const std::string& name, boo
   return config::Airframe::parse(config::ConfigNode::from_string(yaml, name + ".yaml"));
 }
 
-/// A CAN stand with a simulated rig capturing the photodiodes, on a link of random quality. No
-/// loss: the rig client sends an input's configuration once, so a lost one fails the run.
+/// A CAN stand with a simulated rig capturing the photodiodes, on a link of random quality.
 std::string rig_bench(std::uint64_t seed) {
   sim::Rng rng = sim::Rng::stream(seed, "coverage.commission.rig");
-  const auto path = test::scratch_dir(fmt::format("coverage-commission-bench-{}", seed)) / "bench.yaml";
-  std::ofstream out(path);
-  out << fmt::format(R"(bench: coverage-commission
-rig:
-  driver: sim
-  serial: COV-RIG
-  mock:
-    offset_s: {:.3f}
-    drift_ppm: {:.2f}
-    random_walk_ppm: {:.4f}
-    link: {{latency_us: {:.0f}, jitter_us: {:.0f}, spike_prob: {:.3f}, spike_ms: [10, 40]}}
-can:
-  driver: mock
-  interface: can0
-)",
-                     rng.uniform(1, 100), rng.uniform(-50, 50), rng.uniform(0.0005, 0.004), rng.uniform(100, 800),
-                     rng.uniform(20, 250), rng.uniform(0, 0.04));
-  return path.string();
+  return write_coverage_bench(
+      fmt::format("commission-{}", seed),
+      "bench: coverage-commission\n" + lossless_sim_rig_yaml(rng) + "can:\n  driver: mock\n  interface: can0\n");
 }
 
 std::string can_bench() { return test::source_path("fixtures/benches/mock-can.yaml"); }

@@ -13,6 +13,7 @@
 #include "core/sim/oscillator.hpp"
 #include "core/sim/rng.hpp"
 #include "procedures/trigger_sync/trigger_sync_procedure.hpp"
+#include "tests/coverage/sim_rig_truth.hpp"
 #include "tests/support/scratch_dir.hpp"
 
 namespace timerig::coverage {
@@ -25,18 +26,10 @@ void trigger_sync_case(std::uint64_t seed, Tally& tally) {
   // A delay well clear of zero, so that the camera's clamp at zero leaves its mean alone.
   const double delay_us = std::max(5.0 * jitter_us, rng.uniform(2, 60));
   const double latch_jitter_us = rng.uniform(0.02, 0.5);
-  const std::string yaml =
-      fmt::format(R"(bench: coverage-trigger
+  const std::string rig = lossless_sim_rig_yaml(rng);
+  const std::string yaml = fmt::format(R"(bench: coverage-trigger
 seed: {}
-rig:
-  driver: sim
-  serial: COV-RIG
-  mock:
-    offset_s: {:.3f}
-    drift_ppm: {:.2f}
-    random_walk_ppm: {:.4f}
-    link: {{latency_us: {:.0f}, jitter_us: {:.0f}, spike_prob: {:.3f}, spike_ms: [10, 40]}}
-trigger: {{driver: rig, channel: 1}}
+{}trigger: {{driver: rig, channel: 1}}
 camera:
   driver: mock
   model: cov-cam
@@ -48,9 +41,8 @@ camera:
     clock: {{offset_s: {:.6f}, drift_ppm: {:.3f}}}
     trigger: {{delay_us: {:.3f}, jitter_us: {:.3f}, latch_jitter_us: {:.3f}}}
 )",
-                  seed, rng.uniform(1, 100), rng.uniform(-50, 50), rng.uniform(0.0005, 0.004), rng.uniform(100, 800),
-                  rng.uniform(20, 250), rng.uniform(0, 0.04), rng.uniform(1000, 8000), rng.uniform(5, 40),
-                  rng.uniform(0, 0.05), offset_s, drift_ppm, delay_us, jitter_us, latch_jitter_us);
+                                       seed, rig, rng.uniform(1000, 8000), rng.uniform(5, 40), rng.uniform(0, 0.05),
+                                       offset_s, drift_ppm, delay_us, jitter_us, latch_jitter_us);
   const auto path = test::scratch_dir(fmt::format("coverage-trigger-{}", seed)) / "bench.yaml";
   std::ofstream(path) << yaml;
   SessionOptions so;

@@ -76,6 +76,18 @@ inline std::string sim_rig_yaml(const SimRigTruth& t, double converge_us) {
       t.spike_max_ms, t.asymmetry_us, t.loss_prob, t.corrupt_prob, t.rx_latency_timer_ms);
 }
 
+/// The `rig:` section of a rig that a case measures something else through (an LED output, a
+/// trigger, a tachometer capture): a link of random quality with no loss (the rig client sends a
+/// pulse request or an input's configuration once, so a lost one fails the run), no asymmetry and
+/// no bridge (which the sync's one sigma excludes by its definition; only its error bound speaks
+/// to them), converged as the clock-sync case declares without a bridge.
+inline std::string lossless_sim_rig_yaml(sim::Rng& rng) {
+  SimRigTruth t = draw_sim_rig(rng, {.bridge_prob = 0, .asymmetry_prob = 0});
+  t.loss_prob = 0;
+  t.corrupt_prob = 0;
+  return sim_rig_yaml(t, 30);
+}
+
 /// Writes a bench file into this process's scratch directory and returns its path.
 inline std::string write_coverage_bench(const std::string& name, const std::string& yaml) {
   static const std::filesystem::path dir = test::scratch_dir("coverage");
