@@ -15,7 +15,7 @@
 #include "core/sim/rng.hpp"
 #include "core/stats/latency_histogram.hpp"
 #include "drivers/camera/camera_factory.hpp"
-#include "drivers/camera/mock_camera.hpp"
+#include "drivers/camera/mock/mock_camera.hpp"
 #include "procedures/camera_latency/camera_latency.hpp"
 #include "procedures/camera_latency/led_output.hpp"
 #include "tests/coverage/sim_rig_truth.hpp"
