@@ -6,6 +6,9 @@ set(_coverage_case_libs timerig_procedures)
 # Clock sync and PPS.
 list(APPEND _coverage_case_sources case_clock_sync.cpp case_pps.cpp case_qemu_traces.cpp)
 list(APPEND _coverage_case_libs timerig_proc_clock_sync timerig_pps_procedure)
+# Camera latency, trigger sync, commissioning.
+list(APPEND _coverage_case_sources case_camera_latency.cpp case_trigger_sync.cpp case_commission.cpp)
+list(APPEND _coverage_case_libs timerig_camera_latency timerig_trigger_sync timerig_commission)
 
 timerig_add_test_suite(coverage_tests
   SOURCES
@@ -17,7 +20,7 @@ timerig_add_test_suite(coverage_tests
 
 add_executable(bench_coverage bench_coverage.cpp ${_coverage_case_sources})
 target_link_libraries(bench_coverage PRIVATE ${_coverage_case_libs})
-# The recorded traces some cases replay live in the source tree.
+# The cases read fixtures and recorded traces from the source tree, as the suites do.
 target_compile_definitions(bench_coverage PRIVATE TIMERIG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                   TIMERIG_BINARY_DIR="${CMAKE_BINARY_DIR}")
 add_custom_target(run_bench_coverage COMMAND bench_coverage DEPENDS bench_coverage)

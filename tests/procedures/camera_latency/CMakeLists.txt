@@ -1,5 +1,5 @@
 timerig_add_test_suite(camera_latency_tests
-  SOURCES test_camera_latency.cpp
+  SOURCES test_camera_latency.cpp test_timing_fit.cpp
   LIBS timerig_camera_latency
   LABELS camera)
 
