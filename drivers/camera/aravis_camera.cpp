@@ -2,7 +2,10 @@
 
 #include <arv.h>
 
+#include <array>
+
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "core/errors.hpp"
 #include "drivers/camera/aravis_error.hpp"
@@ -10,6 +13,134 @@
 #include "drivers/camera/backends.hpp"
 
 namespace timerig::drivers::camera {
+
+namespace {
+struct GenicamCode {
+  ArvPixelFormat code;
+  PixelFormat format;
+  int bit_depth;
+};
+
+// PFNC codes Aravis knows; MIPI CSI-2 packing (bayer_rggb10p) has no GenICam equivalent (PFNC's
+// BayerRG10p packs LSB first), and GenICam has no nv12, yu12 or mjpeg stream format.
+constexpr std::array<GenicamCode, 12> kGenicam{{
+    {ARV_PIXEL_FORMAT_MONO_8, PixelFormat::mono8, 8},
+    {ARV_PIXEL_FORMAT_MONO_16, PixelFormat::mono16, 16},
+    {ARV_PIXEL_FORMAT_MONO_12, PixelFormat::mono16, 12},
+    {ARV_PIXEL_FORMAT_MONO_10, PixelFormat::mono16, 10},
+    {ARV_PIXEL_FORMAT_YUV_422_YUYV_PACKED, PixelFormat::yuyv, 8},  // PFNC YUV422_8
+    {ARV_PIXEL_FORMAT_YUV_422_PACKED, PixelFormat::uyvy, 8},       // GigE Vision YUV422Packed: UYVY
+    {ARV_PIXEL_FORMAT_BAYER_RG_8, PixelFormat::bayer_rggb8, 8},
+    {ARV_PIXEL_FORMAT_BAYER_GR_8, PixelFormat::bayer_grbg8, 8},
+    {ARV_PIXEL_FORMAT_BAYER_GB_8, PixelFormat::bayer_gbrg8, 8},
+    {ARV_PIXEL_FORMAT_BAYER_BG_8, PixelFormat::bayer_bggr8, 8},
+    {ARV_PIXEL_FORMAT_BAYER_RG_10, PixelFormat::bayer_rggb10, 10},
+    {ARV_PIXEL_FORMAT_BAYER_RG_12, PixelFormat::bayer_rggb12, 12},
+}};
+
+const GenicamCode* from_genicam(ArvPixelFormat code) {
+  for (const auto& c : kGenicam) {
+    if (c.code == code) {
+      return &c;
+    }
+  }
+  return nullptr;
+}
+}  // namespace
+
+AravisCamera::AravisCamera(const AravisOptions& options, const HostClock& clock)
+    : AravisCamera(options.device_id, options.model, options.buffers, clock) {
+  GError* error = nullptr;
+  if (options.stream.pixel_format) {
+    set_pixel_format(*options.stream.pixel_format);
+  }
+  if (options.stream.width || options.stream.height) {
+    gint x = 0;
+    gint y = 0;
+    gint w = 0;
+    gint h = 0;
+    arv_camera_get_region(camera_, &x, &y, &w, &h, &error);
+    throw_if_aravis_error(error, "region");
+    set_roi({x, y, options.stream.width.value_or(w), options.stream.height.value_or(h)});
+  }
+  if (options.stream.exposure) {
+    set_exposure(*options.stream.exposure);
+  }
+  if (options.stream.fps && options.trigger.value_or(TriggerMode::free_run) == TriggerMode::free_run) {
+    set_frame_rate(*options.stream.fps);
+  }
+  if (options.trigger) {
+    set_trigger_mode(*options.trigger);
+  }
+  if (from_genicam(arv_camera_get_pixel_format(camera_, &error)) == nullptr) {
+    throw_if_aravis_error(error, "pixel format");
+    throw DeviceError(
+        fmt::format("aravis {}: the camera streams a pixel format timerig cannot read; set "
+                    "camera.pixel_format (timerig reads {})",
+                    device_id_, pixel_format_names()));
+  }
+}
+
+void AravisCamera::set_pixel_format(PixelFormat format) {
+  GError* error = nullptr;
+  guint n = 0;
+  gint64* listed = arv_camera_dup_available_pixel_formats(camera_, &n, &error);
+  throw_if_aravis_error(error, "available pixel formats");
+  std::optional<ArvPixelFormat> chosen;
+  for (const auto& c : kGenicam) {
+    for (guint i = 0; i < n && !chosen && c.format == format; ++i) {
+      if (static_cast<ArvPixelFormat>(listed[i]) == c.code) {
+        chosen = c.code;
+      }
+    }
+  }
+  g_free(listed);
+  if (!chosen) {
+    const char** names = arv_camera_dup_available_pixel_formats_as_strings(camera_, &n, &error);
+    throw_if_aravis_error(error, "available pixel formats");
+    std::string offered;
+    for (guint i = 0; i < n; ++i) {
+      offered += (offered.empty() ? "" : ", ") + std::string(names[i] != nullptr ? names[i] : "?");
+    }
+    g_free(static_cast<void*>(names));
+    throw DeviceError(fmt::format("aravis {}: pixel_format {} is not among the camera's formats ({})", device_id_,
+                                  to_string(format), offered.empty() ? "none" : offered));
+  }
+  arv_camera_set_pixel_format(camera_, *chosen, &error);
+  throw_if_aravis_error(error, "pixel format");
+  destroy_stream();  // the payload size follows the format
+}
+
+std::optional<StreamSettings> AravisCamera::settings() const {
+  GError* error = nullptr;
+  const ArvPixelFormat code = arv_camera_get_pixel_format(camera_, &error);
+  if (error != nullptr) {
+    g_error_free(error);
+    return std::nullopt;
+  }
+  const GenicamCode* known = from_genicam(code);
+  if (known == nullptr) {
+    return std::nullopt;
+  }
+  StreamSettings s;
+  s.pixel_format = known->format;
+  s.bit_depth = known->bit_depth;
+  const char* name = arv_camera_get_pixel_format_as_string(camera_, &error);
+  if (error != nullptr) {
+    g_clear_error(&error);
+  }
+  s.device_format = name != nullptr ? name : "";
+  gint x = 0;
+  gint y = 0;
+  arv_camera_get_region(camera_, &x, &y, &s.width, &s.height, &error);
+  if (error != nullptr) {
+    g_clear_error(&error);
+  }
+  s.stride = static_cast<int>(min_stride(s.pixel_format, s.width));
+  s.fps = frame_rate();
+  s.exposure = exposure();
+  return s;
+}
 
 AravisCamera::AravisCamera(const std::string& device_id, std::string model, int buffers, const HostClock& clock)
     : device_id_(device_id), model_(std::move(model)), buffers_(buffers), clock_(clock) {
@@ -54,6 +185,18 @@ void AravisCamera::create_stream() {
   for (int i = 0; i < buffers_; ++i) {
     arv_stream_push_buffer(stream_, arv_buffer_new(payload, nullptr));
   }
+  if (gige_) {
+    const guint64 tick_hz =
+        arv_gv_device_get_timestamp_tick_frequency(ARV_GV_DEVICE(arv_camera_get_device(camera_)), &error);
+    throw_if_aravis_error(error, "timestamp tick frequency");
+    host_time_stamps_ = tick_hz == 0;
+    if (host_time_stamps_) {
+      spdlog::warn(
+          "aravis {}: the camera reports a timestamp tick frequency of 0; its buffers carry host time, "
+          "not a camera clock",
+          device_id_);
+    }
+  }
 }
 
 void AravisCamera::destroy_stream() {
@@ -74,6 +217,7 @@ void AravisCamera::start() {
   arv_camera_start_acquisition(camera_, &error);
   throw_if_aravis_error(error, "start acquisition");
   running_ = true;
+  drops_.restart();
 }
 
 void AravisCamera::stop() {
@@ -101,16 +245,23 @@ void AravisCamera::pump(Duration max_wait) {
       arv_stream_push_buffer(stream_, buffer);
       continue;
     }
+    const GenicamCode* format = from_genicam(arv_buffer_get_image_pixel_format(buffer));
+    if (format == nullptr) {
+      ++counters_.failed;  // a format changed behind our back: nothing to read it with
+      arv_stream_push_buffer(stream_, buffer);
+      continue;
+    }
     Frame frame;
     frame.raw_id = arv_buffer_get_frame_id(buffer);
     frame.id = gige_ ? gige_ids_.extend(frame.raw_id) : frame.raw_id;
     frame.width = arv_buffer_get_image_width(buffer);
     frame.height = arv_buffer_get_image_height(buffer);
-    const ArvPixelFormat format = arv_buffer_get_image_pixel_format(buffer);
-    frame.format = format == ARV_PIXEL_FORMAT_MONO_8    ? PixelFormat::mono8
-                   : format == ARV_PIXEL_FORMAT_MONO_16 ? PixelFormat::mono16
-                                                        : PixelFormat::other;
-    frame.stride = frame.width * (frame.format == PixelFormat::mono16 ? 2 : 1);
+    frame.format = format->format;
+    frame.bit_depth = format->bit_depth;
+    gint x_padding = 0;
+    gint y_padding = 0;
+    arv_buffer_get_image_padding(buffer, &x_padding, &y_padding);
+    frame.stride = static_cast<int>(min_stride(frame.format, frame.width)) + std::max(0, x_padding);
     std::size_t size = 0;
     frame.data = static_cast<const std::uint8_t*>(arv_buffer_get_data(buffer, &size));
     frame.size = size;
@@ -121,7 +272,7 @@ void AravisCamera::pump(Duration max_wait) {
       frame.stamp_meaning = StampMeaning::unknown;
     }
     const guint64 device_ns = arv_buffer_get_timestamp(buffer);
-    if (device_ns != 0) {
+    if (device_ns != 0 && !host_time_stamps_) {
       frame.camera_stamp = CameraTime::from_ns(static_cast<std::int64_t>(device_ns));
     }
     // The buffer goes back to the stream when the last copy of the frame is released.
@@ -132,6 +283,7 @@ void AravisCamera::pump(Duration max_wait) {
     });
     ++counters_.delivered;
     counters_.incomplete += frame.incomplete ? 1 : 0;
+    counters_.dropped += drops_.add(frame.id);
     queue_.push_back(std::move(frame));
   }
 }
@@ -144,6 +296,13 @@ std::vector<Frame> AravisCamera::take_frames() {
 
 void AravisCamera::set_exposure(Duration exposure) {
   GError* error = nullptr;
+  // With ExposureAuto on, the camera overrides ExposureTime (or refuses the write).
+  const bool has_auto = arv_camera_is_exposure_auto_available(camera_, &error) != 0;
+  throw_if_aravis_error(error, "ExposureAuto");
+  if (has_auto) {
+    arv_camera_set_exposure_time_auto(camera_, ARV_AUTO_OFF, &error);
+    throw_if_aravis_error(error, "ExposureAuto off");
+  }
   arv_camera_set_exposure_time(camera_, to_microseconds(exposure), &error);
   throw_if_aravis_error(error, "exposure");
 }
@@ -206,9 +365,8 @@ std::optional<double> AravisCamera::frame_rate() const {
   return fps;
 }
 
-std::unique_ptr<FrameSource> make_aravis_camera(const std::string& device_id, const std::string& model, int buffers,
-                                                const HostClock& clock) {
-  return std::make_unique<AravisCamera>(device_id, model, buffers, clock);
+std::unique_ptr<FrameSource> make_aravis_camera(const AravisOptions& options, const HostClock& clock) {
+  return std::make_unique<AravisCamera>(options, clock);
 }
 
 }  // namespace timerig::drivers::camera

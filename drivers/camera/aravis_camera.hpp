@@ -6,8 +6,17 @@
 // (GigE leader packet), moved from CLOCK_REALTIME onto the canonical monotonic clock by the
 // realtime-minus-monotonic offset read beside it; `arrival` is when the buffer was popped.
 // Buffers are handed out zero-copy and pushed back to the stream when the last Frame copy goes.
+// A GigE device whose timestamp tick frequency is 0 has no clock Aravis can read: Aravis then
+// stamps its buffers with the host's receipt (CLOCK_REALTIME), which is host time, so such frames
+// carry no `camera_stamp`.
 // Buffers whose status is MISSING_PACKETS are delivered flagged `incomplete`; other failures count
-// in `failed`. GigE Vision 1.x block ids are 16 bits (65535 -> 1) and are unwrapped.
+// in `failed`. GigE Vision 1.x block ids are 16 bits (65535 -> 1) and are unwrapped; their gaps
+// count as dropped frames.
+//
+// Configuration (aravis_options.hpp): PixelFormat from the bench's `pixel_format` (the GenICam
+// names behind it that the camera lists), Width/Height, ExposureAuto off before ExposureTime, the
+// frame rate and the trigger; what the camera then holds is read back into settings(). Rows are
+// the image's width plus the padding the leader announces (GigE Vision x_padding).
 
 #include <deque>
 #include <memory>
@@ -16,6 +25,7 @@
 
 #include "core/time/clock.hpp"
 #include "drivers/camera/aravis_control_lost.hpp"
+#include "drivers/camera/aravis_options.hpp"
 #include "drivers/camera/frame_id_unwrapper.hpp"
 #include "drivers/camera/frame_source.hpp"
 
@@ -27,6 +37,8 @@ namespace timerig::drivers::camera {
 class AravisCamera final : public FrameSource {
  public:
   AravisCamera(const std::string& device_id, std::string model, int buffers, const HostClock& clock);
+  /// Opens the camera and configures it as the bench asks.
+  AravisCamera(const AravisOptions& options, const HostClock& clock);
   ~AravisCamera() override;
   AravisCamera(const AravisCamera&) = delete;
   AravisCamera& operator=(const AravisCamera&) = delete;
@@ -38,6 +50,7 @@ class AravisCamera final : public FrameSource {
   void pump(Duration max_wait) override;
   std::vector<Frame> take_frames() override;
   [[nodiscard]] FrameCounters counters() const override { return counters_; }
+  [[nodiscard]] std::optional<StreamSettings> settings() const override;
 
   void set_exposure(Duration exposure) override;
   void set_gain(double gain) override;
@@ -50,6 +63,8 @@ class AravisCamera final : public FrameSource {
 
   /// The Line input used in line-trigger mode ("Line0" by default, the GenICam name).
   void set_trigger_line(std::string line) { trigger_line_ = std::move(line); }
+  /// Sets the camera's PixelFormat to one behind `format` that it lists; DeviceError naming what it lists.
+  void set_pixel_format(PixelFormat format);
   /// The Aravis camera, for device features this interface does not carry (a fake camera's trigger source).
   [[nodiscard]] ArvCamera* native() { return camera_; }
 
@@ -68,6 +83,8 @@ class AravisCamera final : public FrameSource {
   std::unique_ptr<AravisControlLostWatch> control_lost_;
   std::string trigger_line_ = "Line0";
   FrameIdUnwrapper gige_ids_{1, 65535};
+  DropCounter drops_;
+  bool host_time_stamps_ = false;  // GevTimestampTickFrequency 0: Aravis stamps with the host's clock
   std::deque<Frame> queue_;
   FrameCounters counters_;
 };

@@ -5,18 +5,18 @@
 #include <string>
 
 #include "core/time/clock.hpp"
+#include "drivers/camera/aravis_options.hpp"
 #include "drivers/camera/frame_source.hpp"
+#include "drivers/camera/libcamera_options.hpp"
+#include "drivers/camera/v4l2_options.hpp"
 
 namespace timerig::drivers::camera {
 
-/// V4L2 mmap streaming on `device` with `buffers` kernel buffers.
-std::unique_ptr<FrameSource> make_v4l2_camera(const std::string& device, const std::string& model, int buffers,
-                                              const HostClock& clock);
-/// Aravis (GigE Vision / USB3 Vision / Fake); an empty id opens the first camera found.
-std::unique_ptr<FrameSource> make_aravis_camera(const std::string& device_id, const std::string& model, int buffers,
-                                                const HostClock& clock);
-/// libcamera; an empty id opens the first camera the manager lists.
-std::unique_ptr<FrameSource> make_libcamera_camera(const std::string& camera_id, const std::string& model,
-                                                   const HostClock& clock);
+/// V4L2 mmap streaming, configured as the bench asks (v4l2_options.hpp).
+std::unique_ptr<FrameSource> make_v4l2_camera(const V4l2Options& options, const HostClock& clock);
+/// Aravis (GigE Vision / USB3 Vision / Fake), configured as the bench asks (aravis_options.hpp).
+std::unique_ptr<FrameSource> make_aravis_camera(const AravisOptions& options, const HostClock& clock);
+/// libcamera, configured as the bench asks (libcamera_options.hpp).
+std::unique_ptr<FrameSource> make_libcamera_camera(const LibcameraOptions& options, const HostClock& clock);
 
 }  // namespace timerig::drivers::camera

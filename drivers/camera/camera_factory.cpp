@@ -31,7 +31,6 @@ MockCameraParams mock_params_from_bench(const config::Bench& bench) {
 std::unique_ptr<FrameSource> make_frame_source(const config::Bench& bench, Runtime& runtime) {
   const auto& section = bench.device("camera");
   const auto& node = section.node;
-  const std::string model = node.string_or("model", section.driver);
   if (section.driver == "mock") {
     node.expect_keys({"driver", "model", "mock"});
     if (runtime.world() == nullptr) {
@@ -40,39 +39,13 @@ std::unique_ptr<FrameSource> make_frame_source(const config::Bench& bench, Runti
     return std::make_unique<MockCamera>(mock_params_from_bench(bench), *runtime.world());
   }
   if (section.driver == "v4l2") {
-    node.expect_keys({"driver", "model", "device", "buffers"});
-    return make_v4l2_camera(node.string_or("device", "/dev/video0"), model,
-                            static_cast<int>(node.integer_or("buffers", 4, config::Range::between(2, 32))),
-                            runtime.clock());
+    return make_v4l2_camera(parse_v4l2_options(node), runtime.clock());
   }
   if (section.driver == "aravis") {
-    // `device:` is the trigger-sync bench's spelling of the id; `trigger`, `exposure_us` and `fps`
-    // (the free-running frame rate; under a software trigger, the rate a live adapter triggers at)
-    // set the camera up as the bench describes it.
-    node.expect_keys({"driver", "model", "device_id", "device", "buffers", "trigger", "exposure_us", "fps"});
-    if (node.has("device_id") && node.has("device")) {
-      node.fail("device", "either device_id or device, not both");
-    }
-    const std::string id = node.has("device") ? node.string("device") : node.string_or("device_id", "");
-    const std::string trigger = node.choice_or("trigger", {"free_run", "software", "line"}, "free_run");
-    auto camera = make_aravis_camera(
-        id, model, static_cast<int>(node.integer_or("buffers", 8, config::Range::between(2, 64))), runtime.clock());
-    if (node.has("exposure_us")) {
-      camera->set_exposure(from_microseconds(node.number("exposure_us", config::Range::positive())));
-    }
-    if (node.has("fps") && trigger == "free_run") {
-      camera->set_frame_rate(node.number("fps", config::Range::positive()));
-    }
-    if (node.has("trigger")) {
-      camera->set_trigger_mode(trigger == "software" ? TriggerMode::software
-                               : trigger == "line"   ? TriggerMode::line
-                                                     : TriggerMode::free_run);
-    }
-    return camera;
+    return make_aravis_camera(parse_aravis_options(node), runtime.clock());
   }
   if (section.driver == "libcamera") {
-    node.expect_keys({"driver", "model", "camera_id"});
-    return make_libcamera_camera(node.string_or("camera_id", ""), model, runtime.clock());
+    return make_libcamera_camera(parse_libcamera_options(node), runtime.clock());
   }
   node.fail("driver", "one of mock, v4l2, aravis, libcamera");
 }

@@ -1,8 +1,8 @@
 #pragma once
 // Builds the bench's camera from its `camera:` section: `driver: mock` (the simulated camera, whose
-// `mock:` block is its truth), `v4l2` (`device: /dev/videoN`), `aravis` (`device_id:` or
-// `device:`, optional `trigger: free_run|software|line`, `exposure_us`, `fps`), `libcamera`
-// (`camera_id:`). Every driver takes `model:`, the key of the per-model calibration.
+// `mock:` block is its truth), `v4l2`, `aravis` or `libcamera`, each read by its backend's own
+// parse function (v4l2_options.hpp, aravis_options.hpp, libcamera_options.hpp). Every driver takes
+// `model:`, the key of the per-model calibration.
 
 #include <memory>
 

@@ -8,13 +8,10 @@
 #include <optional>
 #include <string>
 
-#include <opencv2/core/mat.hpp>
-
 #include "core/time/timestamp.hpp"
+#include "drivers/camera/pixel_format.hpp"
 
 namespace timerig::drivers::camera {
-
-enum class PixelFormat { mono8, mono16, yuyv, other };
 
 /// What instant a driver/kernel stamp marks. The LED procedure measures the offset from this stamp
 /// to the frame's true exposure midpoint, so the meaning is only a hint for humans and sanity checks.
@@ -27,17 +24,19 @@ enum class StampMeaning {
 };
 
 std::string to_string(StampMeaning m);
-std::string to_string(PixelFormat f);
 
 struct Frame {
   std::uint64_t id = 0;      ///< wrap-extended, strictly increasing across the device counter's wraps
   std::uint64_t raw_id = 0;  ///< the id as the device counts it (16-bit GigE block ids wrap 65535 -> 1)
   int width = 0;
   int height = 0;
-  int stride = 0;  ///< bytes per row
+  int stride = 0;  ///< bytes per row of the first plane (0 for mjpeg)
   PixelFormat format = PixelFormat::mono8;
+  int bit_depth = 8;  ///< significant bits per sample (mono16 carries 10, 12 or 16)
+  /// The first plane: all of a packed or single-buffer format (nv12/yu12 chroma follows the luma),
+  /// the luma plane of a multi-planar buffer, or the JPEG of an mjpeg frame.
   const std::uint8_t* data = nullptr;
-  std::size_t size = 0;
+  std::size_t size = 0;  ///< bytes at `data` that the device filled
   /// Keeps `data` valid; releasing the last copy returns the buffer to the backend.
   std::shared_ptr<const void> owner;
 
@@ -52,9 +51,6 @@ struct Frame {
   std::optional<double> gain;
   /// The backend delivered the frame with missing data (lost packets, short buffer).
   bool incomplete = false;
-
-  /// The pixels as an OpenCV header over the same memory (no copy); mono8/mono16 only.
-  [[nodiscard]] cv::Mat view() const;
 };
 
 }  // namespace timerig::drivers::camera

@@ -4,6 +4,7 @@
 // dropped frame and a repeat is a duplicate, across any number of wraps.
 
 #include <cstdint>
+#include <optional>
 
 namespace timerig::drivers::camera {
 
@@ -41,6 +42,27 @@ class FrameIdUnwrapper {
   std::uint64_t span_;
   std::uint64_t last_ = 0;
   bool started_ = false;
+};
+
+/// Frames a device counted but never delivered: the gaps between consecutive (extended) frame ids.
+class DropCounter {
+ public:
+  /// The frames missing just before `id`; a repeat or a late frame counts none.
+  std::uint64_t add(std::uint64_t id) {
+    std::uint64_t missing = 0;
+    if (last_ && id > *last_ + 1) {
+      missing = id - *last_ - 1;
+    }
+    if (!last_ || id > *last_) {
+      last_ = id;
+    }
+    return missing;
+  }
+  /// A new stream: its numbering starts afresh.
+  void restart() { last_.reset(); }
+
+ private:
+  std::optional<std::uint64_t> last_;
 };
 
 }  // namespace timerig::drivers::camera

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "drivers/camera/frame.hpp"
+#include "drivers/camera/stream_settings.hpp"
 
 namespace timerig::drivers::camera {
 
@@ -31,6 +32,7 @@ struct FrameCounters {
   std::uint64_t delivered = 0;
   std::uint64_t incomplete = 0;  ///< delivered with missing data (packet loss)
   std::uint64_t failed = 0;      ///< buffers the backend returned without usable data (timeouts, aborted)
+  std::uint64_t dropped = 0;     ///< frames the device counted but never delivered (frame-number gaps)
 };
 
 class FrameSource {
@@ -47,6 +49,8 @@ class FrameSource {
   /// Frames that arrived since the last call, in arrival order.
   virtual std::vector<Frame> take_frames() = 0;
   [[nodiscard]] virtual FrameCounters counters() const = 0;
+  /// What the device delivers as configured (format, size, stride, rate), read back from it.
+  [[nodiscard]] virtual std::optional<StreamSettings> settings() const { return std::nullopt; }
 
   // Controls. Each throws DeviceError when the device refuses the value or lacks the control.
   virtual void set_exposure(Duration exposure) = 0;

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "drivers/camera/mock_sensor.hpp"
 
 namespace timerig::drivers::camera {
 
@@ -17,6 +18,7 @@ MockCamera::MockCamera(MockCameraParams params, sim::SimWorld& world)
       pipeline_rng_(world.rng("camera.pipeline")),
       drop_rng_(world.rng("camera.drop")),
       noise_rng_(world.rng("camera.noise").next_u64()),
+      encoder_(params_.pixel_format, params_.jpeg_quality),
       clock_({params_.clock_offset_s, params_.clock_drift_ppm, 0.0}, world.rng("camera.clock")) {
   if (!params_.trigger_line.empty()) {
     std::weak_ptr<bool> alive = alive_;
@@ -36,6 +38,7 @@ void MockCamera::start() {
   }
   running_ = true;
   ++generation_;
+  drops_.restart();
   if (mode_ == TriggerMode::free_run) {
     // The frame clock runs at an arbitrary phase against everything else in the world.
     schedule_free_run(world_.now() + from_seconds(phase_rng_.uniform(0.0, to_seconds(period()))));
@@ -74,29 +77,6 @@ void MockCamera::begin_exposure(SimTime start) {
   });
 }
 
-cv::Mat MockCamera::render(SimTime start, Duration exposure) {
-  cv::Mat light(params_.height, params_.width, CV_32F);
-  noise_rng_.fill(light, cv::RNG::NORMAL, params_.black_level, params_.noise * gain_);
-  if (led_ != nullptr) {
-    const Roi& roi = params_.led_roi;
-    for (int r = roi.y; r < roi.y + roi.height; ++r) {
-      const SimTime row_start = start + params_.line_time * r;
-      const double collected_ms = led_->integral(row_start, row_start + exposure) * 1e3;
-      if (collected_ms <= 0.0) {
-        continue;
-      }
-      auto* row = light.ptr<float>(r);
-      const auto add = static_cast<float>(collected_ms * params_.led_gain * gain_);
-      for (int c = roi.x; c < roi.x + roi.width; ++c) {
-        row[c] += add;
-      }
-    }
-  }
-  cv::Mat pixels;
-  light.convertTo(pixels, CV_8U);  // rounds and saturates at 0 and 255, as an ADC clips
-  return pixels;
-}
-
 void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exposure) {
   const SimTime end = start + params_.line_time * (params_.height - 1) + exposure;
   MockFrameTruth truth;
@@ -116,17 +96,19 @@ void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exp
     return;
   }
 
-  auto pixels = std::make_shared<cv::Mat>(render(start, exposure));
+  const cv::Mat light = render_light(params_, led_, start, exposure, gain_, noise_rng_);
+  const cv::Mat seen = roi_ ? light(cv::Rect(roi_->x, roi_->y, roi_->width, roi_->height)).clone() : light;
+  auto pixels = std::make_shared<std::vector<std::uint8_t>>();
   Frame frame;
   frame.id = index;
   frame.raw_id = index % 65535 + 1;  // a 16-bit block id that skips 0, as GigE Vision counts
-  cv::Mat view = roi_ ? (*pixels)(cv::Rect(roi_->x, roi_->y, roi_->width, roi_->height)) : *pixels;
-  frame.width = view.cols;
-  frame.height = view.rows;
-  frame.stride = static_cast<int>(view.step[0]);
-  frame.format = PixelFormat::mono8;
-  frame.data = view.ptr<std::uint8_t>(0);
-  frame.size = static_cast<std::size_t>(frame.stride) * static_cast<std::size_t>(frame.height);
+  frame.stride = static_cast<int>(encoder_.encode(seen, *pixels));
+  frame.width = seen.cols;
+  frame.height = seen.rows;
+  frame.format = params_.pixel_format;
+  frame.bit_depth = encoder_.bit_depth();
+  frame.data = pixels->data();
+  frame.size = pixels->size();
   frame.owner = pixels;
   frame.stamp_meaning = params_.stamp;
   const SimTime stamped = (params_.stamp == StampMeaning::start_of_exposure ? start : end) + params_.stamp_offset;
@@ -141,6 +123,7 @@ void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exp
       return;
     }
     frame.arrival = sim::to_host(world_.now());
+    counters_.dropped += drops_.add(frame.id);
     queue_.push_back(std::move(frame));
     ++counters_.delivered;
   });
@@ -200,6 +183,12 @@ void MockCamera::set_roi(const Roi& roi) {
       roi.y + roi.height > params_.height) {
     throw DeviceError(fmt::format("mock camera: ROI {}x{}+{}+{} outside the {}x{} sensor", roi.width, roi.height, roi.x,
                                   roi.y, params_.width, params_.height));
+  }
+  if (const auto problem = dimension_problem(params_.pixel_format, roi.width, roi.height)) {
+    throw DeviceError("mock camera: ROI: " + *problem);
+  }
+  if (is_bayer(params_.pixel_format) && (roi.x % 2 != 0 || roi.y % 2 != 0)) {
+    throw DeviceError("mock camera: a Bayer ROI starts on an even column and row (its colour order would change)");
   }
   roi_ = roi;
 }

@@ -8,9 +8,9 @@
 //   the driver stamp is taken on the host clock at start of exposure or end of readout, plus
 //   stamp_offset; the embedded camera stamp is start of exposure on the camera's own oscillator;
 //   host arrival = end_of_readout + the sum of the pipeline stages, each drawn independently.
-// Each row's pixels integrate the LED wire's light over that row's exposure window (SimLine::integral),
+// Each row's pixels integrate the LED wire's light over that row's exposure window (mock_sensor.hpp),
 // so a short pulse lights exactly the band of rows that were exposing, with partial brightness at
-// partial overlap.
+// partial overlap; frames are delivered in the bench's `pixel_format` (frame_encoder.hpp).
 
 #include <cstdint>
 #include <deque>
@@ -21,6 +21,8 @@
 
 #include "core/sim/oscillator.hpp"
 #include "core/sim/sim_world.hpp"
+#include "drivers/camera/frame_encoder.hpp"
+#include "drivers/camera/frame_id_unwrapper.hpp"
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/camera/mock_camera_params.hpp"
 
@@ -72,7 +74,6 @@ class MockCamera final : public FrameSource {
   void schedule_free_run(SimTime start);
   void begin_exposure(SimTime start);
   void finish_readout(std::uint64_t index, SimTime start, Duration exposure);
-  cv::Mat render(SimTime start, Duration exposure);
 
   MockCameraParams params_;
   sim::SimWorld& world_;
@@ -81,6 +82,7 @@ class MockCamera final : public FrameSource {
   sim::Rng pipeline_rng_;
   sim::Rng drop_rng_;
   cv::RNG noise_rng_;
+  FrameEncoder encoder_;
   sim::Oscillator clock_;
   TriggerMode mode_ = TriggerMode::free_run;
   double gain_ = 1.0;
@@ -91,6 +93,7 @@ class MockCamera final : public FrameSource {
   std::optional<SimTime> busy_until_;
   std::deque<Frame> queue_;
   FrameCounters counters_;
+  DropCounter drops_;
   std::vector<MockFrameTruth> truth_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };

@@ -8,7 +8,8 @@ MockCameraParams MockCameraParams::parse(const config::ConfigNode& mock) {
   using config::Range;
   mock.expect_map();
   mock.expect_keys({"width", "height", "fps", "exposure_us", "shutter", "line_time_us", "stamp", "stamp_offset_us",
-                    "clock", "pipeline", "noise", "drop_prob", "led_roi", "led_gain", "black_level", "trigger_line"});
+                    "clock", "pipeline", "noise", "drop_prob", "led_roi", "led_gain", "black_level", "trigger_line",
+                    "pixel_format", "jpeg_quality"});
   MockCameraParams p;
   p.width = static_cast<int>(mock.integer_or("width", p.width, Range::between(8, 16384)));
   p.height = static_cast<int>(mock.integer_or("height", p.height, Range::between(8, 16384)));
@@ -54,6 +55,18 @@ MockCameraParams MockCameraParams::parse(const config::ConfigNode& mock) {
   p.led_gain = mock.number_or("led_gain", p.led_gain, Range::non_negative());
   p.black_level = mock.number_or("black_level", p.black_level, Range::between(0, 255));
   p.trigger_line = mock.string_or("trigger_line", "");
+  if (mock.has("pixel_format")) {
+    const std::string name = mock.string("pixel_format");
+    const auto format = parse_pixel_format(name);
+    if (!format) {
+      mock.fail("pixel_format", "one of " + pixel_format_names());
+    }
+    if (const auto problem = dimension_problem(*format, p.width, p.height)) {
+      mock.fail("pixel_format", fmt::format("a format the {}x{} sensor can deliver ({})", p.width, p.height, *problem));
+    }
+    p.pixel_format = *format;
+  }
+  p.jpeg_quality = static_cast<int>(mock.integer_or("jpeg_quality", p.jpeg_quality, Range::between(1, 100)));
   const Duration period = from_seconds(1.0 / p.fps);
   if (p.exposure >= period) {
     mock.fail("exposure_us", fmt::format("an exposure shorter than the frame period ({} us at {} fps)",

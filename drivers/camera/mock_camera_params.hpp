@@ -16,6 +16,9 @@
 //   black_level                   DN of a dark pixel (default 16)
 //   trigger_line                  world line whose rising edges start exposures in trigger mode
 //                                 (default: the rig output of the bench's `trigger:` section)
+//   pixel_format                  the format frames are delivered in (pixel_format.hpp; default
+//                                 mono8; mono16 carries 12 bits)
+//   jpeg_quality                  1..100, for mjpeg (default 85)
 
 #include <string>
 #include <vector>
@@ -53,6 +56,8 @@ struct MockCameraParams {
   std::string led_line;      ///< filled by the factory from the bench's `led:` section
   std::string trigger_line;  ///< empty: no trigger input wired
   std::string model = "mock";
+  PixelFormat pixel_format = PixelFormat::mono8;
+  int jpeg_quality = 85;
 
   /// Reads the `mock:` block; errors name file, line and key.
   static MockCameraParams parse(const config::ConfigNode& mock);

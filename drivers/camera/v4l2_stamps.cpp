@@ -24,17 +24,4 @@ std::optional<HostTime> v4l2_host_stamp(std::uint32_t flags, const timeval& stam
   return HostTime::from_ns(ns);
 }
 
-PixelFormat v4l2_pixel_format(std::uint32_t fourcc) {
-  switch (fourcc) {
-    case V4L2_PIX_FMT_GREY:
-      return PixelFormat::mono8;
-    case V4L2_PIX_FMT_Y16:
-      return PixelFormat::mono16;
-    case V4L2_PIX_FMT_YUYV:
-      return PixelFormat::yuyv;
-    default:
-      return PixelFormat::other;
-  }
-}
-
 }  // namespace timerig::drivers::camera

@@ -16,7 +16,5 @@ namespace timerig::drivers::camera {
 StampMeaning v4l2_stamp_meaning(std::uint32_t flags);
 /// The buffer's stamp on the host clock, or nullopt when it is not CLOCK_MONOTONIC or is zero.
 std::optional<HostTime> v4l2_host_stamp(std::uint32_t flags, const timeval& stamp);
-/// The FrameSource pixel format of a V4L2 fourcc.
-PixelFormat v4l2_pixel_format(std::uint32_t fourcc);
 
 }  // namespace timerig::drivers::camera

@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "core/stats/latency_histogram.hpp"
 #include "drivers/camera/camera_factory.hpp"
+#include "drivers/camera/intensity_reader.hpp"
 #include "drivers/led/led_factory.hpp"
 #include "procedures/camera_latency/led_detector.hpp"
 #include "procedures/camera_latency/led_output.hpp"
@@ -113,7 +114,10 @@ class Run {
 
  private:
   void collect();
+  FrameInfo frame_info(const Frame& frame);
   void process(const Frame& frame);
+  void measure_profile(FrameInfo& info);
+  void unreadable(FrameInfo& info, const drivers::camera::FrameDataError& e);
   void wait_for_frames(std::size_t count, Duration timeout);
   void wait_for_stamp_after(HostTime t, Duration timeout);
   void phase_frame_clock();
@@ -134,7 +138,12 @@ class Run {
   record::Record record_;
   RealRuntime::PumpRegistration camera_pump_;  // the real camera's I/O while this run lasts
 
-  std::vector<Frame> early_;  // pixels kept until the LED is located
+  drivers::camera::IntensityReader intensity_;
+  // The light of the frames before the LED is located, as images: holding the frames themselves
+  // would keep a real device's few buffers from being queued again.
+  std::vector<cv::Mat> early_;
+  std::size_t unreadable_ = 0;
+  std::string first_unreadable_;
   std::vector<FrameInfo> frames_;
   std::vector<FiredPulse> fired_;
   std::size_t dark_count_ = 0;
@@ -156,17 +165,25 @@ class Run {
 
 void Run::collect() {
   for (auto& frame : camera_.take_frames()) {
-    if (roi_.area() == 0) {
-      early_.push_back(frame);
+    if (roi_.area() > 0) {
+      process(frame);
+      continue;
     }
-    process(frame);
+    FrameInfo info = frame_info(frame);
+    try {
+      early_.push_back(intensity_.image(frame));
+    } catch (const drivers::camera::FrameDataError& e) {
+      early_.emplace_back();
+      unreadable(info, e);
+    }
+    frames_.push_back(info);
   }
   for (auto& p : led_.take_fired()) {
     fired_.push_back(p);
   }
 }
 
-void Run::process(const Frame& frame) {
+FrameInfo Run::frame_info(const Frame& frame) {
   FrameInfo info;
   info.id = frame.id;
   info.stamp = frame.driver_stamp.value_or(frame.arrival);
@@ -174,27 +191,49 @@ void Run::process(const Frame& frame) {
   info.arrival = frame.arrival;
   info.incomplete = frame.incomplete;
   sensor_height_ = frame.height;
-  if (roi_.area() > 0 && !frame.incomplete) {
-    row_profile(frame.view(), roi_, profile_);
-    double sum = 0;
-    double sxy = 0;
-    double sxx = 0;
-    const double mid = 0.5 * (static_cast<double>(profile_.size()) - 1.0);
-    for (std::size_t i = 0; i < profile_.size(); ++i) {
-      profile_[i] -= dark_profile_[i];
-      sum += profile_[i];
-      const double x = static_cast<double>(i) - mid;
-      sxy += x * profile_[i];
-      sxx += x * x;
-    }
-    info.light = sum / static_cast<double>(profile_.size());
-    info.row_slope = sxx > 0 ? sxy / sxx : 0.0;
-    info.band = find_band(profile_, high_, low_);
-    if (info.band) {
-      info.band->centroid += roi_.y;
+  return info;
+}
+
+void Run::process(const Frame& frame) {
+  FrameInfo info = frame_info(frame);
+  if (!frame.incomplete) {
+    try {
+      intensity_.row_profile(frame, roi_, profile_);
+      measure_profile(info);
+    } catch (const drivers::camera::FrameDataError& e) {
+      unreadable(info, e);
     }
   }
   frames_.push_back(info);
+}
+
+void Run::unreadable(FrameInfo& info, const drivers::camera::FrameDataError& e) {
+  // A payload the reader cannot make sense of is a lost frame, not the end of the run.
+  info.incomplete = true;
+  if (unreadable_++ == 0) {
+    first_unreadable_ = e.what();
+    spdlog::warn("camera-latency: {}", e.what());
+  }
+}
+
+void Run::measure_profile(FrameInfo& info) {
+  double sum = 0;
+  double sxy = 0;
+  double sxx = 0;
+  const double mid = 0.5 * (static_cast<double>(profile_.size()) - 1.0);
+  for (std::size_t i = 0; i < profile_.size(); ++i) {
+    profile_[i] -= dark_profile_[i];
+    sum += profile_[i];
+    const double x = static_cast<double>(i) - mid;
+    sxy += x * profile_[i];
+    sxx += x * x;
+  }
+  info.light = sum / static_cast<double>(profile_.size());
+  info.row_slope = sxx > 0 ? sxy / sxx : 0.0;
+  info.band = find_band(profile_, high_, low_);
+  if (info.band) {
+    info.band->centroid += roi_.y;
+  }
 }
 
 void Run::wait_for_frames(std::size_t count, Duration timeout) {
@@ -238,19 +277,35 @@ void Run::phase_locate() {
   wait_for_stamp_after(f0 + long_pulse + period * 3, seconds(5));
 
   // The dark reference: the frames before any light.
-  cv::Mat acc = cv::Mat::zeros(early_.front().height, early_.front().width, CV_32F);
-  for (std::size_t i = 0; i < dark_count_; ++i) {
-    cv::Mat f;
-    early_[i].view().convertTo(f, CV_32F);
-    acc += f;
+  const cv::Mat* any = nullptr;
+  for (const auto& image : early_) {
+    any = image.empty() ? any : &image;
   }
-  acc /= static_cast<double>(dark_count_);
+  if (any == nullptr) {
+    throw DeviceError(fmt::format("camera-latency: no frame could be read: {}", first_unreadable_));
+  }
+  cv::Mat acc = cv::Mat::zeros(any->size(), CV_32F);
+  std::size_t dark_used = 0;
+  for (std::size_t i = 0; i < dark_count_; ++i) {
+    if (!early_[i].empty() && early_[i].size() == acc.size()) {
+      acc += early_[i];
+      ++dark_used;
+    }
+  }
+  if (dark_used < 2) {
+    throw DeviceError(fmt::format("camera-latency: only {} of the {} dark frames could be read: {}", dark_used,
+                                  dark_count_, first_unreadable_));
+  }
+  acc /= static_cast<double>(dark_used);
   cv::Mat dark8;
   acc.convertTo(dark8, CV_8U);
   std::size_t brightest = dark_count_;
   double best = -1;
   for (std::size_t i = dark_count_; i < early_.size(); ++i) {
-    const double m = cv::mean(early_[i].view())[0];
+    if (early_[i].size() != acc.size()) {
+      continue;
+    }
+    const double m = cv::mean(early_[i])[0];
     if (m > best) {
       best = m;
       brightest = i;
@@ -259,7 +314,9 @@ void Run::phase_locate() {
   if (brightest >= early_.size()) {
     throw LedFailure("no frame arrived after the locating flash");
   }
-  const auto where = locate_led(dark8, early_[brightest].view(), 12.0);
+  cv::Mat lit8;
+  early_[brightest].convertTo(lit8, CV_8U);
+  const auto where = locate_led(dark8, lit8, 12.0);
   if (!where) {
     throw LedFailure(fmt::format(
         "the LED was never seen: a {} ms flash brightened no pixel by 12 DN (check the LED wiring, its aim and "
@@ -271,8 +328,11 @@ void Run::phase_locate() {
   // Dark profile and the row noise, then every frame so far through the detector.
   std::vector<std::vector<float>> dark_profiles;
   for (std::size_t i = 0; i < dark_count_; ++i) {
+    if (early_[i].size() != acc.size()) {
+      continue;
+    }
     std::vector<float> p;
-    row_profile(early_[i].view(), roi_, p);
+    row_profile(early_[i], roi_, p);
     dark_profiles.push_back(std::move(p));
   }
   dark_profile_.assign(static_cast<std::size_t>(roi_.height), 0.0F);
@@ -289,16 +349,17 @@ void Run::phase_locate() {
   }
   std::nth_element(deviations.begin(), deviations.begin() + static_cast<std::ptrdiff_t>(deviations.size() / 2),
                    deviations.end());
-  const double sigma = 1.4826 * deviations[deviations.size() / 2] *
-                       std::sqrt(static_cast<double>(dark_count_) / std::max<double>(1.0, dark_count_ - 1.0));
+  const double dark_n = static_cast<double>(dark_profiles.size());
+  const double sigma = 1.4826 * deviations[deviations.size() / 2] * std::sqrt(dark_n / std::max(1.0, dark_n - 1.0));
   high_ = std::max(8.0 * sigma, 1.5);
   low_ = std::max(3.0 * sigma, 0.5);
-  auto early = std::move(early_);
-  early_.clear();
-  frames_.clear();
-  for (const auto& f : early) {
-    process(f);
+  for (std::size_t i = 0; i < early_.size() && i < frames_.size(); ++i) {
+    if (early_[i].size() == acc.size() && !frames_[i].incomplete) {
+      row_profile(early_[i], roi_, profile_);
+      measure_profile(frames_[i]);
+    }
   }
+  early_.clear();
 
   // The first frame the long flash reached bounds the stamp -> end-of-last-row lag from above.
   std::optional<std::size_t> first_lit;
@@ -465,6 +526,10 @@ record::Record Run::execute() {
     record_.phase("analyse", clock_s, [this] { analyse(); });
   }
   camera_.stop();
+  if (unreadable_ > 0) {
+    record_.note(fmt::format("{} frame(s) could not be read and count as incomplete; the first: {}", unreadable_,
+                             first_unreadable_));
+  }
   record_.set_times(started, rt_.wall_clock().utc_iso());
   return std::move(record_);
 }

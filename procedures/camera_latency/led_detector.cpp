@@ -5,9 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "drivers/camera/row_sums.hpp"
 
 namespace timerig::procedures::camera_latency {
 
@@ -47,34 +45,23 @@ std::optional<LedLocation> locate_led(const cv::Mat& dark, const cv::Mat& lit, d
   return LedLocation{box, peak};
 }
 
-namespace {
-std::uint32_t row_sum(const std::uint8_t* p, int n) {
-  std::uint32_t sum = 0;
-  int i = 0;
-#if defined(__SSE2__)
-  __m128i acc = _mm_setzero_si128();
-  const __m128i zero = _mm_setzero_si128();
-  for (; i + 16 <= n; i += 16) {
-    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + i));
-    acc = _mm_add_epi64(acc, _mm_sad_epu8(v, zero));
-  }
-  sum = static_cast<std::uint32_t>(_mm_cvtsi128_si32(acc)) +
-        static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_srli_si128(acc, 8)));
-#endif
-  for (; i < n; ++i) {
-    sum += p[i];
-  }
-  return sum;
-}
-}  // namespace
-
 void row_profile(const cv::Mat& frame, const cv::Rect& roi, std::vector<float>& out) {
-  CV_Assert(frame.type() == CV_8UC1);
+  CV_Assert(frame.type() == CV_8UC1 || frame.type() == CV_32FC1);
+  CV_Assert(roi.x >= 0 && roi.y >= 0 && roi.x + roi.width <= frame.cols && roi.y + roi.height <= frame.rows);
   out.resize(static_cast<std::size_t>(roi.height));
   const float scale = 1.0F / static_cast<float>(roi.width);
   for (int r = 0; r < roi.height; ++r) {
-    const std::uint8_t* row = frame.ptr<std::uint8_t>(roi.y + r) + roi.x;
-    out[static_cast<std::size_t>(r)] = static_cast<float>(row_sum(row, roi.width)) * scale;
+    if (frame.type() == CV_8UC1) {
+      const std::uint8_t* row = frame.ptr<std::uint8_t>(roi.y + r) + roi.x;
+      out[static_cast<std::size_t>(r)] = static_cast<float>(drivers::camera::sum_u8(row, roi.width)) * scale;
+    } else {
+      const float* row = frame.ptr<float>(roi.y + r) + roi.x;
+      double sum = 0.0;
+      for (int c = 0; c < roi.width; ++c) {
+        sum += row[c];
+      }
+      out[static_cast<std::size_t>(r)] = static_cast<float>(sum) * scale;
+    }
   }
 }
 

@@ -4,7 +4,9 @@
 // locate_led: the LED's region from the difference of a lit and a dark frame (OpenCV: absdiff,
 // threshold at half the peak difference, largest connected component).
 // row_profile: the mean brightness of each row of a region, the one per-frame cost of the LED
-// procedure; it reads only the region's bytes, summing 16 at a time (SSE2 PSADBW where available).
+// procedure; it reads only the region's samples. Frames of every pixel format go through
+// drivers::camera::IntensityReader (in place, or a region decode for MJPEG); this overload reads
+// an image already in memory (8-bit, or the float light of IntensityReader::image()).
 // find_band: the lit band of a background-subtracted profile, with hysteresis (a band starts above
 // `high` and extends while above `low`), so noise neither starts a band nor splits one.
 
@@ -23,7 +25,7 @@ struct LedLocation {
 /// The LED region, or nullopt when the lit frame is no brighter than `min_contrast` anywhere.
 std::optional<LedLocation> locate_led(const cv::Mat& dark, const cv::Mat& lit, double min_contrast);
 
-/// out[i] = mean of row roi.y + i over columns [roi.x, roi.x + roi.width) of a mono8 frame.
+/// out[i] = mean of row roi.y + i over columns [roi.x, roi.x + roi.width) of a CV_8UC1 or CV_32FC1 image.
 void row_profile(const cv::Mat& frame, const cv::Rect& roi, std::vector<float>& out);
 
 struct Band {

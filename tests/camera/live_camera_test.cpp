@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
             "skipped: libcamera lists no camera on this machine (no pipeline handler matched a kernel device)\n");
         return kSkipped;
       }
-      auto cam = make_libcamera_camera("", "", clock);
+      auto cam = make_libcamera_camera(LibcameraOptions{}, clock);
       return stream_and_check(*cam, clock);
     }
     if (backend == "v4l2") {
@@ -66,7 +66,9 @@ int main(int argc, char** argv) {
         std::printf("skipped: no V4L2 device at %s\n", device.c_str());
         return kSkipped;
       }
-      auto cam = make_v4l2_camera(device, "", 4, clock);
+      V4l2Options options;
+      options.device = device;
+      auto cam = make_v4l2_camera(options, clock);
       return stream_and_check(*cam, clock);
     }
   } catch (const DeviceError& e) {

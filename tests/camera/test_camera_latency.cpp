@@ -130,6 +130,10 @@ TEST_CASE("camera-latency: reruns under one seed give identical records; the rec
   CHECK(test::validate_record_json(a, "camera-latency") == 0);
   a.erase("record_id");
   b.erase("record_id");
+  // Each run writes its bench into its own scratch folder.
+  CHECK(a["bench"]["file"] != b["bench"]["file"]);
+  a["bench"].erase("file");
+  b["bench"].erase("file");
   CHECK(a == b);
 }
 

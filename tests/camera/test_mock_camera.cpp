@@ -10,6 +10,7 @@
 #include "core/sim/wiring.hpp"
 #include "drivers/camera/camera_factory.hpp"
 #include "drivers/camera/frame_id_unwrapper.hpp"
+#include "drivers/camera/intensity_reader.hpp"
 #include "drivers/camera/mock_camera.hpp"
 #include "drivers/led/led_factory.hpp"
 #include "drivers/led/mock_pulse_output.hpp"
@@ -61,7 +62,8 @@ TEST_CASE("a mock rolling-shutter frame lights exactly the rows that were exposi
   }
   REQUIRE(lit != nullptr);
   std::vector<float> profile;
-  cl::row_profile(lit->view(), cv::Rect(150, 0, 40, 240), profile);
+  drivers::camera::IntensityReader reader;
+  reader.row_profile(*lit, cv::Rect(150, 0, 40, 240), profile);
   // Row r exposes over [30r, 30r + 4000] us and the pulse is [5000, 5100]: rows 37..166 hold all of
   // it (100 us * 0.18 DN/us = 18 DN over the black level of 16), rows 36 and 167 a part.
   CHECK(profile[100] == Approx(16 + 18).margin(1.5));
@@ -168,7 +170,8 @@ TEST_CASE("mock camera controls: software trigger, exposure, ROI crop (zero-copy
   REQUIRE(frames.size() == 1);
   CHECK(frames[0].width == 64);
   CHECK(frames[0].height == 32);
-  CHECK(frames[0].stride == 320);  // a view into the full 320-pixel-wide sensor image
+  CHECK(frames[0].stride == 64);  // the region's own rows
   CHECK(frames[0].exposure == microseconds(1000));
-  CHECK(cv::mean(frames[0].view())[0] == Approx(16).margin(1));
+  drivers::camera::IntensityReader reader;
+  CHECK(cv::mean(reader.image(frames[0]))[0] == Approx(16).margin(1));
 }

@@ -1,13 +1,12 @@
 // The V4L2 backend's pure parts: what a buffer's flags say about its stamp, and the pixel formats.
-// (umockdev emulates V4L2 control ioctls only from a recorded ioctl script of a real device, which
-// this repository does not have; streaming cannot be emulated at all. The live V4L2 test skips
-// when the machine has no /dev/video device.)
+// The streaming ioctl path runs against the emulated device in tests/v4l2_emulation.
 
 #include <catch2/catch.hpp>
 
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
 #include "drivers/camera/v4l2_camera.hpp"
+#include "drivers/camera/v4l2_formats.hpp"
 #include "drivers/camera/v4l2_stamps.hpp"
 
 using namespace timerig;
@@ -31,12 +30,26 @@ TEST_CASE("v4l2: only CLOCK_MONOTONIC stamps land on the host clock") {
   CHECK_FALSE(v4l2_host_stamp(V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC, timeval{0, 0}));
 }
 
-TEST_CASE("v4l2: fourccs map to pixel formats; a missing device fails with its path") {
-  CHECK(v4l2_pixel_format(V4L2_PIX_FMT_GREY) == PixelFormat::mono8);
-  CHECK(v4l2_pixel_format(V4L2_PIX_FMT_Y16) == PixelFormat::mono16);
-  CHECK(v4l2_pixel_format(V4L2_PIX_FMT_YUYV) == PixelFormat::yuyv);
-  CHECK(v4l2_pixel_format(V4L2_PIX_FMT_MJPEG) == PixelFormat::other);
+TEST_CASE("v4l2: fourccs map to pixel formats and back; a missing device fails with its path") {
+  CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_GREY)->format == PixelFormat::mono8);
+  CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_Y12)->format == PixelFormat::mono16);
+  CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_Y12)->bit_depth == 12);
+  CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_MJPEG)->format == PixelFormat::mjpeg);
+  CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_SRGGB10P)->format == PixelFormat::bayer_rggb10p);
+  CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_NV12M)->planes == 2);
+  CHECK_FALSE(from_v4l2_fourcc(V4L2_PIX_FMT_RGB24));
+  for (const auto format : all_pixel_formats()) {
+    INFO(to_string(format));
+    const auto codes = v4l2_codes(format);
+    REQUIRE_FALSE(codes.empty());
+    for (const auto& code : codes) {
+      CHECK(from_v4l2_fourcc(code.fourcc)->format == format);
+    }
+  }
+  CHECK(fourcc_name(V4L2_PIX_FMT_YUYV) == "YUYV");
   MonotonicHostClock clock;
-  CHECK_THROWS_WITH(V4l2Camera("/dev/timerig-no-such-video", "x", 4, clock),
+  V4l2Options options;
+  options.device = "/dev/timerig-no-such-video";
+  CHECK_THROWS_WITH(V4l2Camera(options, clock),
                     Catch::Contains("/dev/timerig-no-such-video") && Catch::Contains("open"));
 }

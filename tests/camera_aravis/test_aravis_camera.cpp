@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
 #include "drivers/camera/aravis_camera.hpp"
+#include "drivers/camera/intensity_view.hpp"
 #include "tests/support/aravis_gv_fake.hpp"
 
 using namespace timerig;
@@ -148,9 +149,9 @@ TEST_CASE("aravis: the fake GigE Vision camera exposes once per software trigger
     for (const int n : frames_in_interval) {
       CHECK(n <= 1);
     }
-    // The first frame still holds its buffer (zero-copy): its pixels are readable through a cv::Mat view.
+    // The first frame still holds its buffer (zero-copy): its pixels are readable in place.
     CHECK(frames.front().data != nullptr);
-    CHECK(frames.front().view().cols == frames.front().width);
+    CHECK(intensity_view(frames.front()).cols == frames.front().width);
     frames.clear();  // the buffers go back to the stream before the camera goes
   }
 }
