@@ -23,6 +23,7 @@ struct MockCameraSpec {
       - {name: usb, dist: lognormal, median_ms: 4, sigma: 0.25})";
   double led_gain = 180;
   double drop_prob = 0.002;
+  std::string pixel_format = "mono8";
   std::string extra;  ///< further bench sections
 };
 
@@ -49,11 +50,12 @@ camera:
     drop_prob: {}
     led_roi: {{x: 150, y: 0, width: 40, height: 240}}
     led_gain: {}
+    pixel_format: {}
 led: {{driver: mock, mock: {{jitter_us: 2}}}}
 {}
 )",
                      s.exposure_us, s.shutter, s.line_time_us, s.stamp, s.stamp_offset_us, s.pipeline, s.drop_prob,
-                     s.led_gain, s.extra);
+                     s.led_gain, s.pixel_format, s.extra);
   return path.string();
 }
 
