@@ -40,7 +40,7 @@ std::uint64_t IntensityView::row_sum(int row, int col, int count) const {
     case Layout::u16_every_other:
       return sum_u16_every_other(p + 2 * (f + 2 * col), count);
     case Layout::raw10_every_other:
-      return sum_raw10_every_other(p, f + 2 * col, count);
+      return sum_raw10_high_every_other(p, f + 2 * col, count, row_bytes);
   }
   return 0;
 }
@@ -58,7 +58,7 @@ unsigned IntensityView::sample(int row, int col) const {
     case Layout::u16_every_other:
       return word_at(p + 2 * (f + 2 * col));
     case Layout::raw10_every_other:
-      return static_cast<unsigned>(sum_raw10_every_other(p, f + 2 * col, 1));
+      return static_cast<unsigned>(sum_raw10_high_every_other(p, f + 2 * col, 1, row_bytes));
   }
   return 0;
 }
@@ -101,9 +101,11 @@ IntensityView intensity_view(const Frame& frame) {
   IntensityView v;
   v.data = frame.data;
   v.stride = stride;
+  v.row_bytes = row_bytes;
   v.rows = frame.height;
   v.cols = intensity_grid(f, frame.width, frame.height).width;
-  v.to_dn = 1.0F / static_cast<float>(1U << (frame.bit_depth - 8));
+  // RAW10 is read at its high bytes, which are 8-bit DN already (row_sums.hpp).
+  v.to_dn = f == PixelFormat::bayer_rggb10p ? 1.0F : 1.0F / static_cast<float>(1U << (frame.bit_depth - 8));
   const std::array<int, 2> green{bayer_green_column(f, 0), bayer_green_column(f, 1)};
   switch (f) {
     case PixelFormat::mono8:

@@ -30,16 +30,17 @@ struct IntensityView {
     u8_every_other,     ///< every second byte
     u16,                ///< consecutive little-endian words
     u16_every_other,    ///< every second word
-    raw10_every_other,  ///< every second pixel of a MIPI CSI-2 RAW10 row
+    raw10_every_other,  ///< every second pixel of a MIPI CSI-2 RAW10 row, at its high 8 bits
   };
   Layout layout = Layout::u8;
   const std::uint8_t* data = nullptr;
-  std::size_t stride = 0;  ///< bytes per sensor row
+  std::size_t stride = 0;     ///< bytes per sensor row
+  std::size_t row_bytes = 0;  ///< bytes of a row that hold pixels (the rest is padding, or past the end)
   int rows = 0;
   int cols = 0;  ///< samples per row
   /// Where an even / odd row's first sample is: in bytes (u8 layouts), words (u16) or pixels (raw10).
   std::array<int, 2> first{0, 0};
-  float to_dn = 1.0F;  ///< one sample unit in 8-bit DN: 2^(8 - bit depth)
+  float to_dn = 1.0F;  ///< one sample unit in 8-bit DN: 2^(8 - bit depth) (RAW10: 1, high bytes)
 
   /// Sum of samples [col, col + count) of `row`, in sample units.
   [[nodiscard]] std::uint64_t row_sum(int row, int col, int count) const;

@@ -1,6 +1,7 @@
 #include "drivers/camera/mjpeg_decoder.hpp"
 
 // jpeglib.h needs size_t and FILE declared first.
+#include <algorithm>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
@@ -44,6 +45,8 @@ void on_message(j_common_ptr cinfo, int level) {
 }
 
 enum class Decoded { ok, libjpeg_error, wrong_size, corrupt };
+
+constexpr int kRowsPerRead = 16;
 
 }  // namespace
 
@@ -97,13 +100,22 @@ Decoded decode_rows(MjpegDecoder::State& s, const std::uint8_t* jpeg, std::size_
     jpeg_skip_scanlines(c, static_cast<JDIMENSION>(region.y));
   }
   const std::size_t shift = static_cast<std::size_t>(region.x) - x;
-  for (int r = 0; r < region.height; ++r) {
-    JSAMPROW line = s.row.data();
-    if (jpeg_read_scanlines(c, &line, 1) != 1) {
+  // Several rows per call (libjpeg hands out up to an iMCU row at a time), into the scratch rows.
+  JSAMPROW lines[kRowsPerRead];
+  for (int i = 0; i < kRowsPerRead; ++i) {
+    lines[i] = s.row.data() + static_cast<std::size_t>(i) * w;
+  }
+  for (int r = 0; r < region.height;) {
+    const auto want = static_cast<JDIMENSION>(std::min(kRowsPerRead, region.height - r));
+    const JDIMENSION got = jpeg_read_scanlines(c, lines, want);
+    if (got == 0) {
       jpeg_abort_decompress(c);
       return Decoded::corrupt;
     }
-    std::memcpy(out + static_cast<std::size_t>(r) * out_step, line + shift, static_cast<std::size_t>(region.width));
+    for (JDIMENSION i = 0; i < got; ++i, ++r) {
+      std::memcpy(out + static_cast<std::size_t>(r) * out_step, lines[i] + shift,
+                  static_cast<std::size_t>(region.width));
+    }
   }
   jpeg_abort_decompress(c);  // the rows below the region are not needed
   return s.err.warnings > 0 ? Decoded::corrupt : Decoded::ok;
@@ -136,7 +148,8 @@ void MjpegDecoder::decode_luma(const std::uint8_t* jpeg, std::size_t size, int w
                                      region.x, region.y, width, height));
   }
   out.create(region.height, region.width, CV_8UC1);
-  state_->row.resize(static_cast<std::size_t>(width));
+  // Cropped rows are at most the width rounded up to an iMCU (16 pixels).
+  state_->row.resize(static_cast<std::size_t>(width + 16) * kRowsPerRead);
   switch (decode_rows(*state_, jpeg, size, width, height, region, out.data, out.step[0])) {
     case Decoded::ok:
       return;

@@ -31,11 +31,8 @@ std::uint64_t lanes32u(__m128i v) {
 __m128i load(const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
 #endif
 
-unsigned raw10_pixel(const std::uint8_t* row, int q) {
-  const std::uint8_t* group = row + static_cast<std::ptrdiff_t>(q / 4) * 5;
-  const int i = q % 4;
-  return (static_cast<unsigned>(group[i]) << 2) | ((group[4] >> (2 * i)) & 3U);
-}
+/// The high 8 bits of pixel q of a RAW10 row.
+unsigned raw10_high(const std::uint8_t* row, int q) { return row[static_cast<std::ptrdiff_t>(q / 4) * 5 + q % 4]; }
 }  // namespace
 
 std::uint64_t sum_u8(const std::uint8_t* p, int n) {
@@ -140,55 +137,59 @@ std::uint64_t sum_u16_every_other(const std::uint8_t* p, int n) {
   return sum;
 }
 
-std::uint64_t sum_raw10_every_other(const std::uint8_t* row, int first, int n) {
+std::uint64_t sum_raw10_high_every_other(const std::uint8_t* row, int first, int n, std::size_t row_bytes) {
+  if (n <= 0) {
+    return 0;
+  }
+  // In a group of 4 pixels [h0 h1 h2 h3 L], the samples of column parity ph are pixels ph and
+  // ph + 2, whose high bytes sit at offsets ph and ph + 2.
+  const auto ph = static_cast<std::size_t>(first % 2);
   std::uint64_t sum = 0;
   int k = 0;
-  // Up to the first group that starts with a sample, one pixel at a time.
-  for (; k < n && (first + 2 * k) % 4 > 1; ++k) {
-    sum += raw10_pixel(row, first + 2 * k);
+  if ((first % 4) > 1) {  // starts on a group's second sample
+    sum += raw10_high(row, first);
+    ++k;
   }
+  std::size_t groups = static_cast<std::size_t>(n - k) / 2;
+  const std::uint8_t* base = row + static_cast<std::size_t>(first + 2 * k) / 4 * 5;
 #if defined(__SSE2__)
-  // Then 16 groups (80 bytes, 32 samples) per step. In every group the samples are pixels ph and
-  // ph + 2 (ph = the samples' column parity): their high bytes at offsets ph and ph + 2, their low
-  // bits in byte 4 at bit 2ph and bit 2ph + 4. Masks pick each part; PSADBW adds bytes, so the low
-  // fields come out scaled by their bit position and are divided back exactly.
-  const int ph = first % 2;
-  const int q0 = first + 2 * k;  // a group's first sample
-  const std::uint8_t* base = row + static_cast<std::ptrdiff_t>(q0 / 4) * 5;
-  const int groups_left = (n - k) / 2;  // whole groups whose two samples are both wanted
-  if (groups_left >= 16) {
-    alignas(16) std::array<std::array<std::uint8_t, 16>, 5> hi{};
-    alignas(16) std::array<std::array<std::uint8_t, 16>, 5> lo_a{};
-    alignas(16) std::array<std::array<std::uint8_t, 16>, 5> lo_b{};
-    for (int j = 0; j < 16; ++j) {
-      const int g = 5 * j;
-      hi[static_cast<std::size_t>((g + ph) / 16)][static_cast<std::size_t>((g + ph) % 16)] = 0xFF;
-      hi[static_cast<std::size_t>((g + ph + 2) / 16)][static_cast<std::size_t>((g + ph + 2) % 16)] = 0xFF;
-      lo_a[static_cast<std::size_t>((g + 4) / 16)][static_cast<std::size_t>((g + 4) % 16)] =
-          static_cast<std::uint8_t>(3U << (2 * ph));
-      lo_b[static_cast<std::size_t>((g + 4) / 16)][static_cast<std::size_t>((g + 4) % 16)] =
-          static_cast<std::uint8_t>(3U << (2 * ph + 4));
-    }
-    const __m128i zero = _mm_setzero_si128();
-    __m128i acc_hi = zero;
-    __m128i acc_a = zero;
-    __m128i acc_b = zero;
-    int blocks = 0;
-    for (; blocks + 1 <= groups_left / 16; ++blocks) {
-      const std::uint8_t* b = base + static_cast<std::ptrdiff_t>(blocks) * 80;
-      for (std::size_t m = 0; m < 5; ++m) {
-        const __m128i v = load(b + 16 * m);
-        acc_hi = _mm_add_epi64(acc_hi, _mm_sad_epu8(_mm_and_si128(v, load(hi[m].data())), zero));
-        acc_a = _mm_add_epi64(acc_a, _mm_sad_epu8(_mm_and_si128(v, load(lo_a[m].data())), zero));
-        acc_b = _mm_add_epi64(acc_b, _mm_sad_epu8(_mm_and_si128(v, load(lo_b[m].data())), zero));
+  // 16 groups (80 bytes, 5 vectors) per step under a mask of their wanted high bytes; the last
+  // step may hold fewer groups while its 80 bytes still lie in the row.
+  struct Masks {
+    alignas(16) std::array<std::array<std::array<std::uint8_t, 16>, 5>, 17> by_groups{};  // [groups][vector]
+  };
+  static const std::array<Masks, 2> masks = [] {
+    std::array<Masks, 2> m{};
+    for (std::size_t p = 0; p < 2; ++p) {
+      for (std::size_t g = 0; g <= 16; ++g) {
+        for (std::size_t j = 0; j < g; ++j) {
+          for (const std::size_t byte : {5 * j + p, 5 * j + p + 2}) {
+            m[p].by_groups[g][byte / 16][byte % 16] = 0xFF;
+          }
+        }
       }
     }
-    sum += 4 * lanes64(acc_hi) + (lanes64(acc_a) >> (2 * ph)) + (lanes64(acc_b) >> (2 * ph + 4));
-    k += blocks * 32;
+    return m;
+  }();
+  const __m128i zero = _mm_setzero_si128();
+  __m128i acc = zero;
+  while (groups > 0 && base + 80 <= row + row_bytes) {
+    const std::size_t g = std::min<std::size_t>(groups, 16);
+    const auto& mask = masks[ph].by_groups[g];
+    for (std::size_t m = 0; m < 5; ++m) {
+      acc = _mm_add_epi64(acc, _mm_sad_epu8(_mm_and_si128(load(base + 16 * m), load(mask[m].data())), zero));
+    }
+    base += 5 * g;
+    groups -= g;
+    k += static_cast<int>(2 * g);
   }
+  sum += lanes64(acc);
 #endif
-  for (; k < n; ++k) {
-    sum += raw10_pixel(row, first + 2 * k);
+  for (; groups > 0; --groups, base += 5, k += 2) {
+    sum += static_cast<std::uint64_t>(base[ph]) + base[ph + 2];
+  }
+  if (k < n) {  // ends on a group's first sample
+    sum += raw10_high(row, first + 2 * k);
   }
   return sum;
 }

@@ -62,6 +62,9 @@ float expected_sample(PixelFormat format, const cv::Mat& light, int row, int col
   const double scale = static_cast<double>(1U << (bits - 8));
   const double full = static_cast<double>((1U << bits) - 1U);
   const double q = std::clamp(static_cast<double>(cvRound(light.at<float>(row, pixel) * scale)), 0.0, full);
+  if (format == PixelFormat::bayer_rggb10p) {
+    return static_cast<float>(std::floor(q / 4));  // read at its high 8 bits
+  }
   return static_cast<float>(q / scale);
 }
 
@@ -271,24 +274,23 @@ TEST_CASE("row sums: every layout against a plain loop, at every start and lengt
       CHECK(sum_u16_every_other(exact_u16_other.data(), n) == u16_other);
     }
   }
-  // RAW10: a row of 4-pixel groups, samples every second pixel from any first pixel.
+  // RAW10: a row of 4-pixel groups, samples every second pixel from any first pixel, at their high
+  // bytes; the region may end anywhere in the row.
   for (int width = 4; width <= 320; width += 4) {
     std::vector<std::uint8_t> row(static_cast<std::size_t>(width / 4 * 5));
     for (auto& b : row) {
       b = static_cast<std::uint8_t>(rng());
     }
-    const auto pixel = [&](int q) {
-      const std::uint8_t* g = row.data() + static_cast<std::ptrdiff_t>(q / 4) * 5;
-      return (static_cast<unsigned>(g[q % 4]) << 2) | ((g[4] >> (2 * (q % 4))) & 3U);
-    };
     for (int first = 0; first < std::min(width, 7); ++first) {
-      const int n = (width - first + 1) / 2;
-      std::uint64_t expected = 0;
-      for (int k = 0; k < n; ++k) {
-        expected += pixel(first + 2 * k);
+      for (int n = 1; first + 2 * (n - 1) < width; n += 1 + n / 8) {
+        std::uint64_t expected = 0;
+        for (int k = 0; k < n; ++k) {
+          const int q = first + 2 * k;
+          expected += row[static_cast<std::size_t>(q / 4 * 5 + q % 4)];
+        }
+        INFO("width " << width << " first " << first << " n " << n);
+        CHECK(sum_raw10_high_every_other(row.data(), first, n, row.size()) == expected);
       }
-      INFO("width " << width << " first " << first);
-      CHECK(sum_raw10_every_other(row.data(), first, n) == expected);
     }
   }
 }
