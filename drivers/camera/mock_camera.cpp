@@ -96,7 +96,10 @@ void MockCamera::finish_readout(std::uint64_t index, SimTime start, Duration exp
     return;
   }
 
-  const cv::Mat light = render_light(params_, led_, start, exposure, gain_, noise_rng_);
+  sim::SimLine* led = led_;
+  const cv::Mat light = render_light(
+      params_, led != nullptr ? LightIntegral([led](SimTime a, SimTime b) { return led->integral(a, b); }) : nullptr,
+      start, exposure, gain_, noise_rng_);
   const cv::Mat seen = roi_ ? light(cv::Rect(roi_->x, roi_->y, roi_->width, roi_->height)).clone() : light;
   auto pixels = std::make_shared<std::vector<std::uint8_t>>();
   Frame frame;

@@ -14,18 +14,18 @@ double colour_response(PixelFormat format, int row, int column) {
   return (red_on_even_rows == (row % 2 == 0)) ? 0.6 : 0.45;
 }
 
-cv::Mat render_light(const MockCameraParams& params, const sim::SimLine* led, SimTime start, Duration exposure,
+cv::Mat render_light(const MockCameraParams& params, const LightIntegral& led, SimTime start, Duration exposure,
                      double gain, cv::RNG& noise) {
   cv::Mat light(params.height, params.width, CV_32F);
   noise.fill(light, cv::RNG::NORMAL, params.black_level, params.noise * gain);
-  if (led == nullptr) {
+  if (!led) {
     return light;
   }
   const Roi& roi = params.led_roi;
   const bool mosaic = is_bayer(params.pixel_format);
   for (int r = roi.y; r < roi.y + roi.height; ++r) {
     const SimTime row_start = start + params.line_time * r;
-    const double collected_ms = led->integral(row_start, row_start + exposure) * 1e3;
+    const double collected_ms = led(row_start, row_start + exposure) * 1e3;
     if (collected_ms <= 0.0) {
       continue;
     }

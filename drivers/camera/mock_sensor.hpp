@@ -7,17 +7,22 @@
 // mosaic the LED (white) reaches each site through its colour filter: green 1, red 0.6, blue 0.45.
 // The result is CV_32FC1 in 8-bit DN, before quantization (FrameEncoder).
 
+#include <functional>
+
 #include <opencv2/core.hpp>
 
-#include "core/sim/sim_line.hpp"
 #include "core/time/duration.hpp"
 #include "core/time/timestamp.hpp"
 #include "drivers/camera/mock_camera_params.hpp"
 
 namespace timerig::drivers::camera {
 
-/// Light of one exposure starting at `start`; `led` may be null (no LED wired).
-cv::Mat render_light(const MockCameraParams& params, const sim::SimLine* led, SimTime start, Duration exposure,
+/// The LED's light collected over [t0, t1), in level-seconds (SimLine::integral on a simulated
+/// bench; the emulated device's LED timeline on the host clock).
+using LightIntegral = std::function<double(SimTime t0, SimTime t1)>;
+
+/// Light of one exposure starting at `start`; an empty `led`: no LED wired.
+cv::Mat render_light(const MockCameraParams& params, const LightIntegral& led, SimTime start, Duration exposure,
                      double gain, cv::RNG& noise);
 
 /// The colour filter's response to white light at a site of a Bayer format (1 for other formats).
