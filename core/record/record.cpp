@@ -148,6 +148,9 @@ nlohmann::json Record::to_json() const {
   j["subject"] = {{"kind", subject_.kind}, {"model", subject_.model}, {"unit", subject_.unit}};
   j["rig"] = {{"serial", provenance_.rig_serial}, {"firmware_version", provenance_.rig_firmware}};
   j["backends"] = provenance_.backends;
+  if (!provenance_.device_settings.empty()) {
+    j["device_settings"] = provenance_.device_settings;
+  }
   j["conditions"] = provenance_.conditions;
   j["software_version"] = provenance_.software_version;
   j["simulated"] = provenance_.simulated;

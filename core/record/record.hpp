@@ -65,6 +65,9 @@ struct Provenance {
   std::string rig_serial;
   std::string rig_firmware;
   std::map<std::string, std::string> backends;  ///< device kind -> driver name
+  /// Device kind -> what it delivers as configured, read back from the device (the camera's
+  /// pixel format, size, stride, rate, exposure).
+  std::map<std::string, nlohmann::json> device_settings;
   std::optional<std::uint64_t> seed;
   bool simulated = false;
 };

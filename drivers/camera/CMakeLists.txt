@@ -3,8 +3,6 @@
 
 # Pixel formats and how the LED detector reads them (row sums in place, MJPEG region decode): its
 # own small library so the fuzzer links it without any camera stack.
-pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
-pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 add_library(timerig_pixels STATIC
   frame.cpp
   pixel_format.cpp

@@ -261,6 +261,9 @@ void Run::wait_for_stamp_after(HostTime t, Duration timeout) {
 
 void Run::phase_frame_clock() {
   camera_.start();
+  if (const auto settings = camera_.settings()) {
+    record_.provenance().device_settings["camera"] = drivers::camera::to_json(*settings);
+  }
   wait_for_frames(static_cast<std::size_t>(options_.dark_frames) + 4, seconds(5));
   clock_ = fit_frame_clock(frames_);
   if (clock_.period_ns <= 0) {

@@ -118,7 +118,7 @@ record::Record run_camera_pipeline(Session& session, const PipelineLatencyOption
     rec.results()["camera"] = {{"name", camera->name()},          {"model", camera->model()},
                                {"frames", camera->frames()},      {"unstamped", camera->unstamped()},
                                {"delivered", counters.delivered}, {"incomplete", counters.incomplete},
-                               {"failed", counters.failed}};
+                               {"failed", counters.failed},       {"dropped", counters.dropped}};
     if (camera->software_trigger_hz()) {
       rec.results()["camera"]["software_trigger_hz"] = *camera->software_trigger_hz();
     }

@@ -4,6 +4,7 @@ timerig_add_test_suite(camera_tests
     test_camera_latency.cpp
     test_v4l2_stamps.cpp
     test_pixel_formats.cpp
+    test_libcamera_stamps.cpp
   LIBS timerig_camera_latency
   LABELS camera)
 

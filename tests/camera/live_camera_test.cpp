@@ -1,5 +1,6 @@
 // Live tests of the real camera backends, one ctest entry each: they stream from a camera when
-// the machine has one and report "skipped" (exit 77) with the reason when it does not.
+// the machine has one (three streams, and a frame read after its camera closed) and report
+// "skipped" (exit 77) with the reason when it does not.
 //   live_camera_test libcamera | v4l2 [/dev/videoN]
 
 #include <sys/stat.h>
@@ -10,6 +11,7 @@
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
 #include "drivers/camera/backends.hpp"
+#include "drivers/camera/intensity_reader.hpp"
 #include "drivers/camera/libcamera_camera.hpp"
 
 using namespace timerig;
@@ -18,13 +20,17 @@ using namespace timerig::drivers::camera;
 namespace {
 constexpr int kSkipped = 77;
 
-int stream_and_check(FrameSource& cam, const HostClock& clock) {
+/// One stream of 30 frames; the first is kept, pixels and all, in `keep` when given.
+int stream_and_check(FrameSource& cam, const HostClock& clock, Frame* keep) {
   cam.start();
   std::vector<Frame> frames;
   const HostTime deadline = clock.now() + seconds(10);
   while (frames.size() < 30 && clock.now() < deadline) {
     cam.pump(milliseconds(100));
     for (auto& f : cam.take_frames()) {
+      if (keep != nullptr && frames.empty()) {
+        *keep = f;
+      }
       f.owner.reset();
       frames.push_back(std::move(f));
     }
@@ -44,6 +50,26 @@ int stream_and_check(FrameSource& cam, const HostClock& clock) {
   std::printf("ok: %zu frames, stamps '%s'\n", frames.size(), to_string(frames.back().stamp_meaning).c_str());
   return 0;
 }
+
+/// Three streams (two restarts), then a frame of the first read after the camera is gone.
+int exercise(std::unique_ptr<FrameSource> cam, const HostClock& clock) {
+  Frame kept;
+  for (int stream = 0; stream < 3; ++stream) {
+    if (const int failed = stream_and_check(*cam, clock, stream == 0 ? &kept : nullptr)) {
+      return failed;
+    }
+  }
+  cam.reset();
+  try {
+    IntensityReader reader;
+    const cv::Mat image = reader.image(kept);
+    std::printf("ok: a frame read after its camera closed: mean %.1f DN\n", cv::mean(image)[0]);
+  } catch (const FrameDataError& e) {
+    std::printf("FAIL: the kept frame: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -53,11 +79,12 @@ int main(int argc, char** argv) {
     if (backend == "libcamera") {
       if (LibcameraCamera::cameras_present() == 0) {
         std::printf(
-            "skipped: libcamera lists no camera on this machine (no pipeline handler matched a kernel device)\n");
+            "skipped: libcamera lists no camera on this machine: libcamera 0.0.3 finds cameras only through "
+            "media-controller devices (/dev/mediaN) that a kernel driver registers, and ships no virtual "
+            "pipeline handler to stand in for one\n");
         return kSkipped;
       }
-      auto cam = make_libcamera_camera(LibcameraOptions{}, clock);
-      return stream_and_check(*cam, clock);
+      return exercise(make_libcamera_camera(LibcameraOptions{}, clock), clock);
     }
     if (backend == "v4l2") {
       const std::string device = argc > 2 ? argv[2] : "/dev/video0";
@@ -68,8 +95,7 @@ int main(int argc, char** argv) {
       }
       V4l2Options options;
       options.device = device;
-      auto cam = make_v4l2_camera(options, clock);
-      return stream_and_check(*cam, clock);
+      return exercise(make_v4l2_camera(options, clock), clock);
     }
   } catch (const DeviceError& e) {
     std::printf("FAIL: %s\n", e.what());

@@ -194,3 +194,56 @@ TEST_CASE("aravis: a camera that stops answering (control-lost) is a lost device
     CHECK_THAT(std::string(e.what()), Catch::Contains("Fake_1") && Catch::Contains("stopped answering"));
   }
 }
+
+TEST_CASE("aravis: the bench's pixel format and region are set on the camera, read back and delivered") {
+  arv_enable_interface("Fake");
+  MonotonicHostClock clock;
+  AravisOptions options;
+  options.device_id = "Fake_1";
+  options.buffers = 4;
+  options.stream.pixel_format = PixelFormat::bayer_rggb8;
+  options.stream.width = 256;
+  options.stream.height = 128;
+  options.stream.exposure = microseconds(2000);
+  AravisCamera cam(options, clock);
+  const auto s = cam.settings();
+  REQUIRE(s.has_value());
+  CHECK(s->pixel_format == PixelFormat::bayer_rggb8);
+  CHECK(s->device_format == "BayerRG8");
+  CHECK(s->width == 256);
+  CHECK(s->height == 128);
+  REQUIRE(s->exposure.has_value());
+  CHECK(to_microseconds(*s->exposure) == Approx(2000).margin(1));
+  // Two restarts: every stream delivers.
+  for (int stream = 0; stream < 3; ++stream) {
+    cam.start();
+    std::vector<Frame> frames;
+    const HostTime deadline = clock.now() + seconds(10);
+    while (frames.size() < 3 && clock.now() < deadline) {
+      cam.pump(milliseconds(100));
+      for (auto& f : cam.take_frames()) {
+        frames.push_back(std::move(f));
+      }
+    }
+    cam.stop();
+    INFO("stream " << stream);
+    REQUIRE(frames.size() >= 3);
+    const Frame& f = frames.back();
+    CHECK(f.format == PixelFormat::bayer_rggb8);
+    CHECK(f.width == 256);
+    CHECK(f.stride == 256);
+    CHECK(intensity_view(f).cols == 128);  // the green sites
+  }
+}
+
+TEST_CASE("aravis: a pixel format the camera does not list is refused with the ones it does") {
+  arv_enable_interface("Fake");
+  MonotonicHostClock clock;
+  AravisOptions options;
+  options.device_id = "Fake_1";
+  options.stream.pixel_format = PixelFormat::yuyv;
+  CHECK_THROWS_WITH(AravisCamera(options, clock),
+                    Catch::Contains("yuyv") && Catch::Contains("BayerRG8") && Catch::Contains("Mono16"));
+  options.stream.pixel_format = PixelFormat::bayer_rggb10p;  // MIPI packing: no GenICam code at all
+  CHECK_THROWS_WITH(AravisCamera(options, clock), Catch::Contains("bayer_rggb10p"));
+}

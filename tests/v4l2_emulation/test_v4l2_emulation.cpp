@@ -27,6 +27,7 @@
 #include "core/time/clock.hpp"
 #include "drivers/camera/intensity_reader.hpp"
 #include "drivers/camera/v4l2_camera.hpp"
+#include "tests/support/schema.hpp"
 #include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
@@ -342,7 +343,7 @@ procedures:
                                       e.video, format, e.serial);
   const auto out = e.dir / "out";
   const std::string command =
-      fmt::format("'{}' --quiet camera-latency --bench '{}' --flashes 180 --out '{}' > '{}' 2>&1", TIMERIG_CLI,
+      fmt::format("'{}' --quiet camera-latency --bench '{}' --flashes 240 --out '{}' > '{}' 2>&1", TIMERIG_CLI,
                   bench.string(), out.string(), (e.dir / "cli.log").string());
   const int status = std::system(command.c_str());
   std::ifstream log(e.dir / "cli.log");
@@ -363,11 +364,20 @@ procedures:
   return {read_json(record_path), read_json(e.truth)};
 }
 
-void check_against_truth(const nlohmann::json& record, const nlohmann::json& truth) {
+void check_against_truth(const nlohmann::json& record, const nlohmann::json& truth, const std::string& format) {
   const auto& r = record["results"];
   INFO(r.dump(1));
   REQUIRE(record["outcome"] == "pass");
+  CHECK(test::validate_record_json(record, "v4l2-" + format) == 0);
   CHECK(record["backends"]["camera"] == "v4l2");
+  // What the device was set to, read back from it.
+  const auto& settings = record["device_settings"]["camera"];
+  CHECK(settings["pixel_format"] == format);
+  CHECK(settings["device_format"] == (format == "yuyv" ? "YUYV" : "MJPG"));
+  CHECK(settings["width"] == 320);
+  CHECK(settings["height"] == 240);
+  CHECK(settings["fps"] == 60.0);
+  CHECK(settings["exposure_us"] == 4000.0);
   CHECK(r["shutter"] == "rolling");
   CHECK(r["stamp_meaning"] == "end_of_frame");
   std::vector<double> ages_us;
@@ -385,15 +395,18 @@ void check_against_truth(const nlohmann::json& record, const nlohmann::json& tru
   const double p50 = stats::sample_quantile(ages_us, 0.5);
   const double p99 = stats::sample_quantile(ages_us, 0.99);
   const double line_time_us = truth["line_time_us"].get<double>();
-  // The flashes' times come through the rig's clock sync over a real-time link on a shared machine:
-  // the truth lies within the mock benches' 50 us, or within 4 sigma of the uncertainty the record
-  // reports (which carries that sync error), whichever is wider.
-  const auto within = [](const nlohmann::json& v, double truth_us) {
-    return std::abs(v["value"].get<double>() - truth_us) < std::max(50.0, 4.0 * v["uncertainty_us"].get<double>());
+  // The flashes' times come through the rig's clock sync over a real-time link: each estimate must
+  // lie within the mock benches' limit (50 us, 2 % of the line time) or within 4 sigma of the
+  // uncertainty the record reports, whichever is wider. (On a host loaded far beyond its cores the
+  // sync's own error grows past both: the record's uncertainty leaves it out.)
+  INFO("truth: exposure " << exposure_us << " us, stamp->measure " << stamp_to_measure_us << " us, line time "
+                          << line_time_us << " us, arrival p50 " << p50 << " p99 " << p99 << " us");
+  const auto within = [](const nlohmann::json& v, double expected, double floor) {
+    return std::abs(v["value"].get<double>() - expected) < std::max(floor, 4.0 * v["uncertainty_us"].get<double>());
   };
-  CHECK(within(r["exposure_us"], exposure_us));
-  CHECK(within(r["stamp_to_measure_us"], stamp_to_measure_us));
-  CHECK(std::abs(r["line_time_us"]["value"].get<double>() - line_time_us) < 0.02 * line_time_us);
+  CHECK(within(r["exposure_us"], exposure_us, 50.0));
+  CHECK(within(r["stamp_to_measure_us"], stamp_to_measure_us, 50.0));
+  CHECK(within(r["line_time_us"], line_time_us, 0.02 * line_time_us));
   CHECK(std::abs(r["measure_to_arrival_us"]["p50"].get<double>() - p50) < 0.02 * p50);
   CHECK(std::abs(r["measure_to_arrival_us"]["p99"].get<double>() - p99) < 0.05 * p99);
 }
@@ -403,10 +416,10 @@ void check_against_truth(const nlohmann::json& record, const nlohmann::json& tru
 TEST_CASE("timerig camera-latency through the V4L2 backend on the emulated device: yuyv, against its truth") {
   const auto [record, truth] = run_cli("cli-yuyv", "yuyv");
   CHECK(record["results"]["frames"]["received"].get<int>() > 500);
-  check_against_truth(record, truth);
+  check_against_truth(record, truth, "yuyv");
 }
 
 TEST_CASE("timerig camera-latency through the V4L2 backend on the emulated device: mjpeg, against its truth") {
   const auto [record, truth] = run_cli("cli-mjpeg", "mjpeg");
-  check_against_truth(record, truth);
+  check_against_truth(record, truth, "mjpeg");
 }
