@@ -19,18 +19,12 @@
 #include "core/errors.hpp"
 #include "drivers/camera/backends.hpp"
 #include "drivers/camera/v4l2_formats.hpp"
+#include "drivers/camera/v4l2_ioctl.hpp"
 #include "drivers/camera/v4l2_stamps.hpp"
 
 namespace timerig::drivers::camera {
 
 namespace {
-int xioctl(int fd, unsigned long request, void* arg) {
-  int r = 0;
-  do {
-    r = ioctl(fd, request, arg);
-  } while (r == -1 && errno == EINTR);
-  return r;
-}
 
 std::string fourcc_list(const std::vector<std::uint32_t>& codes) {
   std::string out;

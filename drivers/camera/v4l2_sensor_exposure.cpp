@@ -14,18 +14,9 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "drivers/camera/v4l2_ioctl.hpp"
 
 namespace timerig::drivers::camera {
-
-namespace {
-int xioctl(int fd, unsigned long request, void* arg) {
-  int r = 0;
-  do {
-    r = ioctl(fd, request, arg);
-  } while (r == -1 && errno == EINTR);
-  return r;
-}
-}  // namespace
 
 V4l2SensorExposure::V4l2SensorExposure(std::string path) : path_(std::move(path)) {
   fd_ = open(path_.c_str(), O_RDWR | O_CLOEXEC);

@@ -125,28 +125,23 @@ TEST_CASE("camera-latency: global shutter, stamp at end of readout, two stages")
 // The same camera delivering each of the formats bench cameras come with: the detector reads each
 // through its intensity view (luma bytes, Bayer green sites, RAW10, a region JPEG decode) and must
 // meet the same limits as mono8.
-TEST_CASE("camera-latency: a yuyv camera meets the mono8 accuracy") {
+namespace {
+test::MockCameraSpec rolling_in(const std::string& format) {
   test::MockCameraSpec spec;
-  spec.pixel_format = "yuyv";
-  check_against_truth(run_case("yuyv", spec), true);
+  spec.pixel_format = format;
+  check_against_truth(run_case(format, spec), true);
+  return spec;
 }
+}  // namespace
 
-TEST_CASE("camera-latency: an mjpeg camera meets the mono8 accuracy") {
-  test::MockCameraSpec spec;
-  spec.pixel_format = "mjpeg";
-  check_against_truth(run_case("mjpeg", spec), true);
-}
+TEST_CASE("camera-latency: a yuyv camera meets the mono8 accuracy") { rolling_in("yuyv"); }
 
-TEST_CASE("camera-latency: a bayer_rggb8 camera meets the mono8 accuracy") {
-  test::MockCameraSpec spec;
-  spec.pixel_format = "bayer_rggb8";
-  check_against_truth(run_case("bayer8", spec), true);
-}
+TEST_CASE("camera-latency: an mjpeg camera meets the mono8 accuracy") { rolling_in("mjpeg"); }
+
+TEST_CASE("camera-latency: a bayer_rggb8 camera meets the mono8 accuracy") { rolling_in("bayer_rggb8"); }
 
 TEST_CASE("camera-latency: a bayer_rggb10p camera meets the mono8 accuracy, global shutter too") {
-  test::MockCameraSpec spec;
-  spec.pixel_format = "bayer_rggb10p";
-  check_against_truth(run_case("bayer10p", spec), true);
+  test::MockCameraSpec spec = rolling_in("bayer_rggb10p");
   spec.shutter = "global";
   spec.line_time_us = 0;
   spec.stamp = "start_of_exposure";
@@ -154,7 +149,7 @@ TEST_CASE("camera-latency: a bayer_rggb10p camera meets the mono8 accuracy, glob
   check_against_truth(run_case("bayer10p-global", spec), false);
 }
 
-TEST_CASE("camera-latency: reruns under one seed give identical records; the record follows the schema") {
+TEST_CASE("camera-latency: reruns under one seed give identical records that follow the schema") {
   test::MockCameraSpec spec;
   auto a = run_case("rerun", spec, 120).record;
   auto b = run_case("rerun", spec, 120).record;

@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
 #include "drivers/camera/aravis_camera.hpp"
+#include "drivers/camera/intensity_reader.hpp"
 #include "drivers/camera/intensity_view.hpp"
 #include "tests/support/aravis_gv_fake.hpp"
 
@@ -217,14 +218,7 @@ TEST_CASE("aravis: the bench's pixel format and region are set on the camera, re
   // Two restarts: every stream delivers.
   for (int stream = 0; stream < 3; ++stream) {
     cam.start();
-    std::vector<Frame> frames;
-    const HostTime deadline = clock.now() + seconds(10);
-    while (frames.size() < 3 && clock.now() < deadline) {
-      cam.pump(milliseconds(100));
-      for (auto& f : cam.take_frames()) {
-        frames.push_back(std::move(f));
-      }
-    }
+    const auto frames = collect(cam, 3, seconds(10), clock);
     cam.stop();
     INFO("stream " << stream);
     REQUIRE(frames.size() >= 3);
@@ -232,7 +226,7 @@ TEST_CASE("aravis: the bench's pixel format and region are set on the camera, re
     CHECK(f.format == PixelFormat::bayer_rggb8);
     CHECK(f.width == 256);
     CHECK(f.stride == 256);
-    CHECK(intensity_view(f).cols == 128);  // the green sites
+    CHECK(IntensityReader::grid(f).width == 128);  // the green sites
   }
 }
 

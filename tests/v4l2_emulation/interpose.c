@@ -45,61 +45,49 @@ static mode_t mode_of(int flags, va_list args) {
 
 int timerig_emulation_real_open(const char* path, int flags, mode_t mode) { return next_open()(path, flags, mode); }
 
-/* Only absolute paths can name an emulated node. */
-static int emulated(const char* path, int flags, int* handled) {
-  return path != NULL && path[0] == '/' ? timerig_emulation_open(path, flags, handled) : -1;
+/* The emulated node at an absolute `path`, or the next open. */
+static int open_with(open_fn next, const char* path, int flags, mode_t mode) {
+  int handled = 0;
+  const int fd = path != NULL && path[0] == '/' ? timerig_emulation_open(path, flags, &handled) : -1;
+  return handled ? fd : next(path, flags, mode);
 }
 
-int open(const char* path, int flags, ...) {
-  va_list args;
-  va_start(args, flags);
-  const mode_t mode = mode_of(flags, args);
-  va_end(args);
+static int openat_with(openat_fn next, int dir, const char* path, int flags, mode_t mode) {
   int handled = 0;
-  const int fd = emulated(path, flags, &handled);
-  return handled ? fd : next_open()(path, flags, mode);
+  const int fd = path != NULL && path[0] == '/' ? timerig_emulation_open(path, flags, &handled) : -1;
+  return handled ? fd : next(dir, path, flags, mode);
+}
+
+#define MODE(flags)              \
+  mode_t mode;                   \
+  {                              \
+    va_list args;                \
+    va_start(args, flags);       \
+    mode = mode_of(flags, args); \
+    va_end(args);                \
+  }
+
+int open(const char* path, int flags, ...) {
+  MODE(flags)
+  return open_with(next_open(), path, flags, mode);
 }
 
 int open64(const char* path, int flags, ...) {
-  va_list args;
-  va_start(args, flags);
-  const mode_t mode = mode_of(flags, args);
-  va_end(args);
-  int handled = 0;
-  const int fd = emulated(path, flags, &handled);
-  return handled ? fd : next_open64()(path, flags, mode);
+  MODE(flags)
+  return open_with(next_open64(), path, flags, mode);
 }
 
-int __open_2(const char* path, int flags) {
-  int handled = 0;
-  const int fd = emulated(path, flags, &handled);
-  return handled ? fd : next_open()(path, flags, 0);
-}
-
-int __open64_2(const char* path, int flags) {
-  int handled = 0;
-  const int fd = emulated(path, flags, &handled);
-  return handled ? fd : next_open64()(path, flags, 0);
-}
+int __open_2(const char* path, int flags) { return open_with(next_open(), path, flags, 0); }
+int __open64_2(const char* path, int flags) { return open_with(next_open64(), path, flags, 0); }
 
 int openat(int dir, const char* path, int flags, ...) {
-  va_list args;
-  va_start(args, flags);
-  const mode_t mode = mode_of(flags, args);
-  va_end(args);
-  int handled = 0;
-  const int fd = emulated(path, flags, &handled);
-  return handled ? fd : next_openat()(dir, path, flags, mode);
+  MODE(flags)
+  return openat_with(next_openat(), dir, path, flags, mode);
 }
 
 int openat64(int dir, const char* path, int flags, ...) {
-  va_list args;
-  va_start(args, flags);
-  const mode_t mode = mode_of(flags, args);
-  va_end(args);
-  int handled = 0;
-  const int fd = emulated(path, flags, &handled);
-  return handled ? fd : next_openat64()(dir, path, flags, mode);
+  MODE(flags)
+  return openat_with(next_openat64(), dir, path, flags, mode);
 }
 
 int ioctl(int fd, unsigned long request, ...) {
