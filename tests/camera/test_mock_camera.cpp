@@ -113,7 +113,7 @@ TEST_CASE("mock camera keys are checked with file, line and key") {
                     Catch::Contains("camera.mock.shutter") && Catch::Contains("sideways") && Catch::Contains(".yaml:"));
 }
 
-TEST_CASE("the LED is located from a flash/no-flash difference; bands are found with hysteresis") {
+TEST_CASE("the LED is located from a flash/no-flash difference and bands are found with hysteresis") {
   cv::Mat dark(120, 160, CV_8U, cv::Scalar(16));
   cv::Mat lit = dark.clone();
   lit(cv::Rect(40, 10, 32, 100)).setTo(120);

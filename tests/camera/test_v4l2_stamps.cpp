@@ -30,7 +30,7 @@ TEST_CASE("v4l2: only CLOCK_MONOTONIC stamps land on the host clock") {
   CHECK_FALSE(v4l2_host_stamp(V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC, timeval{0, 0}));
 }
 
-TEST_CASE("v4l2: fourccs map to pixel formats and back; a missing device fails with its path") {
+TEST_CASE("v4l2: fourccs map to pixel formats and back, and a missing device fails with its path") {
   CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_GREY)->format == PixelFormat::mono8);
   CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_Y12)->format == PixelFormat::mono16);
   CHECK(from_v4l2_fourcc(V4L2_PIX_FMT_Y12)->bit_depth == 12);

@@ -176,7 +176,7 @@ TEST_CASE("emulated V4L2: the bench's format, size, rate and exposure are set, r
   CHECK(matched == stamps.size());
 }
 
-TEST_CASE("emulated V4L2: stop and start twice; every stream delivers, frame ids keep increasing") {
+TEST_CASE("emulated V4L2: stop and start twice, every stream delivering with frame ids that keep increasing") {
   const Emulated e = emulate("restart", "[YUYV]");
   MonotonicHostClock clock;
   {
@@ -264,7 +264,7 @@ TEST_CASE("emulated V4L2: a multi-planar device streams NV12M, read from its lum
   }
 }
 
-TEST_CASE("emulated V4L2: a frame outlives its camera; its buffer stays mapped until it goes") {
+TEST_CASE("emulated V4L2: a frame outlives its camera, its buffer mapped until the frame goes") {
   const Emulated e = emulate("outlive", "[GREY]");
   MonotonicHostClock clock;
   Frame kept;
