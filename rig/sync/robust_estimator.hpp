@@ -19,8 +19,10 @@
 //     published, so a steady clock earns the longest window and a wandering one a shorter one.
 //  5. Uncertainty: the fit's covariance, scaled by its residuals' chi-square and by its honesty
 //     (how much worse than claimed its one-step predictions of the following samples were), plus
-//     the part of its disagreement with shorter windows (of 16 points or more) beyond two sigmas
-//     of their difference (lag), plus the declared path asymmetry. `converged` means that sigma is at most
+//     the part of its disagreement with shorter windows (of 16 points or more) beyond what their
+//     noise explains (lag), plus its disagreement with the fit of its own faster half (a path
+//     whose queueing falls on one direction more than the other biases the slower samples; the
+//     faster ones less so), plus the declared path asymmetry. `converged` means that sigma is at most
 //     `converge_sigma` (once converged: at most `release_factor` times that) and no step is pending.
 //  After a step the rig's frequency is assumed unchanged (same crystal): the old drift becomes the
 //  slope prior of the new fit, so re-convergence is quicker than a cold start; the prior is dropped
@@ -41,7 +43,7 @@ namespace timerig::rig {
 struct RobustConfig {
   DelayFilterConfig delay;
   /// Candidate fit windows in used samples, ascending.
-  std::vector<std::size_t> windows{8, 16, 32, 64, 128};
+  std::vector<std::size_t> windows{8, 16, 32, 64, 128, 256, 512};
   /// A window disagreeing with a shorter one by more than this many sigmas lags the clock.
   double consistency_sigmas = 3;
   /// Samples over which each window's honesty is averaged.
@@ -55,7 +57,7 @@ struct RobustConfig {
   /// Declared sigma of the unobservable path asymmetry, added to every published uncertainty.
   Duration asymmetry_sigma{0};
   /// Published as converged once the one-sigma uncertainty is at most this.
-  Duration converge_sigma = microseconds(30);
+  Duration converge_sigma = microseconds(15);
   /// Once converged, the flag is released only when sigma exceeds converge_sigma * release_factor.
   double release_factor = 1.3;
   std::size_t converge_min_samples = 8;
@@ -102,6 +104,11 @@ class RobustEstimator final : public ClockSyncEstimator {
     // own variance, over the variance the fit claimed, each term weighted by the inverse variance
     // of its squared error so that the low-delay samples, which see the fit clearly, dominate.
     double excess_num = 0, excess_den = 0;
+    // Running mean of (disagreement with the next shorter window)^2 less its noise variance: how
+    // far this window lags on average, which the disagreement of one moment may hide.
+    double lag_mean_sq = 0;
+    double lag_weight = 0;  // the running mean's total weight (it starts from nothing)
+    double span_s = 0;      // time from the window's oldest point to its newest
   };
   struct Point {
     double x;  // s since the newest sample
@@ -118,6 +125,8 @@ class RobustEstimator final : public ClockSyncEstimator {
   [[nodiscard]] double honesty(const Window& w) const;
   [[nodiscard]] bool consistent_with_shorter(std::size_t index) const;
   [[nodiscard]] double lag_variance(std::size_t index) const;
+  void track_lag();
+  void track_delay_bias();
   [[nodiscard]] bool is_step_suspect(const Sample& s) const;
   [[nodiscard]] bool latest_suspects_agree() const;
   void use(const Sample& s);
@@ -140,7 +149,11 @@ class RobustEstimator final : public ClockSyncEstimator {
   std::size_t chosen_ = 0;
   std::int64_t ref_t_ns_ = 0;  // fits are relative to the newest used sample
   std::int64_t ref_y_ns_ = 0;
-  double lag_variance_ = 0;      // ns^2, of the published window
+  double lag_variance_ = 0;   // ns^2, of the published window
+  double bias_variance_ = 0;  // ns^2, of the published window (delay-class disagreement)
+  double bias_mean_sq_ = 0;   // running mean of that disagreement, and its weight
+  double bias_weight_ = 0;
+  std::vector<double> scratch_weights_;
   bool warm_prior_ = false;      // the slope prior is the drift from before a step
   bool latched_ = false;         // converged as of the newest used sample (for the hysteresis)
   double slope_prior_mean_ = 0;  // ns/s
