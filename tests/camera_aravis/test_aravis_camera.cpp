@@ -7,6 +7,11 @@
 #include <arv.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <fmt/format.h>
 
 #include "core/errors.hpp"
 #include "core/time/clock.hpp"
@@ -240,4 +245,72 @@ TEST_CASE("aravis: a pixel format the camera does not list is refused with the o
                     Catch::Contains("yuyv") && Catch::Contains("BayerRG8") && Catch::Contains("Mono16"));
   options.stream.pixel_format = PixelFormat::bayer_rggb10p;  // MIPI packing: no GenICam code at all
   CHECK_THROWS_WITH(AravisCamera(options, clock), Catch::Contains("bayer_rggb10p"));
+}
+
+namespace {
+// GigE Vision bootstrap registers: the device's timestamp tick frequency, high and low words.
+constexpr std::uint32_t kTickFrequencyHigh = 0x093c;
+constexpr std::uint32_t kTickFrequencyLow = 0x0940;
+// Where the ExposureAuto the fake lacks is kept: a register its own description leaves unused.
+constexpr std::uint32_t kExposureAutoRegister = 0x8000;
+
+// The fake's own GenICam description with an ExposureAuto (Off 0, Continuous 2), as most GigE
+// cameras have, written to a file the fake can be built from.
+std::string genicam_with_exposure_auto(const std::string& dir) {
+  ArvFakeCamera* plain = arv_fake_camera_new("TIMERIGXML");
+  std::size_t size = 0;
+  const char* xml = arv_fake_camera_get_genicam_xml(plain, &size);
+  std::string text(xml, size);
+  g_object_unref(plain);
+  const std::string feature = fmt::format(R"(
+  <Enumeration Name="ExposureAuto" NameSpace="Standard">
+    <EnumEntry Name="Off" NameSpace="Standard"><Value>0</Value></EnumEntry>
+    <EnumEntry Name="Continuous" NameSpace="Standard"><Value>2</Value></EnumEntry>
+    <pValue>ExposureAutoRegister</pValue>
+  </Enumeration>
+  <IntReg Name="ExposureAutoRegister" NameSpace="Custom">
+    <Address>{:#x}</Address><Length>4</Length><AccessMode>RW</AccessMode><pPort>Device</pPort>
+    <Sign>Unsigned</Sign><Endianess>BigEndian</Endianess>
+  </IntReg>
+)",
+                                          kExposureAutoRegister);
+  const auto end = text.rfind("</RegisterDescription>");
+  REQUIRE(end != std::string::npos);
+  text.insert(end, feature);
+  const std::string path = dir + "/fake-exposure-auto.xml";
+  std::ofstream(path) << text;
+  return path;
+}
+}  // namespace
+
+TEST_CASE("aravis: ExposureAuto is turned off before the exposure is set") {
+  const std::string dir = std::filesystem::temp_directory_path() / "timerig-aravis-exposure-auto";
+  std::filesystem::create_directories(dir);
+  test::AravisGvFake fake("TIMERIG02", genicam_with_exposure_auto(dir));
+  fake.write_register(kExposureAutoRegister, 2);  // Continuous: the camera would override any exposure
+  MonotonicHostClock clock;
+  AravisCamera cam(test::AravisGvFake::address(), "", 4, clock);
+  cam.set_exposure(microseconds(3000));
+  CHECK(fake.read_register(kExposureAutoRegister) == 0);
+  REQUIRE(cam.exposure().has_value());
+  CHECK(to_microseconds(*cam.exposure()) == Approx(3000).margin(1));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("aravis: a GigE camera with a timestamp tick frequency of 0 gives host-time stamps, no camera time") {
+  test::AravisGvFake fake("TIMERIG03");
+  REQUIRE(fake.read_register(kTickFrequencyLow) != 0);  // the fake's own: a camera clock
+  fake.write_register(kTickFrequencyHigh, 0);
+  fake.write_register(kTickFrequencyLow, 0);
+  MonotonicHostClock clock;
+  AravisCamera cam(test::AravisGvFake::address(), "", 8, clock);
+  cam.start();
+  const auto frames = collect(cam, 5, seconds(10), clock);
+  cam.stop();
+  REQUIRE(frames.size() >= 5);
+  for (const auto& f : frames) {
+    CHECK_FALSE(f.camera_stamp.has_value());  // Aravis filled it from the host's wall clock
+    REQUIRE(f.driver_stamp.has_value());      // the host's receive stamp, on the host clock
+    CHECK(*f.driver_stamp <= f.arrival + milliseconds(1));
+  }
 }
