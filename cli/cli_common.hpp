@@ -10,7 +10,7 @@
 
 #include "core/record/record.hpp"
 #include "core/time/duration.hpp"
-#include "procedures/session.hpp"
+#include "session/session.hpp"
 
 namespace timerig::cli {
 
@@ -33,6 +33,10 @@ std::string write_outputs(const record::Record& record, const Session& session);
 /// Writes a record and its HTML report (with the CSV of its plots) into `out_dir`; prints where
 /// they went unless `quiet`. Returns the record's path. For commands that run without a Session.
 std::string write_record_files(const record::Record& record, const std::string& out_dir, bool quiet);
+
+/// Writes a record that was written before, with what was added to it since, over its file (and
+/// its report), saying nothing.
+void rewrite_record_files(const record::Record& record, const std::string& record_path);
 
 /// The exit code a finished record calls for.
 int exit_code_for(const record::Record& r);

@@ -17,20 +17,20 @@ target_link_libraries(timerig_pixels PUBLIC opencv_core fmt::fmt PRIVATE PkgConf
 add_library(timerig_camera STATIC
   stream_request.cpp
   stream_settings.cpp
-  mock_camera_params.cpp
-  mock_sensor.cpp
-  mock_camera.cpp
+  mock/mock_camera_params.cpp
+  mock/mock_sensor.cpp
+  mock/mock_camera.cpp
   camera_factory.cpp
-  v4l2_options.cpp
-  v4l2_formats.cpp
-  v4l2_sensor_exposure.cpp
-  v4l2_camera.cpp
-  v4l2_stamps.cpp
-  aravis_options.cpp
-  aravis_camera.cpp
-  aravis_control_lost.cpp
-  libcamera_options.cpp
-  libcamera_camera.cpp
+  v4l2/v4l2_options.cpp
+  v4l2/v4l2_formats.cpp
+  v4l2/v4l2_sensor_exposure.cpp
+  v4l2/v4l2_camera.cpp
+  v4l2/v4l2_stamps.cpp
+  aravis/aravis_options.cpp
+  aravis/aravis_camera.cpp
+  aravis/aravis_control_lost.cpp
+  libcamera/libcamera_options.cpp
+  libcamera/libcamera_camera.cpp
 )
 target_link_libraries(timerig_camera PUBLIC timerig_pixels timerig_core timerig_led opencv_core opencv_imgproc
                       PRIVATE PkgConfig::ARAVIS PkgConfig::LIBCAMERA)

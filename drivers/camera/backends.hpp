@@ -5,10 +5,10 @@
 #include <string>
 
 #include "core/time/clock.hpp"
-#include "drivers/camera/aravis_options.hpp"
+#include "drivers/camera/aravis/aravis_options.hpp"
 #include "drivers/camera/frame_source.hpp"
-#include "drivers/camera/libcamera_options.hpp"
-#include "drivers/camera/v4l2_options.hpp"
+#include "drivers/camera/libcamera/libcamera_options.hpp"
+#include "drivers/camera/v4l2/v4l2_options.hpp"
 
 namespace timerig::drivers::camera {
 

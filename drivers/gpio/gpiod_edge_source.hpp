@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "drivers/pps/edge.hpp"
+#include "drivers/edges/edge.hpp"
 
 struct gpiod_chip;
 struct gpiod_line;

@@ -1,4 +1,4 @@
-// The robust clock-sync estimator against its two baselines (the design notes' low-pass filter and
+// The robust clock-sync estimator against its two baselines (a plain exponential low-pass filter and
 // a PX4-style Holt filter) on the same synthetic exchange traces, sent on the default schedule
 // (bursts at the default rate, the fastest of each burst to the estimator): per link condition, the
 // p99 of |offset - truth| over all seeds once every estimator has had time to converge
@@ -134,7 +134,7 @@ int main() {
 
   // Cost of add(): every exchange of the first condition's traces through a fresh estimator of each
   // kind; the kinds take turns, and each keeps its best of three rounds (the machine is shared).
-  double ns_per_add[3] = {1e300, 1e300, 1e300};
+  std::vector<double> ns_per_add(kEstimatorKinds.size(), 1e300);
   double sink = 0;
   traces.resize(1);
   for (int round = 0; round < 3; ++round) {

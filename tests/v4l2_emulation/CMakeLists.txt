@@ -11,9 +11,9 @@ add_library(timerig_v4l2_emulation SHARED
   emulation_config.cpp
   emulated_video_device.cpp
   host_time_rig.cpp
-  ${CMAKE_SOURCE_DIR}/drivers/camera/mock_camera_params.cpp
-  ${CMAKE_SOURCE_DIR}/drivers/camera/mock_sensor.cpp
-  ${CMAKE_SOURCE_DIR}/drivers/camera/v4l2_formats.cpp
+  ${CMAKE_SOURCE_DIR}/drivers/camera/mock/mock_camera_params.cpp
+  ${CMAKE_SOURCE_DIR}/drivers/camera/mock/mock_sensor.cpp
+  ${CMAKE_SOURCE_DIR}/drivers/camera/v4l2/v4l2_formats.cpp
   ${TIMERIG_FIRMWARE_CORE_SOURCES}
 )
 target_link_libraries(timerig_v4l2_emulation PRIVATE timerig_pixels timerig_core timerig_rig_protocol util ${CMAKE_DL_LIBS})

@@ -16,8 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/sim/rng.hpp"
-#include "drivers/camera/mock_sensor.hpp"
-#include "drivers/camera/v4l2_formats.hpp"
+#include "drivers/camera/mock/mock_sensor.hpp"
+#include "drivers/camera/v4l2/v4l2_formats.hpp"
 
 namespace timerig::test::v4l2_emulation {
 

@@ -31,7 +31,7 @@
 #include <linux/videodev2.h>
 
 #include "drivers/camera/frame_encoder.hpp"
-#include "drivers/camera/mock_camera_params.hpp"
+#include "drivers/camera/mock/mock_camera_params.hpp"
 #include "tests/v4l2_emulation/emulation_config.hpp"
 #include "tests/v4l2_emulation/led_timeline.hpp"
 

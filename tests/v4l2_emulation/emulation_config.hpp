@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/camera/mock_camera_params.hpp"
+#include "drivers/camera/mock/mock_camera_params.hpp"
 
 namespace timerig::test::v4l2_emulation {
 

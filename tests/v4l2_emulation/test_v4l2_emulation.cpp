@@ -26,7 +26,7 @@
 #include "core/stats/latency_histogram.hpp"
 #include "core/time/clock.hpp"
 #include "drivers/camera/intensity_reader.hpp"
-#include "drivers/camera/v4l2_camera.hpp"
+#include "drivers/camera/v4l2/v4l2_camera.hpp"
 #include "tests/support/schema.hpp"
 #include "tests/support/scratch_dir.hpp"
 
