@@ -2,6 +2,8 @@ timerig_add_test_suite(camera_tests
   SOURCES
     test_mock_camera.cpp
     test_v4l2_stamps.cpp
+    test_pixel_formats.cpp
+    test_libcamera_stamps.cpp
   LIBS timerig_camera_latency
   LABELS camera)
 

@@ -135,7 +135,34 @@ TEST_CASE("camera-latency: global shutter, stamp at end of readout, two stages")
   check_against_truth(run_case("global-end", spec), false);
 }
 
-TEST_CASE("camera-latency: reruns under one seed give identical records; the record follows the schema") {
+// The same camera delivering each of the formats bench cameras come with: the detector reads each
+// through its intensity view (luma bytes, Bayer green sites, RAW10, a region JPEG decode) and must
+// meet the same limits as mono8.
+namespace {
+test::MockCameraSpec rolling_in(const std::string& format) {
+  test::MockCameraSpec spec;
+  spec.pixel_format = format;
+  check_against_truth(run_case(format, spec), true);
+  return spec;
+}
+}  // namespace
+
+TEST_CASE("camera-latency: a yuyv camera meets the mono8 accuracy") { rolling_in("yuyv"); }
+
+TEST_CASE("camera-latency: an mjpeg camera meets the mono8 accuracy") { rolling_in("mjpeg"); }
+
+TEST_CASE("camera-latency: a bayer_rggb8 camera meets the mono8 accuracy") { rolling_in("bayer_rggb8"); }
+
+TEST_CASE("camera-latency: a bayer_rggb10p camera meets the mono8 accuracy, global shutter too") {
+  test::MockCameraSpec spec = rolling_in("bayer_rggb10p");
+  spec.shutter = "global";
+  spec.line_time_us = 0;
+  spec.stamp = "start_of_exposure";
+  spec.stamp_offset_us = 40;
+  check_against_truth(run_case("bayer10p-global", spec), false);
+}
+
+TEST_CASE("camera-latency: reruns under one seed give identical records that follow the schema") {
   test::MockCameraSpec spec;
   const std::string bench = test::write_camera_bench("rerun", spec);
   auto a = run_bench(bench, 120).record;
@@ -144,6 +171,10 @@ TEST_CASE("camera-latency: reruns under one seed give identical records; the rec
   CHECK(test::validate_record_json(a, "camera-latency") == 0);
   a.erase("record_id");
   b.erase("record_id");
+  // Each run writes its bench into its own scratch folder.
+  CHECK(a["bench"]["file"] != b["bench"]["file"]);
+  a["bench"].erase("file");
+  b["bench"].erase("file");
   CHECK(a == b);
 }
 
