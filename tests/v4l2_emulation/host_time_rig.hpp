@@ -58,6 +58,10 @@ class HostTimeRig final : public rig::firmware::Hal {
   void link_write(const std::uint8_t* data, std::size_t length) override;
   [[nodiscard]] std::uint32_t boot_counter() const override { return 1; }
   void serial(char out[rig::firmware::kSerialLength]) const override;
+  /// The host's monotonic clock stands in for a crystal: the counter is emulated.
+  [[nodiscard]] rig::protocol::ClockSource clock_source() const override {
+    return rig::protocol::ClockSource::emulated;
+  }
 
  private:
   struct Armed {
