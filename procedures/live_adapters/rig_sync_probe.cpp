@@ -1,5 +1,6 @@
 #include "procedures/live_adapters/rig_sync_probe.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace timerig::live {
@@ -17,7 +18,13 @@ RigSyncProbe::RigSyncProbe(rig::host::RigSync& sync, ExchangeSink on_exchange) {
       on_exchange(x.t4, x.rtt());
     }
     const Duration rtt = x.rtt();
-    state->min_rtt = state->min_rtt ? std::min(*state->min_rtt, rtt) : rtt;
+    auto& fastest = state->fastest;
+    if (fastest.size() < kFastest || rtt < fastest.back()) {
+      fastest.insert(std::upper_bound(fastest.begin(), fastest.end(), rtt), rtt);
+      if (fastest.size() > kFastest) {
+        fastest.pop_back();
+      }
+    }
     if (state->prediction && !state->prediction->empty) {
       const auto& before = *state->prediction;
       const HostTime mid = x.midpoint();
@@ -27,7 +34,7 @@ RigSyncProbe::RigSyncProbe(rig::host::RigSync& sync, ExchangeSink on_exchange) {
       r.uncertainty_us =
           std::max(to_microseconds(before.uncertainty), to_microseconds(before.model.uncertainty_at(mid)));
       r.converged = before.converged;
-      r.allowance_us = to_microseconds(rtt - *state->min_rtt) / 2.0;
+      r.allowance_us = to_microseconds(rtt - fastest.front()) / 2.0 + to_microseconds(fastest.back() - fastest.front());
       state->latest = r;
       if (!state->worst_since_probe || excess(r) > excess(*state->worst_since_probe)) {
         state->worst_since_probe = r;

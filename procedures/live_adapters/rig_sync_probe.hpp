@@ -2,15 +2,18 @@
 // The rig's clock sync as the monitor's `rig-sync` adapter. Every exchange is checked against the
 // estimate as it stood before that exchange was added (the estimator's one-step prediction): the
 // residual is the exchange's offset sample minus that prediction, reported with the predicting
-// estimate's uncertainty and converged flag, and with the exchange's own path allowance (half its
-// round trip above the fastest seen), since a slow exchange's sample is off by up to that much
-// without the estimate being wrong. A rig reset shows as a residual against the pre-reset
+// estimate's uncertainty and converged flag, and with the exchange's own path allowance: half its
+// round trip above the fastest seen, since a slow exchange's sample is off by up to that much
+// without the estimate being wrong, plus the fastest exchanges' own queueing, which no round trip
+// shows (the fastest is not delay-free, and the estimate leans on exchanges like it): taken as the
+// spread of the fastest kFastest round trips. A rig reset shows as a residual against the pre-reset
 // prediction; exchanges before any prediction report nothing.
 
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "procedures/monitor/health_monitor.hpp"
 #include "rig/host/rig_sync.hpp"
@@ -33,9 +36,10 @@ class RigSyncProbe {
   [[nodiscard]] std::optional<monitor::SyncReading> latest() const { return state_->latest; }
 
  private:
+  static constexpr std::size_t kFastest = 8;
   struct State {
     std::optional<rig::SyncEstimate> prediction;  ///< the estimate after the previous exchange
-    std::optional<Duration> min_rtt;
+    std::vector<Duration> fastest;                ///< the kFastest shortest round trips, ascending
     std::optional<monitor::SyncReading> latest;
     std::optional<monitor::SyncReading> worst_since_probe;
     std::uint64_t exchanges = 0;

@@ -50,7 +50,8 @@ assert abs(stage["p99_ms"] - stored_p99_ms) < 0.05 * stored_p99_ms, (stage, stor
 assert j["p99_ms"] < j["sum_of_p99_ms"]
 PY
 
-# Two runs under one seed produce records identical except for record_id (and the budget's file).
+# Two runs under one seed produce records identical except for record_id (and the budget's file)
+# and the process's resident memory the endurance run measures (the real process, not the sim).
 "$timerig" --quiet demo --out "$out.again" >/dev/null 2>&1 || fail "second run"
 python3 - "$out" "$out.again" <<'PY' || fail "reruns differ"
 import json, glob, sys
@@ -59,6 +60,10 @@ def load(d):
     for f in sorted(glob.glob(d + "/*.json")):
         r = json.load(open(f))
         r.pop("record_id")
+        if r["conditions"] == "endurance":
+            for w in r["results"]["endurance"]["windows"]:
+                w.pop("rss_kb")
+            r["raw"]["plots"] = [p for p in r["raw"]["plots"] if p["id"] != "endurance-memory"]
         out.setdefault(r["procedure"]["name"] + r["conditions"], r)
     return out
 a, b = load(sys.argv[1]), load(sys.argv[2])

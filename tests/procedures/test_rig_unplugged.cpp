@@ -105,7 +105,8 @@ TEST_CASE("rig unplugged: camera latency keeps its flashes so far") {
 }
 
 TEST_CASE("rig unplugged: commissioning stops the motor in hand, skips the rest and says why") {
-  Session session(session_options(25));
+  // The clock sync converges about 26 s in (burst schedule, 15 us); the second motor runs at 45 s.
+  Session session(session_options(45));
   const auto airframe = config::Airframe::load(test::source_path("fixtures/airframes/quad-mock.yaml"));
   commission::CommissionHardware hw = commission::open_hardware(session, airframe);
   const auto rec = commission::run_commission(session, airframe, hw).to_json();

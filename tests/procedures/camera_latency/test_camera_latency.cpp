@@ -171,10 +171,6 @@ TEST_CASE("camera-latency: reruns under one seed give identical records that fol
   CHECK(test::validate_record_json(a, "camera-latency") == 0);
   a.erase("record_id");
   b.erase("record_id");
-  // Each run writes its bench into its own scratch folder.
-  CHECK(a["bench"]["file"] != b["bench"]["file"]);
-  a["bench"].erase("file");
-  b["bench"].erase("file");
   CHECK(a == b);
 }
 
