@@ -61,7 +61,7 @@ Outcome commission(const SessionOptions& session_options, const std::string& air
     store = calibration::open_store(db_url);  // before any motor turns: a bad URL fails fast
   }
   // Ctrl-C makes the runtime stop (main's StopSignals): the procedure commands zero at its next tick.
-  record::Record rec = procedures::commission::run(*session, airframe);
+  record::Record rec = procedures::commission::run(*session, airframe, store.get());
   // The record is on disk before the store sees it: a store failure loses no measurement. Once
   // stored, it is written again with the units that moved since their last commissioning.
   Outcome out;

@@ -186,6 +186,9 @@ nlohmann::json Record::to_json() const {
     j["rig"]["link"] = provenance_.rig_link;
   }
   j["backends"] = provenance_.backends;
+  if (!provenance_.device_settings.empty()) {
+    j["device_settings"] = provenance_.device_settings;
+  }
   j["conditions"] = provenance_.conditions;
   j["software_version"] = provenance_.software_version;
   j["simulated"] = provenance_.simulated;

@@ -10,8 +10,10 @@
 //     exposure_us: 1000           set at open
 //     fps: 30                     the free-running rate; under `software`, the rate a live adapter triggers at
 //
-// plus the driver's own: mock {mock: {...}}, v4l2 {device, buffers}, aravis {device_id or device,
-// buffers}, libcamera {camera_id}. A backend that has no trigger input refuses a trigger.
+// plus the driver's own: mock {mock: {...}}, v4l2 {device, buffers, subdevice}, aravis {device_id or
+// device, buffers}, libcamera {camera_id}; the real ones also take the stream request
+// (stream_request.hpp: pixel_format, width, height). A backend that has no trigger input refuses a
+// trigger.
 
 #include <memory>
 #include <optional>
@@ -20,6 +22,7 @@
 
 #include "core/config/backend_registry.hpp"
 #include "drivers/camera/frame_source.hpp"
+#include "drivers/camera/stream_request.hpp"
 #include "drivers/device_context.hpp"
 
 namespace timerig::drivers::camera {
@@ -34,6 +37,8 @@ struct CameraSettings {
   bool free_run_asked = false;          ///< `trigger: free_run` said so (the camera is then told)
   std::optional<Duration> exposure;
   std::optional<double> fps;
+  /// The stream the section asks for (format, size, rate, exposure): what a real backend opens with.
+  StreamRequest stream;
 };
 
 /// Reads the keys every camera section takes; `default_model` when the section names none.
@@ -42,6 +47,8 @@ CameraSettings parse_camera_settings(const config::DeviceConfig& section, const 
 std::vector<std::string> camera_section_keys(std::vector<std::string> backend_keys);
 /// Sets an opened camera up as the section says (exposure, frame rate, trigger input).
 void apply_camera_settings(FrameSource& camera, const CameraSettings& settings);
+/// The trigger input alone, for a backend that opened with the stream request (exposure and rate).
+void apply_trigger_settings(FrameSource& camera, const CameraSettings& settings);
 
 using CameraRegistry = config::BackendRegistry<Opened<FrameSource>, DeviceContext>;
 using CameraBackend = CameraRegistry::Entry;

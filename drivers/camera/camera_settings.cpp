@@ -53,12 +53,9 @@ CameraSettings parse_camera_settings(const config::DeviceConfig& section, const 
                                 ? TriggerActivation::falling_edge
                                 : TriggerActivation::rising_edge;
   }
-  if (node.has("exposure_us")) {
-    s.exposure = from_microseconds(node.number("exposure_us", config::Range::positive()));
-  }
-  if (node.has("fps")) {
-    s.fps = node.number("fps", config::Range::positive());
-  }
+  s.stream = parse_stream_request(node);
+  s.exposure = s.stream.exposure;
+  s.fps = s.stream.fps;
   return s;
 }
 
@@ -69,6 +66,10 @@ void apply_camera_settings(FrameSource& camera, const CameraSettings& settings) 
   if (settings.fps && !settings.trigger) {
     camera.set_frame_rate(*settings.fps);
   }
+  apply_trigger_settings(camera, settings);
+}
+
+void apply_trigger_settings(FrameSource& camera, const CameraSettings& settings) {
   if (settings.trigger) {
     camera.set_trigger_input(*settings.trigger);
   } else if (settings.free_run_asked) {

@@ -10,6 +10,7 @@
 
 #include "core/errors.hpp"
 #include "core/stats/latency_histogram.hpp"
+#include "drivers/camera/intensity_reader.hpp"
 #include "procedures/camera_latency/led_detector.hpp"
 #include "procedures/conditions/conditions.hpp"
 #include "procedures/camera_latency/results.hpp"
@@ -58,7 +59,6 @@ struct FrameInfo {
   bool incomplete = false;
   std::optional<Band> band;
   double light = 0.0;
-  double row_slope = 0.0;
 };
 
 struct FrameClock {
@@ -111,7 +111,10 @@ class Run {
 
  private:
   void collect();
+  FrameInfo frame_info(const Frame& frame);
   void process(const Frame& frame);
+  void measure_profile(FrameInfo& info);
+  void unreadable(FrameInfo& info, const drivers::camera::FrameDataError& e);
   void wait_for_frames(std::size_t count, Duration timeout);
   /// A stop ends the phase in hand (and the run) with what it has.
   void throw_if_stopped() const {
@@ -126,6 +129,7 @@ class Run {
   void phase_flashes();
   void phase_sweep();
   std::vector<FlashObservation> observations();
+  FlashPhases flash_phases();
   void analyse();
   [[nodiscard]] double period_us() const { return clock_.period_ns * 1e-3; }
 
@@ -137,7 +141,12 @@ class Run {
   sim::Rng rng_;
   record::Record record_;
 
-  std::vector<Frame> early_;  // pixels kept until the LED is located
+  drivers::camera::IntensityReader intensity_;
+  // The light of the frames before the LED is located, as images: holding the frames themselves
+  // would keep a real device's few buffers from being queued again.
+  std::vector<cv::Mat> early_;
+  std::size_t unreadable_ = 0;
+  std::string first_unreadable_;
   std::vector<FrameInfo> frames_;
   std::vector<FiredPulse> fired_;
   std::size_t dark_count_ = 0;
@@ -159,17 +168,25 @@ class Run {
 
 void Run::collect() {
   for (auto& frame : camera_.take_frames()) {
-    if (roi_.area() == 0) {
-      early_.push_back(frame);
+    if (roi_.area() > 0) {
+      process(frame);
+      continue;
     }
-    process(frame);
+    FrameInfo info = frame_info(frame);
+    try {
+      early_.push_back(intensity_.image(frame));
+    } catch (const drivers::camera::FrameDataError& e) {
+      early_.emplace_back();
+      unreadable(info, e);
+    }
+    frames_.push_back(info);
   }
   for (auto& p : led_.take_fired()) {
     fired_.push_back(p);
   }
 }
 
-void Run::process(const Frame& frame) {
+FrameInfo Run::frame_info(const Frame& frame) {
   FrameInfo info;
   info.id = frame.id;
   info.stamp = frame.driver_stamp.value_or(frame.arrival);
@@ -177,27 +194,42 @@ void Run::process(const Frame& frame) {
   info.arrival = frame.arrival;
   info.incomplete = frame.incomplete;
   sensor_height_ = frame.height;
-  if (roi_.area() > 0 && !frame.incomplete) {
-    row_profile(frame.view(), roi_, profile_);
-    double sum = 0;
-    double sxy = 0;
-    double sxx = 0;
-    const double mid = 0.5 * (static_cast<double>(profile_.size()) - 1.0);
-    for (std::size_t i = 0; i < profile_.size(); ++i) {
-      profile_[i] -= dark_profile_[i];
-      sum += profile_[i];
-      const double x = static_cast<double>(i) - mid;
-      sxy += x * profile_[i];
-      sxx += x * x;
-    }
-    info.light = sum / static_cast<double>(profile_.size());
-    info.row_slope = sxx > 0 ? sxy / sxx : 0.0;
-    info.band = find_band(profile_, high_, low_);
-    if (info.band) {
-      info.band->centroid += roi_.y;
+  return info;
+}
+
+void Run::process(const Frame& frame) {
+  FrameInfo info = frame_info(frame);
+  if (!frame.incomplete) {
+    try {
+      intensity_.row_profile(frame, roi_, profile_);
+      measure_profile(info);
+    } catch (const drivers::camera::FrameDataError& e) {
+      unreadable(info, e);
     }
   }
   frames_.push_back(info);
+}
+
+void Run::unreadable(FrameInfo& info, const drivers::camera::FrameDataError& e) {
+  // A payload the reader cannot make sense of is a lost frame, not the end of the run.
+  info.incomplete = true;
+  if (unreadable_++ == 0) {
+    first_unreadable_ = e.what();
+    spdlog::warn("camera-latency: {}", e.what());
+  }
+}
+
+void Run::measure_profile(FrameInfo& info) {
+  double sum = 0;
+  for (std::size_t i = 0; i < profile_.size(); ++i) {
+    profile_[i] -= dark_profile_[i];
+    sum += profile_[i];
+  }
+  info.light = sum / static_cast<double>(profile_.size());
+  info.band = find_band(profile_, high_, low_);
+  if (info.band) {
+    info.band->centroid += roi_.y;
+  }
 }
 
 void Run::wait_for_frames(std::size_t count, Duration timeout) {
@@ -227,6 +259,9 @@ void Run::wait_for_stamp_after(HostTime t, Duration timeout) {
 
 void Run::phase_frame_clock() {
   camera_.start();
+  if (const auto settings = camera_.settings()) {
+    record_.provenance().device_settings["camera"] = drivers::camera::to_json(*settings);
+  }
   wait_for_frames(static_cast<std::size_t>(options_.dark_frames) + 4, seconds(5));
   clock_ = fit_frame_clock(frames_);
   if (clock_.period_ns <= 0) {
@@ -243,19 +278,35 @@ void Run::phase_locate() {
   wait_for_stamp_after(f0 + long_pulse + period * 3, seconds(5));
 
   // The dark reference: the frames before any light.
-  cv::Mat acc = cv::Mat::zeros(early_.front().height, early_.front().width, CV_32F);
-  for (std::size_t i = 0; i < dark_count_; ++i) {
-    cv::Mat f;
-    early_[i].view().convertTo(f, CV_32F);
-    acc += f;
+  const cv::Mat* any = nullptr;
+  for (const auto& image : early_) {
+    any = image.empty() ? any : &image;
   }
-  acc /= static_cast<double>(dark_count_);
+  if (any == nullptr) {
+    throw DeviceError(fmt::format("camera-latency: no frame could be read: {}", first_unreadable_));
+  }
+  cv::Mat acc = cv::Mat::zeros(any->size(), CV_32F);
+  std::size_t dark_used = 0;
+  for (std::size_t i = 0; i < dark_count_; ++i) {
+    if (!early_[i].empty() && early_[i].size() == acc.size()) {
+      acc += early_[i];
+      ++dark_used;
+    }
+  }
+  if (dark_used < 2) {
+    throw DeviceError(fmt::format("camera-latency: only {} of the {} dark frames could be read: {}", dark_used,
+                                  dark_count_, first_unreadable_));
+  }
+  acc /= static_cast<double>(dark_used);
   cv::Mat dark8;
   acc.convertTo(dark8, CV_8U);
   std::size_t brightest = dark_count_;
   double best = -1;
   for (std::size_t i = dark_count_; i < early_.size(); ++i) {
-    const double m = cv::mean(early_[i].view())[0];
+    if (early_[i].size() != acc.size()) {
+      continue;
+    }
+    const double m = cv::mean(early_[i])[0];
     if (m > best) {
       best = m;
       brightest = i;
@@ -264,7 +315,9 @@ void Run::phase_locate() {
   if (brightest >= early_.size()) {
     throw LedFailure("no frame arrived after the locating flash");
   }
-  const auto where = locate_led(dark8, early_[brightest].view(), 12.0);
+  cv::Mat lit8;
+  early_[brightest].convertTo(lit8, CV_8U);
+  const auto where = locate_led(dark8, lit8, 12.0);
   if (!where) {
     throw LedFailure(fmt::format(
         "the LED was never seen: a {} ms flash brightened no pixel by 12 DN (check the LED wiring, its aim and "
@@ -276,8 +329,11 @@ void Run::phase_locate() {
   // Dark profile and the row noise, then every frame so far through the detector.
   std::vector<std::vector<float>> dark_profiles;
   for (std::size_t i = 0; i < dark_count_; ++i) {
+    if (early_[i].size() != acc.size()) {
+      continue;
+    }
     std::vector<float> p;
-    row_profile(early_[i].view(), roi_, p);
+    row_profile(early_[i], roi_, p);
     dark_profiles.push_back(std::move(p));
   }
   dark_profile_.assign(static_cast<std::size_t>(roi_.height), 0.0F);
@@ -294,16 +350,17 @@ void Run::phase_locate() {
   }
   std::nth_element(deviations.begin(), deviations.begin() + static_cast<std::ptrdiff_t>(deviations.size() / 2),
                    deviations.end());
-  const double sigma = 1.4826 * deviations[deviations.size() / 2] *
-                       std::sqrt(static_cast<double>(dark_count_) / std::max<double>(1.0, dark_count_ - 1.0));
+  const double dark_n = static_cast<double>(dark_profiles.size());
+  const double sigma = 1.4826 * deviations[deviations.size() / 2] * std::sqrt(dark_n / std::max(1.0, dark_n - 1.0));
   high_ = std::max(8.0 * sigma, 1.5);
   low_ = std::max(3.0 * sigma, 0.5);
-  auto early = std::move(early_);
-  early_.clear();
-  frames_.clear();
-  for (const auto& f : early) {
-    process(f);
+  for (std::size_t i = 0; i < early_.size() && i < frames_.size(); ++i) {
+    if (early_[i].size() == acc.size() && !frames_[i].incomplete) {
+      row_profile(early_[i], roi_, profile_);
+      measure_profile(frames_[i]);
+    }
   }
+  early_.clear();
 
   // The first frame the long flash reached bounds the stamp -> end-of-last-row lag from above.
   std::optional<std::size_t> first_lit;
@@ -316,7 +373,8 @@ void Run::phase_locate() {
   if (!first_lit) {
     throw LedFailure("the LED was seen in one frame but its region shows no band (flickering light source?)");
   }
-  const HostTime before = clock_.predict(frames_[*first_lit].id - 1);
+  // The frame received before it was dark (a dropped frame between them may not have been).
+  const HostTime before = frames_[*first_lit - 1].stamp;
   e_end_hi_us_ = to_microseconds(f0 - before);
   locate_frame_count_ = frames_.size();
   spdlog::debug("camera-latency: LED at {}x{}+{}+{}, row noise {:.2f} DN, stamp->readout end < {:.0f} us", roi_.width,
@@ -351,23 +409,30 @@ void Run::phase_flashes() {
 
 void Run::phase_sweep() {
   // Pulses stepped across each exposure edge found so far, so that many straddle it.
-  const auto coarse = fit_global(observations(), period_us() * 4 / std::max(1, options_.flashes));
+  const auto coarse = fit_global(observations(), flash_phases());
   if (!coarse) {
     return;
   }
   clock_ = fit_frame_clock(frames_);
   const double w = to_microseconds(options_.pulse);
-  const double reach = w + 4.0 * period_us() / std::max(1, options_.flashes);
-  const double start = coarse->start_us.value;
-  const double end = start + coarse->exposure_us.value;
   const Duration period{static_cast<std::int64_t>(clock_.period_ns)};
   std::uint64_t target = frames_.back().id + 3;
   HostTime last{};
-  for (int edge = 0; edge < 2; ++edge) {
-    for (int i = 0; i < options_.sweep_flashes && !rt_.stop_requested(); ++i) {
+  // A flash straddles an edge at S when it rises in (S - w, S): the sweep's rises cover that for
+  // every S the coarse fit left possible, a tenth of the pulse beyond on either side. The two
+  // edges' flashes alternate over sweeps of one width, so that the flashes straddling either edge
+  // come at the same times and see the same wander of the LED's clock model (a rig's sync), which
+  // then cancels from the exposure, their difference.
+  const std::array<std::array<double, 2>, 2> ranges = {coarse->start_range_us, coarse->end_range_us};
+  double half = 0;
+  for (const auto& range : ranges) {
+    half = std::max(half, 0.5 * (range[1] - range[0]) + 0.6 * w);
+  }
+  for (int i = 0; i < options_.sweep_flashes && !rt_.stop_requested(); ++i) {
+    for (const auto& range : ranges) {
       const double frac = (i + 0.5) / options_.sweep_flashes;
-      // Rising edges from (edge - w - reach) to (edge + reach - w) around the start; mirrored at the end.
-      const double rise = edge == 0 ? start - w - reach + frac * (w + 2 * reach) : end - reach + frac * (2 * reach) - w;
+      const double centre = 0.5 * (range[0] + range[1]) - 0.5 * w;
+      const double rise = centre - half + frac * 2 * half;
       HostTime at = clock_.predict(target) + from_microseconds(rise);
       while (at < rt_.now() + led_.lead_time() + period / 2) {
         target += static_cast<std::uint64_t>(options_.flash_spacing_frames);
@@ -414,7 +479,7 @@ std::vector<FlashObservation> Run::observations() {
     o.band_sum = f.band->sum;
     o.plateau = f.band->plateau;
     o.light = f.light;
-    o.row_slope = f.row_slope;
+    o.shared_sigma_us = to_microseconds(pulse.shared_uncertainty);
     o.touches_edge = f.band->first <= 0 || f.band->last >= roi_.height - 1;
     o.spans_region = f.band->first <= 0 && f.band->last >= roi_.height - 1;
     out.push_back(o);
@@ -445,6 +510,19 @@ std::vector<FlashObservation> Run::observations() {
   return out;
 }
 
+FlashPhases Run::flash_phases() {
+  // Phases against the frame clock of the whole run (the camera's period in canonical time).
+  const FrameClock clock = fit_frame_clock(frames_);
+  FlashPhases phases;
+  phases.period_us = clock.period_ns * 1e-3;
+  for (const auto& p : fired_) {
+    if (std::abs(to_microseconds(p.width - options_.pulse)) < 0.5 * to_microseconds(options_.pulse)) {
+      phases.rise_us.push_back(std::fmod(to_microseconds(p.fired - clock.origin), phases.period_us));
+    }
+  }
+  return phases;
+}
+
 record::Record Run::execute() {
   record_.subject() = {"camera_model", camera_.model(), ""};
   const std::string started = rt_.wall_clock().utc_iso();
@@ -467,6 +545,10 @@ record::Record Run::execute() {
     record_.phase("analyse", clock_s, [this] { analyse(); });
   }
   camera_.stop();
+  if (unreadable_ > 0) {
+    record_.note(fmt::format("{} frame(s) could not be read and count as incomplete; the first: {}", unreadable_,
+                             first_unreadable_));
+  }
   session_.finish(record_, started);
   return std::move(record_);
 }
@@ -489,12 +571,11 @@ void Run::analyse() {
     line_time = rolling_fit_->line_time_us;
     stamp_to_measure = rolling_fit_->stamp_to_measure_us;
   } else {
-    global_fit_ = fit_global(obs, period_us() * 4 / std::max(1, options_.flashes));
+    global_fit_ = fit_global(obs, flash_phases());
     if (!global_fit_) {
       throw LedFailure("no flash fell wholly inside an exposure (more --flashes or a shorter pulse_us)");
     }
     exposure = global_fit_->exposure_us;
-    line_time = global_fit_->line_time_us;
     stamp_to_measure = global_fit_->stamp_to_measure_us;
   }
 
@@ -519,11 +600,11 @@ void Run::analyse() {
     ages_us.push_back(age);
     histogram.add(from_microseconds(age));
   }
-  write_results(
-      record_,
-      ResultsInput{camera_.model(), rolling_, exposure, line_time, stamp_to_measure, ages_us, histogram, obs, dropped,
-                   duplicated, incomplete, fired_.size(), roi_, stamp_meaning_,
-                   rolling_fit_ ? std::optional<double>(rolling_fit_->residual_us) : std::nullopt, centre_row});
+  write_results(record_,
+                ResultsInput{camera_.model(), rolling_, exposure, line_time, stamp_to_measure, ages_us, histogram, obs,
+                             dropped, duplicated, incomplete, fired_.size(), roi_, stamp_meaning_,
+                             rolling_fit_ ? std::optional<double>(rolling_fit_->residual_us) : std::nullopt, centre_row,
+                             shared_sigma_us(obs)});
 }
 
 }  // namespace

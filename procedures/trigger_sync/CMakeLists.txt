@@ -4,5 +4,5 @@
 find_package(Eigen3 REQUIRED NO_MODULE)
 timerig_add_procedure(timerig_trigger_sync
   SOURCES trigger_sync_procedure.cpp camera_acquisition.cpp analyse.cpp record.cpp camera_clock_fit.cpp
-          frame_matching.cpp trigger_line.cpp
+          frame_matching.cpp trigger_line.cpp trigger_delay.cpp
   LINKS timerig_conditions timerig_camera timerig_pulse_output timerig_rig_host Eigen3::Eigen)

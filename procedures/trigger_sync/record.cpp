@@ -5,6 +5,7 @@
 
 #include "core/stats/latency_histogram.hpp"
 #include "procedures/trigger_sync/steps.hpp"
+#include "procedures/trigger_sync/trigger_delay.hpp"
 
 namespace timerig::procedures::trigger_sync {
 
@@ -100,30 +101,34 @@ void write_record(record::Record& rec, const Acquisition& a, const Analysis& ana
                      .add(std::move(residuals)));
   }
   if (!delays_ns.empty()) {
-    double mean = 0;
-    for (const double d : delays_ns) {
-      mean += d / static_cast<double>(delays_ns.size());
-    }
-    double ss = 0;
-    for (const double d : delays_ns) {
-      ss += (d - mean) * (d - mean);
-    }
-    const double sd = std::sqrt(ss / std::max<double>(1.0, static_cast<double>(delays_ns.size()) - 1.0));
+    const TriggerDelay delay = estimate_trigger_delay(delays_ns);
     r["trigger_delay_us"] = summary_us(delays_ns);
-    r["trigger_delay_mean_us"] = mean * 1e-3;
-    r["trigger_jitter_us"] = sd * 1e-3;
+    r["trigger_delay_mean_us"] = delay.mean_ns * 1e-3;
+    r["trigger_delay_estimate_us"] = record::with_uncertainty(delay.mean_ns * 1e-3, delay.mean_sigma_ns * 1e-3);
+    r["trigger_jitter_us"] = delay.jitter_ns * 1e-3;
     rec.measure({.name = "trigger_delay_us",
-                 .value = mean * 1e-3,
+                 .value = delay.mean_ns * 1e-3,
                  .unit = "us",
-                 .uncertainty = sd * 1e-3 / std::sqrt(static_cast<double>(delays_ns.size())),
+                 .uncertainty = delay.mean_sigma_ns * 1e-3,
                  .description = "trigger edge -> exposure start"});
-    rec.measure({.name = "trigger_jitter_us", .value = sd * 1e-3, .unit = "us"});
+    rec.measure({.name = "trigger_jitter_us",
+                 .value = delay.jitter_ns * 1e-3,
+                 .unit = "us",
+                 .uncertainty = delay.jitter_sigma_ns * 1e-3,
+                 .description = "spread of single frames' delay about it"});
+    // The delay's uncertainty is its estimate's; the jitter is its own quantity.
     rec.calibrate({.kind = "sensor_model",
                    .key = a.camera_model,
                    .quantity = "trigger_delay_us",
-                   .value = mean * 1e-3,
+                   .value = delay.mean_ns * 1e-3,
                    .unit = "us",
-                   .uncertainty = sd * 1e-3});
+                   .uncertainty = delay.mean_sigma_ns * 1e-3});
+    rec.calibrate({.kind = "sensor_model",
+                   .key = a.camera_model,
+                   .quantity = "trigger_jitter_us",
+                   .value = delay.jitter_ns * 1e-3,
+                   .unit = "us",
+                   .uncertainty = delay.jitter_sigma_ns * 1e-3});
     stats::LatencyHistogram h;
     for (const double d : delays_ns) {
       h.add_ns(std::llround(d));

@@ -1,14 +1,15 @@
 // Procedure names are spelled in snake_case; records written before spelled two with hyphens
 // ("trigger-sync", "pipeline-latency"). Such a record still imports (under its current name), and a
-// store that holds them from before is migrated (schema version 2) to the current names, in their
-// column and in their JSON, its append-only guard restored after.
-
-#include <sqlite3.h>
+// store that holds them from before is migrated (schema version 3) to the current names, in their
+// column and in their stored document, its append-only guards restored after.
 
 #include <catch2/catch.hpp>
 
 #include <string>
 
+#include <fmt/format.h>
+
+#include "calibration/backends.hpp"
 #include "calibration/store.hpp"
 #include "tests/calibration/record_builder.hpp"
 #include "tests/calibration/store_fixture.hpp"
@@ -30,19 +31,12 @@ nlohmann::json trigger_sync_record(const std::string& name) {
   return r.to_json();
 }
 
-/// Runs SQL on the store's file directly; the error, or "" when it ran.
-std::string raw_sql(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open(path.c_str(), &db) != SQLITE_OK) {
-    sqlite3_close(db);
-    return "cannot open " + path;
+std::string sql_literal(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) {
+    out += c == '\'' ? std::string("''") : std::string(1, c);
   }
-  char* error = nullptr;
-  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error);
-  std::string message = rc == SQLITE_OK ? "" : (error != nullptr ? error : "failed");
-  sqlite3_free(error);
-  sqlite3_close(db);
-  return message;
+  return out + "'";
 }
 
 }  // namespace
@@ -57,32 +51,29 @@ TEST_CASE("a record written with the old spelling of its procedure imports under
 }
 
 TEST_CASE("a store holding records under the old names is migrated to the current ones") {
-  if (test::TestStore::postgres()) {
-    SUCCEED("the raw downgrade below is SQLite's; the migration's SQL is the same on PostgreSQL");
-    return;
-  }
   test::TestStore t;
-  std::string id;
-  {
-    auto store = open_store(t.url());
-    const auto r = trigger_sync_record("trigger_sync");
-    id = r["record_id"].get<std::string>();
-    store->import_record(r);
-  }
-  // Back to what a version-1 store held: the old name, and no version 2.
-  const auto downgraded = raw_sql(t.sqlite_path(),
-          "DROP TRIGGER records_no_update; DROP TRIGGER schema_migrations_no_delete;"
-          "UPDATE records SET procedure = 'trigger-sync', record_json = REPLACE(record_json, "
-          "'\"name\":\"trigger_sync\"', '\"name\":\"trigger-sync\"');"
-          "DELETE FROM schema_migrations WHERE version = 2;"
-          "CREATE TRIGGER records_no_update BEFORE UPDATE ON records BEGIN SELECT RAISE(ABORT, 'records is "
-          "append-only'); END;"
-          "CREATE TRIGGER schema_migrations_no_delete BEFORE DELETE ON schema_migrations BEGIN SELECT "
-          "RAISE(ABORT, 'schema_migrations is append-only'); END;");
-  REQUIRE(downgraded.empty());
-  auto store = open_store(t.url());
-  CHECK(store->schema_version() == 2);
+  // A version 1 store, its record written as version 1 did: the old name, the JSON in the row.
+  open_store_at(t.url(), 1).reset();
+  const auto r = trigger_sync_record("trigger-sync");
+  const std::string id = r["record_id"].get<std::string>();
+  REQUIRE(r.dump().find("\"name\":\"trigger-sync\"") != std::string::npos);
+  REQUIRE(t.raw("INSERT INTO benches (name) VALUES ('mock-bench')").empty());
+  REQUIRE(t.raw(fmt::format(
+                    "INSERT INTO records (record_id, procedure, procedure_version, bench_id, bench_file, rig_id, "
+                    "rig_firmware, software_version, conditions, subject_kind, subject_model, subject_unit, outcome, "
+                    "partial, simulated, started_utc, ended_utc, imported_utc, record_json) VALUES ('{0}', "
+                    "'trigger-sync', '1.0', (SELECT id FROM benches), 'mock.yaml', NULL, '', '0.1.0', 'cold', "
+                    "'camera_model', 'acme-gs-640', '', 'pass', 0, 1, '{1}', '{1}', '{1}', {2})",
+                    id, "2026-01-05T00:00:00.000Z", sql_literal(r.dump())))
+              .empty());
+
+  auto store = open_store(t.url());  // versions 2 (documents compressed) and 3 (names)
+  CHECK(store->schema_version() == kSchemaVersion);
   CHECK(store->record_json(id)["procedure"]["name"] == "trigger_sync");
+  std::string column;
+  REQUIRE(t.raw("SELECT procedure FROM records", &column).empty());
+  CHECK(column == "trigger_sync");
   // The rows are append-only again after the migration.
-  CHECK_THAT(raw_sql(t.sqlite_path(), "UPDATE records SET procedure = 'x';"), Catch::Contains("append-only"));
+  CHECK_THAT(t.raw("UPDATE records SET procedure = 'x'"), Catch::Contains("append-only"));
+  CHECK_THAT(t.raw("UPDATE record_documents SET text_bytes = 0"), Catch::Contains("append-only"));
 }

@@ -74,14 +74,15 @@ TEST_CASE("interrupted: PPS analyses the pulses before the stop") {
 
 TEST_CASE("interrupted: trigger sync fits the triggers before the stop") {
   Session session(demo_bench());
-  stop_at(session, 20.0);
+  // The rig's sync converges first (about 26 s on the burst schedule); then 20 Hz of triggers.
+  stop_at(session, 45.0);
   procedures::trigger_sync::TriggerSyncOptions o;
   o.triggers = 1200;  // a minute at 20 Hz
   const auto rec = procedures::trigger_sync::run(session, o).to_json();
   check_interrupted(rec, "trigger-sync");
   const auto triggers = rec["results"]["triggers"].get<std::size_t>();
   CHECK(triggers > 100);
-  CHECK(triggers < 400);
+  CHECK(triggers < 600);
   CHECK(rec["results"].contains("camera_clock"));
 }
 

@@ -106,7 +106,8 @@ TEST_CASE("rig unplugged: camera latency keeps its flashes so far") {
 }
 
 TEST_CASE("rig unplugged: commissioning stops the motor in hand, skips the rest and says why") {
-  Session session(session_options(25));
+  // The clock sync converges about 26 s in (burst schedule, 15 us); the second motor runs at 45 s.
+  Session session(session_options(45));
   const auto airframe = config::Airframe::load(test::source_path("fixtures/airframes/quad-mock.yaml"));
   procedures::commission::CommissionHardware hw = procedures::commission::open_hardware(session, airframe);
   const auto rec = procedures::commission::run(session, airframe, hw).to_json();

@@ -21,6 +21,9 @@
 //                                 a trigger starts the exposure delay_us later (normal jitter), and
 //                                 the camera latches the trigger edge in its own clock (with
 //                                 latch_jitter_us) as a GenICam frame-trigger event would; all 0 unless set
+//   pixel_format                  the format frames are delivered in (pixel_format.hpp; default
+//                                 mono8; mono16 carries 12 bits)
+//   jpeg_quality                  1..100, for mjpeg (default 85)
 
 #include <string>
 #include <vector>
@@ -62,6 +65,8 @@ struct MockCameraParams {
   std::string led_line;      ///< filled by the factory from the bench's `led:` section
   std::string trigger_line;  ///< empty: no trigger input wired
   std::string model = "mock";
+  PixelFormat pixel_format = PixelFormat::mono8;
+  int jpeg_quality = 85;
 
   /// Reads the `mock:` block; errors name file, line and key.
   static MockCameraParams parse(const config::ConfigNode& mock);

@@ -2,7 +2,9 @@ timerig_add_test_suite(camera_tests
   SOURCES
     test_mock_camera.cpp
     test_v4l2_stamps.cpp
-  LIBS timerig_camera_latency timerig_camera_mock timerig_output_mock
+    test_pixel_formats.cpp
+    test_libcamera_stamps.cpp
+  LIBS timerig_camera_latency timerig_camera_mock timerig_output_mock timerig_camera_v4l2 timerig_camera_libcamera
   LABELS camera)
 
 # Real cameras: each live test reports "skipped" (77) with its reason when the machine has none.

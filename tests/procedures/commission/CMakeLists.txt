@@ -4,6 +4,7 @@ timerig_add_test_suite(actuator_tests
     test_cli_commission.cpp
     test_commission_prompt.cpp
     test_commission_store.cpp
+    test_commission_timing.cpp
     test_fopdt_fit.cpp
   LIBS timerig_commission timerig_can_mock util
   LABELS actuator)
