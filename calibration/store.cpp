@@ -116,7 +116,9 @@ void Store::migrate(int version) {
             for (const auto& table : m.rewritten_tables) {
               execute_script(drop_append_only_ddl(table));
             }
-            execute_script(ddl(m.ddl));
+            if (!m.ddl.empty()) {
+              execute_script(ddl(m.ddl));
+            }
             for (const auto& table : m.append_only_tables) {
               execute_script(append_only_ddl(table));
             }

@@ -145,7 +145,7 @@ json run_and_tally(const AirframeDraw& a, const config::Airframe& airframe, std:
   Session session(session_options(seed, bench));
   auto rec = procedures::commission::run(session, airframe, store);
   const json j = rec.to_json();
-  if (j["outcome"] != "pass") {
+  if (j["outcome"] != "characterized") {  // commissioning has no limits to judge
     throw std::runtime_error(fmt::format("commission coverage {} seed {}: {} ({})", prefix, seed,
                                          j["outcome"].get<std::string>(), j["results"]["motors"].dump()));
   }

@@ -367,7 +367,7 @@ procedures:
 void check_against_truth(const nlohmann::json& record, const nlohmann::json& truth, const std::string& format) {
   const auto& r = record["results"];
   INFO(r.dump(1));
-  REQUIRE(record["outcome"] == "pass");
+  REQUIRE(record["outcome"] == "characterized");  // no limits to judge a camera against
   CHECK(test::validate_record_json(record, "v4l2-" + format) == 0);
   CHECK(record["backends"]["camera"] == "v4l2");
   // What the device was set to, read back from it.

@@ -68,7 +68,7 @@ TEST_CASE("commission: slow motors stepped before they settled keep an unbiased 
   const auto af = airframe("slow", slow, true, 1000, "");
   Session session(mock_can_session(21));
   const auto j = procedures::commission::run(session, af).to_json();
-  REQUIRE(j["outcome"] == "pass");
+  REQUIRE(j["outcome"] == "characterized");  // commissioning has no limits to judge
   int covered = 0;
   for (std::size_t i = 0; i < slow.size(); ++i) {
     const auto& m = motor(j, i);
@@ -90,7 +90,7 @@ TEST_CASE("commission: telemetry alone with the delay declared in the airframe g
                            fmt::format(", telemetry_delay_ms: {}, telemetry_delay_sigma_ms: 0.1", kTelemetryDelayMs));
   Session session(mock_can_session(22));
   const auto j = procedures::commission::run(session, af).to_json();
-  REQUIRE(j["outcome"] == "pass");
+  REQUIRE(j["outcome"] == "characterized");  // commissioning has no limits to judge
   int covered = 0;
   for (std::size_t i = 0; i < kHexacopter.size(); ++i) {
     const auto& m = motor(j, i);
@@ -108,7 +108,7 @@ TEST_CASE("commission: telemetry alone with no delay known times command -> tele
   const auto af = airframe("hex-unknown", kHexacopter, false, 1400, "");
   Session session(mock_can_session(23));
   const auto j = procedures::commission::run(session, af).to_json();
-  REQUIRE(j["outcome"] == "pass");
+  REQUIRE(j["outcome"] == "characterized");  // commissioning has no limits to judge
   bool noted = false;
   for (const auto& n : j["notes"]) {
     noted = noted || n.get<std::string>().find("command -> telemetry") != std::string::npos;
@@ -134,7 +134,7 @@ TEST_CASE(
   Session first_session(mock_can_session(24));
   auto first = procedures::commission::run(first_session, measured, store.get());
   const auto first_json = first.to_json();
-  REQUIRE(first_json["outcome"] == "pass");
+  REQUIRE(first_json["outcome"] == "characterized");  // commissioning has no limits to judge
   const nlohmann::json* stored = nullptr;
   for (const auto& c : first_json["results"]["calibration"]) {
     if (c["key"] == "esc-t60") {
@@ -151,7 +151,7 @@ TEST_CASE(
   const auto hex = airframe("hex-stored", kHexacopter, false, 1400, ", esc_model: esc-t60");
   Session second_session(mock_can_session(25));
   const auto j = procedures::commission::run(second_session, hex, store.get()).to_json();
-  REQUIRE(j["outcome"] == "pass");
+  REQUIRE(j["outcome"] == "characterized");  // commissioning has no limits to judge
   int covered = 0;
   for (std::size_t i = 0; i < kHexacopter.size(); ++i) {
     const auto& m = motor(j, i);
