@@ -365,6 +365,16 @@ json fit_json(const FopdtFit& f, const std::string& source) {
 }
 
 // A plot of every step of one direction, normalized to its own levels, with the fitted model.
+/// `v` to a whole number of 10^-digits. The step plots keep 1 us on their time axis (in ms) and a
+/// ten-thousandth of the step, both far below the fit's uncertainty (tens of us) and the rpm noise
+/// (a thousandth of a step and more), instead of 17 digits of float noise per sample: the plots
+/// are most of a commissioning record, and of the calibration store. Division by the power of ten
+/// gives the double nearest the decimal, which prints in that many digits.
+double at_resolution(double v, int digits) {
+  const double scale = std::pow(10.0, digits);
+  return std::round(v * scale) / scale;
+}
+
 json step_plot(const std::string& id, const std::string& title, const std::vector<StepData>& steps, const FopdtFit& f,
                bool up, bool intervals) {
   json data = {{"label", intervals ? "tachometer (per revolution)" : "ESC telemetry"},
@@ -382,8 +392,8 @@ json step_plot(const std::string& id, const std::string& title, const std::vecto
       continue;
     }
     for (const auto& s : steps[i].samples) {
-      data["x"].push_back(0.5 * (s.t_a + s.t_b) * 1e3);
-      data["y"].push_back((s.value - lv.y0) / span);
+      data["x"].push_back(at_resolution(0.5 * (s.t_a + s.t_b) * 1e3, 3));
+      data["y"].push_back(at_resolution((s.value - lv.y0) / span, 4));
       t_max = std::max(t_max, s.t_b);
     }
   }
@@ -393,8 +403,8 @@ json step_plot(const std::string& id, const std::string& title, const std::vecto
   const double t_end = std::min(t_max, f.dead_time.value + 8 * tau);
   for (int i = 0; i <= 200; ++i) {
     const double t = -0.05 * t_end + 1.05 * t_end * i / 200.0;
-    model["x"].push_back(t * 1e3);
-    model["y"].push_back(fopdt_point(unit, tau, f.dead_time.value, t));
+    model["x"].push_back(at_resolution(t * 1e3, 3));
+    model["y"].push_back(at_resolution(fopdt_point(unit, tau, f.dead_time.value, t), 4));
   }
   return {{"id", id},
           {"title", title},

@@ -89,18 +89,27 @@ nlohmann::json commissioning_record(const std::string& timerig, const std::strin
   throw std::runtime_error("timerig commission wrote no record");
 }
 
-/// The bytes one copy of `record` adds to a store, over `kSizeRecords` copies.
+/// The bytes one more copy of `record` adds to a store, over `kSizeRecords` copies imported after
+/// a first one: the schema, and the first pages every table and index takes (PostgreSQL gives each
+/// relation its own files), are there before the count starts.
 double store_bytes_per_record(const std::string& url, const std::function<double()>& size,
                               const nlohmann::json& record) {
   std::mt19937_64 rng(7);
+  const auto import = [&](timerig::calibration::Store& store, int i) {
+    auto copy = record;
+    copy["record_id"] = fresh_uuid(rng);
+    copy["started_utc"] = fmt::format("2026-03-{:02}T10:00:00.000Z", 1 + i % 28);
+    store.import_record(copy);
+  };
+  {
+    auto store = timerig::calibration::open_store(url);
+    import(*store, 0);
+  }
   const double before = size();
   {
     auto store = timerig::calibration::open_store(url);
-    for (int i = 0; i < kSizeRecords; ++i) {
-      auto copy = record;
-      copy["record_id"] = fresh_uuid(rng);
-      copy["started_utc"] = fmt::format("2026-03-{:02}T10:00:00.000Z", 1 + i % 28);
-      store->import_record(copy);
+    for (int i = 1; i <= kSizeRecords; ++i) {
+      import(*store, i);
     }
   }
   return (size() - before) / kSizeRecords;
