@@ -52,27 +52,29 @@ std::uint32_t HostPulseOutput::schedule(HostTime at, Duration width) {
 }
 
 std::optional<HostTime> HostPulseOutput::service() {
-  std::optional<HostTime> next;
+  // One wire: pulses run one after the other in the order they were asked for. A pulse whose time
+  // comes while the one before it is still high (a late service) waits for that one's falling edge,
+  // and is reported late, instead of merging with it into one long pulse.
   for (auto it = pending_.begin(); it != pending_.end();) {
     const HostTime due = it->rose ? it->fired.fired + it->width : it->at;
     if (clock_.now() < due) {
-      next = next ? std::min(*next, due) : due;
-      ++it;
-      continue;
+      return due;
     }
     if (!it->rose) {
       line_.set(true);
       it->fired.fired = clock_.now();
+      it->fired.late = it->fired.late || it->at < last_fall_;  // it waited for the pulse before it
       it->fired.uncertainty = sigma_;
       it->rose = true;
       continue;  // the falling edge may be due already (a zero width)
     }
     line_.set(false);
-    it->fired.width = clock_.now() - it->fired.fired;
+    last_fall_ = clock_.now();
+    it->fired.width = last_fall_ - it->fired.fired;
     fired_.push_back(it->fired);
     it = pending_.erase(it);
   }
-  return next;
+  return std::nullopt;
 }
 
 }  // namespace timerig::drivers

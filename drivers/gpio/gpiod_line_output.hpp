@@ -68,6 +68,7 @@ class HostPulseOutput final : public PulseOutput {
   std::uint32_t next_id_ = 1;
   std::deque<Pending> pending_;
   std::vector<FiredPulse> fired_;
+  HostTime last_fall_{};  ///< when the line last went inactive
 };
 
 }  // namespace timerig::drivers

@@ -1,11 +1,27 @@
 #include "procedures/conditions/endurance.hpp"
 
 #include <algorithm>
+#include <cstddef>
 #include <fstream>
 
 #include <fmt/format.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
+
+#if defined(__SANITIZE_ADDRESS__)
+#define TIMERIG_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TIMERIG_ASAN 1
+#endif
+#endif
+#ifndef TIMERIG_ASAN
+#define TIMERIG_ASAN 0
+#endif
+#if TIMERIG_ASAN
+// Part of every sanitizer runtime's allocator interface; GCC 12 ships no header that declares it.
+extern "C" std::size_t __sanitizer_get_current_allocated_bytes();
+#endif
 
 namespace timerig::conditions {
 
@@ -25,12 +41,19 @@ EnduranceConfig EnduranceConfig::parse(const std::optional<config::ConfigNode>& 
 }
 
 std::optional<std::size_t> process_rss_kb() {
+#if TIMERIG_ASAN
+  // AddressSanitizer keeps freed blocks in its quarantine (up to 256 MB) before reusing them, so
+  // the resident size of a sanitized process grows with allocation churn alone: its allocator's
+  // live bytes are the process's memory there.
+  return __sanitizer_get_current_allocated_bytes() / 1024;
+#else
   std::ifstream statm("/proc/self/statm");
   std::size_t size = 0, resident = 0;
   if (!(statm >> size >> resident)) {
     return std::nullopt;
   }
   return resident * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE)) / 1024;
+#endif
 }
 
 EnduranceWindows::EnduranceWindows(EnduranceConfig config, HostTime start, Probe memory_probe, Probe objects_probe)

@@ -11,6 +11,7 @@ if(UMOCKDEV_FOUND AND UMOCKDEV_WRAPPER)
       "gpiod edges: stamps of a CLOCK_REALTIME kernel are moved onto the canonical clock"
       "gpiod edges: v1 cannot see its kernel FIFO overflow; losses are unknown and a PPS train shows the gap"
       "gpiod output: a host-driven trigger pulse sets the line high then low at the scheduled times"
+      "gpiod output: a pulse due while the one before is still high waits for its fall and is reported late"
       "trigger line: a bench's gpiod trigger drives each camera trigger pulse on the host line"
       "gpiod: a line the chip does not have is a device error")
     add_test(NAME "gpio_umockdev: ${name}" COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:gpio_umockdev_tests> "${name}")

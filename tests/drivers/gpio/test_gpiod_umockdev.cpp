@@ -126,6 +126,34 @@ TEST_CASE("gpiod output: a host-driven trigger pulse sets the line high then low
   CHECK_FALSE(fired[0].late);
 }
 
+TEST_CASE("gpiod output: a pulse due while the one before is still high waits for its fall and is reported late") {
+  test::GpioChipEmulation chip;
+  GpiodOutputLine line("/dev/gpiochip0", 5);
+  ManualClock clock;
+  HostPulseOutput out(line, clock);
+  const HostTime t0 = HostTime::from_ns(1000);
+  clock.t = t0;
+  const auto first = out.schedule(t0 + milliseconds(10), milliseconds(5));
+  const auto second = out.schedule(t0 + milliseconds(20), milliseconds(5));
+  clock.t = t0 + milliseconds(22);                        // the host slept past both rises
+  CHECK(out.service().value() == t0 + milliseconds(27));  // the first's fall, not the second's rise
+  CHECK(chip.values_set() == std::vector<int>{1});
+  clock.t = t0 + milliseconds(27);
+  CHECK(out.service().value() == t0 + milliseconds(32));
+  CHECK(chip.values_set() == std::vector<int>{1, 0, 1});
+  clock.t = t0 + milliseconds(32);
+  CHECK_FALSE(out.service().has_value());
+  CHECK(chip.values_set() == std::vector<int>{1, 0, 1, 0});
+  const auto fired = out.take_fired();
+  REQUIRE(fired.size() == 2);
+  CHECK(fired[0].id == first);
+  CHECK(fired[0].width == milliseconds(5));
+  CHECK(fired[1].id == second);
+  CHECK(fired[1].fired == t0 + milliseconds(27));
+  CHECK(fired[1].width == milliseconds(5));
+  CHECK(fired[1].late);
+}
+
 TEST_CASE("trigger line: a bench's gpiod trigger drives each camera trigger pulse on the host line") {
   test::GpioChipEmulation chip;
   const auto bench = config::Bench::parse(
