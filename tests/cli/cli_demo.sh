@@ -61,9 +61,15 @@ def load(d):
         r = json.load(open(f))
         r.pop("record_id")
         if r["conditions"] == "endurance":
-            for w in r["results"]["endurance"]["windows"]:
+            # The process's measured memory and what is computed from it; the verdicts stay.
+            e = r["results"]["endurance"]
+            for w in e["windows"]:
                 w.pop("rss_kb")
+            for k in ("memory_growth", "memory_trend_p_value", "memory_creep_kb"):
+                e.pop(k)
             r["raw"]["plots"] = [p for p in r["raw"]["plots"] if p["id"] != "endurance-memory"]
+            r["measurements"] = [m for m in r["measurements"] if not m["name"].startswith("endurance_memory")]
+            r["notes"] = [n for n in r["notes"] if "memory growth" not in n]
         out.setdefault(r["procedure"]["name"] + r["conditions"], r)
     return out
 a, b = load(sys.argv[1]), load(sys.argv[2])
