@@ -6,8 +6,8 @@
 #include <fmt/format.h>
 
 #include "core/stats/latency_histogram.hpp"
-#include "rig/sim/sim_rig.hpp"
 #include "rig/host/rig_device.hpp"
+#include "rig/sim/sim_rig.hpp"
 #include "rig/sync/error_bound.hpp"
 #include "rig/sync/make_estimator.hpp"
 

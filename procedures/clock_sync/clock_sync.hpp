@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "core/record/record.hpp"
-#include "session/session.hpp"
 #include "rig/host/rig_sync.hpp"
 #include "rig/sync/clock_sync_estimator.hpp"
 #include "rig/sync/sync_schedule.hpp"
+#include "session/session.hpp"
 
 namespace timerig::procedures {
 

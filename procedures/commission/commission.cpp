@@ -13,8 +13,8 @@
 #include "core/errors.hpp"
 #include "core/sim/wiring.hpp"
 #include "drivers/can/dronecan/esc_link.hpp"
-#include "drivers/can/mock/mock_esc.hpp"
 #include "drivers/can/mock/mock_can_bus.hpp"
+#include "drivers/can/mock/mock_esc.hpp"
 #include "drivers/can/socketcan/socketcan_bus.hpp"
 #include "drivers/edges/canonical_edge_source.hpp"
 #include "drivers/edges/mock/sim_edge_source.hpp"
@@ -61,8 +61,8 @@ void open_tachometers(Session& session, int first, CommissionHardware& hw) {
   } else if (sim::SimWorld* world = session.world()) {
     for (std::size_t k = 0; k < hw.tachos.size(); ++k) {
       const std::string line = sim::rig_input_line(channel(k));
-      hw.tachos[k] =
-          std::make_unique<drivers::SimEdgeSource>(*world, line, line + " (mock capture)", drivers::sim_capture_stamping());
+      hw.tachos[k] = std::make_unique<drivers::SimEdgeSource>(*world, line, line + " (mock capture)",
+                                                              drivers::sim_capture_stamping());
     }
     hw.tacho_capture = "mock_line";
   } else {

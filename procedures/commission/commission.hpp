@@ -20,8 +20,8 @@
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/mock/mock_esc.hpp"
 #include "drivers/edges/edge.hpp"
-#include "session/session.hpp"
 #include "rig/host/rig_device.hpp"
+#include "session/session.hpp"
 
 namespace timerig::commission {
 

@@ -60,7 +60,9 @@ Result run(Session& session, const Options& options) {
     names.emplace_back("pipeline");
     pipeline = std::make_unique<conditions::MockLatencyPipeline>(
         *session.world(), conditions::pipeline_from_bench(bench), std::nullopt,
-        [&health, index](const conditions::Delivery& d) { health.observe(index, d.published, d.published - d.measured); });
+        [&health, index](const conditions::Delivery& d) {
+          health.observe(index, d.published, d.published - d.measured);
+        });
     pipeline->run_until(sim::to_sim(start + duration));
   } else if (bench.has("camera") && real != nullptr) {
     const std::size_t index = health.add_adapter("camera");

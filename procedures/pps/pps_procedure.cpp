@@ -10,10 +10,10 @@
 
 #include "core/errors.hpp"
 #include "core/sim/wiring.hpp"
-#include "drivers/gpio/gpiod_edge_source.hpp"
 #include "drivers/edges/mock/mock_gps.hpp"
-#include "drivers/edges/rfc2783/rfc2783_source.hpp"
 #include "drivers/edges/mock/sim_edge_source.hpp"
+#include "drivers/edges/rfc2783/rfc2783_source.hpp"
+#include "drivers/gpio/gpiod_edge_source.hpp"
 #include "procedures/pps/sync_truth_check.hpp"
 #include "rig/host/rig_device.hpp"
 #include "rig/host/rig_edge_source.hpp"

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "core/record/record.hpp"
-#include "session/session.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
+#include "session/session.hpp"
 
 namespace timerig::trigger_sync {
 

@@ -12,9 +12,9 @@
 #include "core/config/airframe.hpp"
 #include "core/sim/sim_world.hpp"
 #include "drivers/can/dronecan/transfer.hpp"
+#include "drivers/can/mock/mock_can_bus.hpp"
 #include "drivers/can/mock/mock_motor_params.hpp"
 #include "drivers/can/mock/motor_model.hpp"
-#include "drivers/can/mock/mock_can_bus.hpp"
 
 namespace timerig::can::mock {
 
