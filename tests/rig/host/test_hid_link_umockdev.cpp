@@ -23,6 +23,7 @@
 #include "rig/host/hid_link.hpp"
 #include "tests/rig/firmware/fake_hal.hpp"
 #include "tests/support/scratch_dir.hpp"
+#include "tests/support/settable_host_clock.hpp"
 #include "tests/support/umockdev_ioctl_thread.hpp"
 
 using namespace timerig;
@@ -30,13 +31,6 @@ using namespace timerig::rig;
 using namespace timerig::rig::protocol;
 
 namespace {
-
-/// A host clock the test sets, so arrival stamps can be checked.
-class TestClock final : public HostClock {
- public:
-  [[nodiscard]] HostTime now() const override { return HostTime::from_ns(ns.load()); }
-  std::atomic<std::int64_t> ns{5000000000};
-};
 
 std::string script_escape(const std::vector<std::uint8_t>& bytes) {
   std::string out;
@@ -130,7 +124,7 @@ TEST_CASE("HID link: frames of our protocol go out as reports and the rig's repl
     REQUIRE(tcsetattr(fd, TCSANOW, &tio) == 0);
     ::close(fd);
   }
-  TestClock clock;
+  test::SettableHostClock clock{5000000000};
   host::HidLink link("/dev/hidraw0", clock);
   REQUIRE(link.name() == "hid:/dev/hidraw0");
   REQUIRE(link.max_chunk() == 64);

@@ -32,6 +32,7 @@
 #include "rig/firmware/core/firmware_core.hpp"
 #include "rig/host/usb_link.hpp"
 #include "tests/rig/firmware/fake_hal.hpp"
+#include "tests/support/settable_host_clock.hpp"
 #include "tests/support/umockdev_ioctl_thread.hpp"
 
 using namespace timerig;
@@ -39,12 +40,6 @@ using namespace timerig::rig;
 using namespace timerig::rig::protocol;
 
 namespace {
-
-class TestClock final : public HostClock {
- public:
-  [[nodiscard]] HostTime now() const override { return HostTime::from_ns(ns.load()); }
-  std::atomic<std::int64_t> ns{7000000000};
-};
 
 /// The rig behind usbdevfs. Runs on its own GLib main context in its own thread.
 class UsbRig {
@@ -323,7 +318,7 @@ TEST_CASE("USB bulk link: frames of our protocol travel as URBs to the rig's cor
   EmulatedRig emulated;
   UsbRig& rig = emulated.rig();
 
-  TestClock clock;
+  test::SettableHostClock clock{7000000000};
   host::UsbLink link(kRigOptions, clock);
   REQUIRE(link.name() == "usb:1209:7453");
   std::vector<std::pair<HostTime, Frame>> received;
