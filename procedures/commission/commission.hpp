@@ -19,8 +19,8 @@
 #include "core/record/record.hpp"
 #include "drivers/can/can_bus.hpp"
 #include "drivers/edges/edge.hpp"
-#include "session/session.hpp"
 #include "rig/host/rig_device.hpp"
+#include "session/session.hpp"
 
 namespace timerig::procedures::commission {
 

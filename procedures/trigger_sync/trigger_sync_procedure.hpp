@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "core/record/record.hpp"
-#include "session/session.hpp"
 #include "procedures/trigger_sync/frame_matching.hpp"
+#include "session/session.hpp"
 
 namespace timerig::procedures::trigger_sync {
 
