@@ -59,28 +59,21 @@ class SqliteStore final : public Store {
     }
     sqlite3_extended_result_codes(db_, 1);
     sqlite3_busy_timeout(db_, kBusyTimeoutMs);
+    // An existing file is checked before this connection first writes to it (begin_write), not
+    // here: the check reads every page (0.15 s at 10,000 records) and a query needs none of it,
+    // since a read that meets a damaged page fails with SQLITE_CORRUPT, reported as below.
+    unchecked_ = existed;
     try {
-      if (existed) {
-        // Read-only check before anything could write to a damaged file.
-        const auto rows = query("PRAGMA quick_check", {});
-        if (rows.empty() || std::get<std::string>(rows[0][0]) != "ok") {
-          throw StoreError(fmt::format("calibration store {}: the database is corrupt: {}", path_,
-                                       rows.empty() ? std::string("no answer") : std::get<std::string>(rows[0][0])));
-        }
-      }
       execute_script("PRAGMA foreign_keys = ON; PRAGMA synchronous = FULL;");
+      // Switching a file to WAL writes its header, so a file that is not in WAL mode yet is
+      // checked first.
+      if (existed && journal_mode() != "wal") {
+        check_integrity();
+      }
       const auto mode = query("PRAGMA journal_mode = WAL", {});
       if (mode.empty() || std::get<std::string>(mode[0][0]) != "wal") {
         throw StoreError(fmt::format("calibration store {}: cannot switch to WAL mode", path_));
       }
-    } catch (const SqliteError& e) {
-      sqlite3_close(db_);
-      db_ = nullptr;
-      if ((e.code() & 0xff) == SQLITE_NOTADB || (e.code() & 0xff) == SQLITE_CORRUPT) {
-        throw StoreError(
-            fmt::format("calibration store {}: the database is corrupt or not a timerig store ({})", path_, e.what()));
-      }
-      throw;
     } catch (...) {
       sqlite3_close(db_);
       db_ = nullptr;
@@ -101,7 +94,7 @@ class SqliteStore final : public Store {
     if (rc != SQLITE_OK) {
       const std::string text = message != nullptr ? message : sqlite3_errstr(rc);
       sqlite3_free(message);
-      throw SqliteError(fmt::format("calibration store {}: {}", path_, text), sqlite3_extended_errcode(db_));
+      fail(text, sqlite3_extended_errcode(db_));
     }
   }
 
@@ -164,7 +157,12 @@ class SqliteStore final : public Store {
     return rows;
   }
 
-  void begin_write() override { execute_script("BEGIN IMMEDIATE"); }
+  void begin_write() override {
+    if (unchecked_) {
+      check_integrity();
+    }
+    execute_script("BEGIN IMMEDIATE");
+  }
   void commit() override { execute_script("COMMIT"); }
   void rollback() noexcept override {
     if (sqlite3_get_autocommit(db_) == 0) {
@@ -202,15 +200,38 @@ class SqliteStore final : public Store {
   void reclaim_space() override { sqlite3_exec(db_, "VACUUM", nullptr, nullptr, nullptr); }
 
  private:
+  std::string journal_mode() {
+    const auto rows = query("PRAGMA journal_mode", {});
+    return rows.empty() ? std::string() : std::get<std::string>(rows[0][0]);
+  }
+
+  // Read-only, before anything could write to a damaged file.
+  void check_integrity() {
+    const auto rows = query("PRAGMA quick_check", {});
+    if (rows.empty() || std::get<std::string>(rows[0][0]) != "ok") {
+      throw StoreError(fmt::format("calibration store {}: the database is corrupt: {}", path_,
+                                   rows.empty() ? std::string("no answer") : std::get<std::string>(rows[0][0])));
+    }
+    unchecked_ = false;
+  }
+
   void check(int rc) const {
     if (rc != SQLITE_OK && rc != SQLITE_ROW && rc != SQLITE_DONE) {
-      throw SqliteError(fmt::format("calibration store {}: {}", path_, sqlite3_errmsg(db_)),
-                        sqlite3_extended_errcode(db_));
+      fail(sqlite3_errmsg(db_), sqlite3_extended_errcode(db_));
     }
+  }
+
+  [[noreturn]] void fail(const std::string& text, int code) const {
+    if ((code & 0xff) == SQLITE_NOTADB || (code & 0xff) == SQLITE_CORRUPT) {
+      throw SqliteError(
+          fmt::format("calibration store {}: the database is corrupt or not a timerig store ({})", path_, text), code);
+    }
+    throw SqliteError(fmt::format("calibration store {}: {}", path_, text), code);
   }
 
   std::string path_;
   sqlite3* db_ = nullptr;
+  bool unchecked_ = false;  ///< an existing file this connection has not yet checked
 };
 
 }  // namespace

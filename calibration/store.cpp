@@ -92,6 +92,17 @@ nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohma
 Store::~Store() = default;
 
 void Store::migrate(int version) {
+  // A store already at this schema is opened without a write transaction, so that a reader (db
+  // units, history, drift, report) neither waits for the write lock other benches hold nor pays
+  // for the integrity check a write runs first. A store without a migrations table, or one this
+  // read cannot answer, takes the locked path below, which reports what is wrong.
+  try {
+    const int current = schema_version();
+    if (current >= version && current <= kSchemaVersion) {
+      return;
+    }
+  } catch (const StoreError&) {
+  }
   const bool moved_documents = retry_transient(
       {}, [this](const StoreError& e) { return is_transient(e); }, "calibration store: migration",
       [this, version](std::size_t) {

@@ -1,5 +1,5 @@
 // SQLite files that are damaged, truncated or not databases at all, store URLs, and the default
-// location: refused with a clear error, the file left exactly as it was.
+// location: refused with a clear error before anything is written, the file left exactly as it was.
 
 #include <stdlib.h>
 #include <catch2/catch.hpp>
@@ -37,6 +37,11 @@ void fill(const std::string& url, int records) {
   }
 }
 
+/// What a bench does with a store: open it and write a record.
+void open_and_import(const std::string& url) {
+  open_store(url)->import_record(test::motor_record("2026-03-01T00:00:00.000Z", test::quad_mock_motors()));
+}
+
 }  // namespace
 
 TEST_CASE("a file that is not a database is refused and left untouched") {
@@ -51,14 +56,14 @@ TEST_CASE("a file that is not a database is refused and left untouched") {
   CHECK_FALSE(std::filesystem::exists(t.sqlite_path() + "-wal"));
 }
 
-TEST_CASE("a truncated database is refused and left untouched") {
+TEST_CASE("a truncated database is refused before anything is written and left untouched") {
   test::TestStore t;
   fill(t.url(), 20);
   const std::string whole = read_bytes(t.sqlite_path());
   REQUIRE(whole.size() > 16 * 4096);
   const std::string half = whole.substr(0, whole.size() / 2);
   write_bytes(t.sqlite_path(), half);
-  CHECK_THROWS_AS(open_store(t.url()), StoreError);
+  CHECK_THROWS_WITH(open_and_import(t.url()), Catch::Contains("corrupt"));
   CHECK(read_bytes(t.sqlite_path()) == half);
   write_bytes(t.sqlite_path(), whole);  // restored, it opens again with everything
   CHECK(open_store(t.url())->record_count() == 20);
@@ -72,7 +77,7 @@ TEST_CASE("a database truncated to nothing is refused, not started over") {
   CHECK(std::filesystem::file_size(t.sqlite_path()) == 0);
 }
 
-TEST_CASE("a damaged page is found by the check on open") {
+TEST_CASE("a damaged page is found by the check before the first write") {
   test::TestStore t;
   fill(t.url(), 20);
   std::string bytes = read_bytes(t.sqlite_path());
@@ -81,8 +86,21 @@ TEST_CASE("a damaged page is found by the check on open") {
     bytes[i] = static_cast<char>(0xA5);
   }
   write_bytes(t.sqlite_path(), bytes);
-  CHECK_THROWS_AS(open_store(t.url()), StoreError);
+  CHECK_THROWS_WITH(open_and_import(t.url()), Catch::Contains("corrupt"));
   CHECK(read_bytes(t.sqlite_path()) == bytes);
+}
+
+TEST_CASE("a store at the current schema opens for reading while another bench holds the write lock") {
+  // The migration on open takes no write transaction when there is nothing to migrate, so a
+  // query (db units, history, drift) neither waits for an import in progress nor sees it.
+  test::TestStore t;
+  fill(t.url(), 3);
+  auto writer = open_store(t.url());
+  std::size_t seen_by_reader = 0;
+  writer->import_record(test::motor_record("2026-02-01T00:00:00.000Z", test::quad_mock_motors()),
+                        [&] { seen_by_reader = open_store(t.url())->record_count(); });
+  CHECK(seen_by_reader == 3);
+  CHECK(open_store(t.url())->record_count() == 4);
 }
 
 TEST_CASE("the store file is in WAL mode") {
