@@ -49,8 +49,8 @@ void rename_procedures(const RunSql& sql) {
         text.replace(at, old_name.size(), new_name);
       }
       sql("UPDATE record_documents SET text_bytes = ?, body = ? WHERE record_row = ?",
-          {Store::SqlValue{static_cast<std::int64_t>(text.size())}, Store::SqlValue{Store::Blob{compress_record_text(text)}},
-           id_row[0]});
+          {Store::SqlValue{static_cast<std::int64_t>(text.size())},
+           Store::SqlValue{Store::Blob{compress_record_text(text)}}, id_row[0]});
     }
     sql("UPDATE records SET procedure = ? WHERE procedure = ?", {to, from});
   }

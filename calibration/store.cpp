@@ -12,10 +12,10 @@
 #include <fmt/format.h>
 
 #include "calibration/migrations.hpp"
-#include "core/record/procedure_names.hpp"
 #include "calibration/record_check.hpp"
 #include "calibration/record_document.hpp"
 #include "calibration/transient_retry.hpp"
+#include "core/record/procedure_names.hpp"
 
 namespace timerig::calibration {
 

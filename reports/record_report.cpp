@@ -352,7 +352,7 @@ nlohmann::json history_plots(const std::vector<nlohmann::json>& records, std::si
     const double span_s = points.back().t - points.front().t;
     const bool by_order = !(span_s > 0);
     const double unit_s = span_s >= 2 * 86400.0 ? 86400.0 : span_s >= 2 * 3600.0 ? 3600.0 : 60.0;
-    const std::string x_label = by_order           ? "record (in order; all started at the same time)"
+    const std::string x_label = by_order            ? "record (in order; all started at the same time)"
                                 : unit_s == 86400.0 ? "days since first record"
                                 : unit_s == 3600.0  ? "hours since first record"
                                                     : "minutes since first record";

@@ -20,8 +20,7 @@ RigSpec parse_rig(const config::Bench& bench) {
   const config::DeviceConfig& section = bench.device("rig");
   RigSpec spec;
   spec.driver = section.driver;
-  spec.settings.lead_time =
-      from_milliseconds(section.node.number_or("lead_time_ms", 100.0, config::Range::positive()));
+  spec.settings.lead_time = from_milliseconds(section.node.number_or("lead_time_ms", 100.0, config::Range::positive()));
   if (section.node.has("converge_us")) {
     spec.settings.converge = from_microseconds(section.node.number("converge_us", config::Range::positive()));
   }

@@ -42,7 +42,8 @@ struct Session::Parsed {
     }
     for (const char* kind : {"led", "trigger"}) {
       if (bench.has(kind)) {
-        (std::string(kind) == "led" ? led : trigger) = drivers::pulse_output_registry().parse(bench.device(kind), bench);
+        (std::string(kind) == "led" ? led : trigger) =
+            drivers::pulse_output_registry().parse(bench.device(kind), bench);
       }
     }
     if (bench.has("pps")) {
@@ -217,8 +218,8 @@ std::unique_ptr<drivers::HostEdgeSource> Session::input_edges(int channel, std::
     return std::make_unique<drivers::SimEdgeSource>(*world_, line, line + " (mock capture)",
                                                     drivers::sim_capture_stamping());
   }
-  throw BadInput(fmt::format("{}: rig input {} is to be captured, but the bench has no rig: section", bench_.file(),
-                             channel));
+  throw BadInput(
+      fmt::format("{}: rig input {} is to be captured, but the bench has no rig: section", bench_.file(), channel));
 }
 
 }  // namespace timerig

@@ -92,12 +92,8 @@ json Plot::to_json() const {
   for (const auto& s : series_) {
     series.push_back(s.to_json());
   }
-  json j = {{"id", id_},
-            {"title", title_},
-            {"kind", kKinds[static_cast<int>(kind_)]},
-            {"x_label", x_label_},
-            {"y_label", y_label_},
-            {"series", series}};
+  json j = {{"id", id_},           {"title", title_},     {"kind", kKinds[static_cast<int>(kind_)]},
+            {"x_label", x_label_}, {"y_label", y_label_}, {"series", series}};
   if (!markers_.empty()) {
     json markers = json::array();
     for (const auto& [label, x] : markers_) {

@@ -17,7 +17,7 @@ struct Series {
   std::string label;
   std::vector<double> x;
   std::vector<double> y;
-  std::string style;  ///< points | line | step | bars | band; empty: the plot kind's own
+  std::string style;          ///< points | line | step | bars | band; empty: the plot kind's own
   std::vector<double> lower;  ///< band edges (as many as x), or none
   std::vector<double> upper;
 

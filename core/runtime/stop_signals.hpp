@@ -26,8 +26,8 @@ class StopSignals {
   static void raise_for_test(int sig = SIGINT);
 
  private:
-  struct sigaction previous_int_{};
-  struct sigaction previous_term_{};
+  struct sigaction previous_int_ {};
+  struct sigaction previous_term_ {};
 };
 
 }  // namespace timerig

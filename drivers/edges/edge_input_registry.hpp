@@ -54,7 +54,8 @@ struct DeclaredStampLatency {
 /// `host_latency_us` (default 0) and its one sigma `host_latency_sigma_us` (default half the latency).
 inline DeclaredStampLatency edge_declared_latency(const config::DeviceConfig& section) {
   const double latency_us = section.node.number_or("host_latency_us", 0.0, config::Range::non_negative());
-  const double sigma_us = section.node.number_or("host_latency_sigma_us", latency_us / 2.0, config::Range::non_negative());
+  const double sigma_us =
+      section.node.number_or("host_latency_sigma_us", latency_us / 2.0, config::Range::non_negative());
   return {from_microseconds(latency_us), from_microseconds(sigma_us)};
 }
 

@@ -3,8 +3,8 @@
 // punctual as the host's scheduling: the fallback where no rig channel is free.
 
 #include <algorithm>
-#include <exception>
 #include <chrono>
+#include <exception>
 #include <thread>
 
 #include "drivers/gpio/gpiod_line_output.hpp"
@@ -53,7 +53,8 @@ PulseOutputBackend gpiod_pulse_output_backend() {
               if (runtime.world() != nullptr) {
                 section.node.fail("driver", "rig or mock on a simulated bench (a gpiod line needs real devices)");
               }
-              auto device = std::make_unique<GpiodPulseOutput>(chip, offset, "timerig-" + section.kind, runtime.clock(), sigma);
+              auto device =
+                  std::make_unique<GpiodPulseOutput>(chip, offset, "timerig-" + section.kind, runtime.clock(), sigma);
               // The line moves only when the host gets to it: service it whenever its next edge is
               // due, sleeping in between rather than spinning.
               auto pump = runtime.add_pump([out = &device->output(), &runtime](Duration max_wait) {

@@ -12,9 +12,9 @@
 #include "core/stats/latency_histogram.hpp"
 #include "drivers/camera/intensity_reader.hpp"
 #include "procedures/camera_latency/led_detector.hpp"
-#include "procedures/conditions/conditions.hpp"
 #include "procedures/camera_latency/results.hpp"
 #include "procedures/camera_latency/timing_fit.hpp"
+#include "procedures/conditions/conditions.hpp"
 
 namespace timerig::procedures::camera_latency {
 

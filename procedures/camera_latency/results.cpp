@@ -128,8 +128,12 @@ void write_results(record::Record& record, const ResultsInput& in) {
     r["band_residual_us"] = *in.band_residual_us;
   }
   const auto cal = [&](const std::string& quantity, double value, std::optional<double> sigma) {
-    record.calibrate(
-        {.kind = "sensor_model", .key = in.model, .quantity = quantity, .value = value, .unit = "us", .uncertainty = sigma});
+    record.calibrate({.kind = "sensor_model",
+                      .key = in.model,
+                      .quantity = quantity,
+                      .value = value,
+                      .unit = "us",
+                      .uncertainty = sigma});
   };
   const auto cal_quantile = [&](const std::string& quantity, const QuantileInterval& qi) {
     record.calibrate({.kind = "sensor_model",

@@ -13,11 +13,11 @@
 #include "core/errors.hpp"
 #include "drivers/can/dronecan/esc_link.hpp"
 #include "procedures/commission/fopdt_fit.hpp"
-#include "procedures/conditions/conditions.hpp"
 #include "procedures/commission/rpm_series.hpp"
 #include "procedures/commission/step_plan.hpp"
 #include "procedures/commission/telemetry_delay.hpp"
 #include "procedures/commission/unit_history.hpp"
+#include "procedures/conditions/conditions.hpp"
 
 namespace timerig::procedures::commission {
 
@@ -504,7 +504,7 @@ record::Record run(Session& session, const config::Airframe& airframe, Commissio
                                                                   .uncertainty = e->sigma * 1e3,
                                                                   .ci95_low = e->ci95_low() * 1e3,
                                                                   .ci95_high = e->ci95_high() * 1e3}
-                                              .to_json());
+                                             .to_json());
       }
       rec.measure({.name = fmt::format("{}.fit_residual_rpm", motor.position),
                    .value = primary.residual_rms,
@@ -535,7 +535,7 @@ record::Record run(Session& session, const config::Airframe& airframe, Commissio
                                                               .uncertainty = d.sigma * 1e3,
                                                               .ci95_low = d.ci95_low() * 1e3,
                                                               .ci95_high = d.ci95_high() * 1e3}
-                                          .to_json());
+                                         .to_json());
   }
   if (!delay_unknown.empty()) {
     rec.note(fmt::format(

@@ -13,8 +13,7 @@ constexpr const char* kSimulatedLoadRuns = "pipeline-latency";
 constexpr const char* kEnduranceRuns = "pipeline-latency";
 }  // namespace
 
-ConditionsScope::ConditionsScope(Session& session, const std::string& procedure, Honours honours)
-    : session_(session) {
+ConditionsScope::ConditionsScope(Session& session, const std::string& procedure, Honours honours) : session_(session) {
   const auto& c = session.options().conditions;
   const bool simulated = session.world() != nullptr;
   if (c == "loaded") {
@@ -42,9 +41,9 @@ ConditionsScope::ConditionsScope(Session& session, const std::string& procedure,
     }
   } else if (c == "endurance") {
     if (!honours.endurance) {
-      throw BadInput(fmt::format(
-          "--conditions endurance: {} has no per-message latency to split into windows; what can: {}", procedure,
-          kEnduranceRuns));
+      throw BadInput(
+          fmt::format("--conditions endurance: {} has no per-message latency to split into windows; what can: {}",
+                      procedure, kEnduranceRuns));
     }
     std::optional<config::ConfigNode> settings;
     if (const auto procs = session.bench().root().optional_child("procedures")) {

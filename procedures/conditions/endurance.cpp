@@ -220,12 +220,12 @@ void EnduranceWindows::apply_to(record::Record& rec, const EnduranceVerdict& v) 
                                 {"memory_creeping", v.memory_creeping},
                                 {"live_objects_creeping", v.objects_creeping},
                                 {"memory_flat", v.memory_flat}};
-  rec.add_plot(record::Plot("endurance-windowed-p99",
-                            fmt::format("Windowed latency over the endurance run ({:g} s windows)",
-                                        to_seconds(config_.window)),
-                            record::Plot::Kind::line, "time (s)", "latency (us)")
-                   .add(std::move(p99))
-                   .add(std::move(p50)));
+  rec.add_plot(
+      record::Plot("endurance-windowed-p99",
+                   fmt::format("Windowed latency over the endurance run ({:g} s windows)", to_seconds(config_.window)),
+                   record::Plot::Kind::line, "time (s)", "latency (us)")
+          .add(std::move(p99))
+          .add(std::move(p50)));
   const bool rss = !windows_.empty() && windows_.front().rss_kb.has_value();
   rec.add_plot(record::Plot("endurance-memory",
                             rss ? "Process resident memory per window" : "Streaming histogram memory per window",

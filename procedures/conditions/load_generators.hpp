@@ -22,8 +22,8 @@
 #include <thread>
 #include <vector>
 
-#include "core/config/bench.hpp"
 #include <nlohmann/json.hpp>
+#include "core/config/bench.hpp"
 
 #include "core/stats/distribution.hpp"
 

@@ -8,7 +8,9 @@ namespace timerig::procedures::live_adapters {
 Duration exchange_offset(const rig::SyncExchange& x) { return x.t2.since_epoch() - x.t1.since_epoch() - x.rtt() / 2; }
 
 namespace {
-double excess(const procedures::monitor::SyncReading& r) { return std::abs(r.residual_us) - r.allowance_us.value_or(0.0); }
+double excess(const procedures::monitor::SyncReading& r) {
+  return std::abs(r.residual_us) - r.allowance_us.value_or(0.0);
+}
 }  // namespace
 
 RigSyncProbe::RigSyncProbe(rig::host::RigSync& sync, ExchangeSink on_exchange) {

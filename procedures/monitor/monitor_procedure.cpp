@@ -68,14 +68,18 @@ Result run(Session& session, const Options& options) {
     names.emplace_back("pipeline");
     pipeline = std::make_unique<procedures::conditions::MockLatencyPipeline>(
         *session.world(), procedures::conditions::pipeline_from_bench(bench), std::nullopt,
-        [&health, index](const procedures::conditions::Delivery& d) { health.observe(index, d.published, d.published - d.measured); });
+        [&health, index](const procedures::conditions::Delivery& d) {
+          health.observe(index, d.published, d.published - d.measured);
+        });
     pipeline->run_until(sim::to_sim(start + duration));
   } else if (bench.has("camera")) {
     const std::size_t index = health.add_adapter("camera");
     names.emplace_back("camera");
     camera = std::make_unique<procedures::live_adapters::CameraLatencyFeed>(
         session.camera(), rt, procedures::live_adapters::software_trigger_rate(session.camera_settings()),
-        [&health, index](const procedures::live_adapters::FrameLatency& f) { health.observe(index, f.arrival, f.latency); });
+        [&health, index](const procedures::live_adapters::FrameLatency& f) {
+          health.observe(index, f.arrival, f.latency);
+        });
   }
   std::unique_ptr<procedures::live_adapters::RigSyncProbe> sync_probe;
   if (rig) {

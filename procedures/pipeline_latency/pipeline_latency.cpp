@@ -54,7 +54,8 @@ record::Record run_camera_pipeline(Session& session, const PipelineLatencyOption
   auto& rt = session.runtime();
   const std::string started = rt.wall_clock().utc_iso();
   const auto clock = [&session] { return session.elapsed_s(); };
-  procedures::conditions::ConditionsScope scope(session, "pipeline-latency", {.simulated_load = true, .endurance = true});
+  procedures::conditions::ConditionsScope scope(session, "pipeline-latency",
+                                                {.simulated_load = true, .endurance = true});
   const Duration duration = options.duration.value_or(scope.endurance() ? seconds(3600) : seconds(60));
 
   stats::LatencyHistogram total;
@@ -63,13 +64,14 @@ record::Record run_camera_pipeline(Session& session, const PipelineLatencyOption
   HostTime start{}, end{};
   rec.phase("configure", clock, [&] {
     camera = std::make_unique<procedures::live_adapters::CameraLatencyFeed>(
-        session.camera(), rt, procedures::live_adapters::software_trigger_rate(session.camera_settings()), [&](const procedures::live_adapters::FrameLatency& f) {
-      total.add(f.latency);
-      if (f.arrival < end) {
-        scope.observe(f.arrival, f.latency);
-      }
-      ++messages;
-    });
+        session.camera(), rt, procedures::live_adapters::software_trigger_rate(session.camera_settings()),
+        [&](const procedures::live_adapters::FrameLatency& f) {
+          total.add(f.latency);
+          if (f.arrival < end) {
+            scope.observe(f.arrival, f.latency);
+          }
+          ++messages;
+        });
     rec.subject() = {"pipeline", session.bench().name(), camera->model()};
   });
   if (!camera) {
@@ -123,7 +125,8 @@ record::Record run(Session& session, const PipelineLatencyOptions& options) {
 
   procedures::conditions::PipelineConfig config;
   rec.phase("configure", clock, [&] { config = procedures::conditions::pipeline_from_bench(session.bench()); });
-  procedures::conditions::ConditionsScope scope(session, "pipeline-latency", {.simulated_load = true, .endurance = true});
+  procedures::conditions::ConditionsScope scope(session, "pipeline-latency",
+                                                {.simulated_load = true, .endurance = true});
   const Duration duration = options.duration.value_or(scope.endurance() ? seconds(3600) : seconds(60));
 
   stats::LatencyHistogram total;
@@ -131,16 +134,16 @@ record::Record run(Session& session, const PipelineLatencyOptions& options) {
   const HostTime start = rt.now();
   const HostTime end = start + duration;
   procedures::conditions::MockLatencyPipeline pipeline(*session.world(), config, scope.mock_traffic(),
-                                           [&](const procedures::conditions::Delivery& d) {
-                                             const Duration latency = d.published - d.measured;
-                                             total.add(latency);
-                                             // Stragglers published after the run still count in the
-                                             // total, but would make a short, biased last window.
-                                             if (d.published < end) {
-                                               scope.observe(d.published, latency);
-                                             }
-                                             ++messages;
-                                           });
+                                                       [&](const procedures::conditions::Delivery& d) {
+                                                         const Duration latency = d.published - d.measured;
+                                                         total.add(latency);
+                                                         // Stragglers published after the run still count in the
+                                                         // total, but would make a short, biased last window.
+                                                         if (d.published < end) {
+                                                           scope.observe(d.published, latency);
+                                                         }
+                                                         ++messages;
+                                                       });
   rec.phase("run", clock, [&] {
     Progress progress("pipeline-latency", to_seconds(duration), session.interactive(), session.quiet());
     pipeline.run_until(sim::to_sim(start + duration));

@@ -33,7 +33,7 @@ struct Acquired {
   std::string rig_serial;
   std::string rig_firmware;
   nlohmann::json rig_link = nlohmann::json::object();  ///< the rig link's timing settings
-  drivers::EdgeLosses rig_lost;  ///< edges the rig's capture lost (log overflow, link)
+  drivers::EdgeLosses rig_lost;                        ///< edges the rig's capture lost (log overflow, link)
   bool has_rig = false;
   bool reports_quantization = false;
 };

@@ -40,8 +40,8 @@ TriggerInput trigger_input(Session& session, FrameSource& camera) {
     section.node.fail("driver", fmt::format("a camera with a trigger input ({}); a {} camera has none",
                                             fmt::join(Session::cameras_with_trigger_input(), ", "), section.driver));
   }
-  const TriggerInput input = session.camera_settings().trigger.value_or(TriggerInput{
-      session.bench().has("trigger") ? TriggerSource::line0 : TriggerSource::software});
+  const TriggerInput input = session.camera_settings().trigger.value_or(
+      TriggerInput{session.bench().has("trigger") ? TriggerSource::line0 : TriggerSource::software});
   if (std::find(sources.begin(), sources.end(), input.source) == sources.end()) {
     std::vector<std::string> names;
     for (const auto s : sources) {
@@ -106,8 +106,9 @@ void acquire(Session& session, const TriggerSyncOptions& options, Acquisition& a
       fire_software(runtime, camera, options, a);
     } else {
       rig::host::RigDevice* rig = session.opened_rig();
-      fire_triggers(runtime, *line, options, a.triggers, [&] { take_frames(camera, a.frames); },
-                    [&]() { return rig != nullptr ? rig->sync().estimate(runtime.now()).uncertainty : Duration{0}; });
+      fire_triggers(
+          runtime, *line, options, a.triggers, [&] { take_frames(camera, a.frames); },
+          [&]() { return rig != nullptr ? rig->sync().estimate(runtime.now()).uncertainty : Duration{0}; });
     }
   } catch (const DeviceError&) {
     take_frames(camera, a.frames);

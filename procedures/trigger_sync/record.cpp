@@ -133,8 +133,8 @@ void write_record(record::Record& rec, const Acquisition& a, const Analysis& ana
     for (const double d : delays_ns) {
       h.add_ns(std::llround(d));
     }
-    rec.add_plot(record::Plot("trigger_delay", "Trigger -> exposure start", record::Plot::Kind::histogram,
-                              "delay (us)", "frames")
+    rec.add_plot(record::Plot("trigger_delay", "Trigger -> exposure start", record::Plot::Kind::histogram, "delay (us)",
+                              "frames")
                      .add(record::bucket_bars(a.camera_model, h, 1e3)));
   } else if (!a.frames.empty() && !has_latch) {
     rec.note("the camera reports no trigger latch: the trigger delay is folded into the clock offset");

@@ -17,8 +17,8 @@ namespace timerig::procedures::trigger_sync {
 struct Analysis {
   MatchResult matching;
   std::optional<CameraClockFit> fit;
-  std::vector<double> delays_ns;      ///< trigger latch -> exposure start of each matched frame
-  std::vector<std::size_t> fitted;    ///< trigger index of each fitted pair
+  std::vector<double> delays_ns;    ///< trigger latch -> exposure start of each matched frame
+  std::vector<std::size_t> fitted;  ///< trigger index of each fitted pair
   bool has_latch = false;
 };
 

@@ -42,5 +42,4 @@ class HidLink final : public Link {
   const HostClock& clock_;
 };
 
-
 }  // namespace timerig::rig::host

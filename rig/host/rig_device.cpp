@@ -10,8 +10,8 @@
 
 namespace timerig::rig::host {
 
-RigDevice::RigDevice(RigLink link, Runtime& runtime, std::unique_ptr<ClockSyncEstimator> estimator,
-                     std::string driver, Duration lead_time)
+RigDevice::RigDevice(RigLink link, Runtime& runtime, std::unique_ptr<ClockSyncEstimator> estimator, std::string driver,
+                     Duration lead_time)
     : link_(std::move(link)), driver_(std::move(driver)), lead_time_(lead_time) {
   pump_ = runtime.add_pump([link = link_.link.get()](Duration max_wait) { link->poll(max_wait); });
   client_ = std::make_unique<RigClient>(*link_.link, runtime);

@@ -74,7 +74,7 @@ class RigSync {
   std::uint64_t resets_ = 0;
   // Shared with scheduled events and client callbacks that may outlive this object.
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
-  std::uint64_t epoch_ = 0;             // bumps on start/stop so stale scheduled ticks do nothing
+  std::uint64_t epoch_ = 0;         // bumps on start/stop so stale scheduled ticks do nothing
   Runtime::PumpRegistration pump_;  // due ticks on a real runtime, while this object lives
 };
 

@@ -202,21 +202,18 @@ void UsbLink::release() {
 }
 
 RigLinkBackend usb_rig_link_backend() {
-  return {"usb", [](const config::DeviceConfig& section, const config::Bench&) -> RigLinkRegistry::Opener {
-            const auto& node = section.node;
-            node.expect_keys(rig_section_keys({"driver", "vid", "pid", "interface", "ep_out", "ep_in"}));
-            UsbLinkOptions options;
-            options.vid = static_cast<std::uint16_t>(node.integer("vid", config::Range::between(0, 0xFFFF)));
-            options.pid = static_cast<std::uint16_t>(node.integer("pid", config::Range::between(0, 0xFFFF)));
-            options.interface = static_cast<int>(node.integer_or("interface", 0, config::Range::between(0, 255)));
-            options.ep_out =
-                static_cast<std::uint8_t>(node.integer_or("ep_out", 0x01, config::Range::between(0x01, 0x0F)));
-            options.ep_in =
-                static_cast<std::uint8_t>(node.integer_or("ep_in", 0x81, config::Range::between(0x81, 0x8F)));
-            return [options](Runtime& runtime) {
-              return RigLink{{}, std::make_unique<UsbLink>(options, runtime.clock())};
-            };
-          }};
+  return {
+      "usb", [](const config::DeviceConfig& section, const config::Bench&) -> RigLinkRegistry::Opener {
+        const auto& node = section.node;
+        node.expect_keys(rig_section_keys({"driver", "vid", "pid", "interface", "ep_out", "ep_in"}));
+        UsbLinkOptions options;
+        options.vid = static_cast<std::uint16_t>(node.integer("vid", config::Range::between(0, 0xFFFF)));
+        options.pid = static_cast<std::uint16_t>(node.integer("pid", config::Range::between(0, 0xFFFF)));
+        options.interface = static_cast<int>(node.integer_or("interface", 0, config::Range::between(0, 255)));
+        options.ep_out = static_cast<std::uint8_t>(node.integer_or("ep_out", 0x01, config::Range::between(0x01, 0x0F)));
+        options.ep_in = static_cast<std::uint8_t>(node.integer_or("ep_in", 0x81, config::Range::between(0x81, 0x8F)));
+        return [options](Runtime& runtime) { return RigLink{{}, std::make_unique<UsbLink>(options, runtime.clock())}; };
+      }};
 }
 
 }  // namespace timerig::rig::host

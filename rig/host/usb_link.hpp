@@ -86,5 +86,4 @@ class UsbLink final : public Link {
   std::string failure_;
 };
 
-
 }  // namespace timerig::rig::host

@@ -14,7 +14,9 @@ RigLinkBackend qemu_rig_link_backend() {
             QemuOptions options;
             options.firmware = resolve_firmware_path(section.node, section.node.string("firmware"));
             options.qemu = section.node.string_or("qemu", options.qemu);
-            return [options](Runtime& runtime) { return RigLink{{}, std::make_unique<QemuLink>(options, runtime.clock())}; };
+            return [options](Runtime& runtime) {
+              return RigLink{{}, std::make_unique<QemuLink>(options, runtime.clock())};
+            };
           }};
 }
 

@@ -21,9 +21,9 @@
 #include "core/time/clock.hpp"
 #include "rig/firmware/core/firmware_core.hpp"
 #include "rig/firmware/core/hal.hpp"
-#include "rig/sim/sim_rig_config.hpp"
 #include "rig/host/link.hpp"
 #include "rig/host/rig_ground_truth.hpp"
+#include "rig/sim/sim_rig_config.hpp"
 
 namespace timerig::rig::sim_port {
 

@@ -22,7 +22,6 @@ struct Run {
   std::string err;
 };
 
-
 class Cli {
  public:
   Cli() : dir_(std::filesystem::path(store_.sqlite_path()).parent_path()) {}

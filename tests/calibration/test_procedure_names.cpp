@@ -60,12 +60,13 @@ TEST_CASE("a store holding records under the old names is migrated to the curren
   REQUIRE(t.raw("INSERT INTO benches (name) VALUES ('mock-bench')") == "");
   REQUIRE(t.raw("INSERT INTO rigs (serial) VALUES ('SIM-RIG-0001')") == "");
   REQUIRE(t.raw(fmt::format(
-                    "INSERT INTO records (record_id, procedure, procedure_version, bench_id, bench_file, rig_id, "
-                    "rig_firmware, software_version, conditions, subject_kind, subject_model, subject_unit, outcome, "
-                    "partial, simulated, started_utc, ended_utc, imported_utc, record_json) VALUES ('{0}', "
-                    "'trigger-sync', '1.0', (SELECT id FROM benches), 'mock.yaml', (SELECT id FROM rigs), '0.1.0', '0.1.0', 'cold', "
-                    "'camera_model', 'acme-gs-640', '', 'pass', 0, 1, '{1}', '{1}', '{1}', {2})",
-                    id, "2026-01-05T00:00:00.000Z", sql_literal(r.dump()))) == "");
+              "INSERT INTO records (record_id, procedure, procedure_version, bench_id, bench_file, rig_id, "
+              "rig_firmware, software_version, conditions, subject_kind, subject_model, subject_unit, outcome, "
+              "partial, simulated, started_utc, ended_utc, imported_utc, record_json) VALUES ('{0}', "
+              "'trigger-sync', '1.0', (SELECT id FROM benches), 'mock.yaml', (SELECT id FROM rigs), '0.1.0', '0.1.0', "
+              "'cold', "
+              "'camera_model', 'acme-gs-640', '', 'pass', 0, 1, '{1}', '{1}', '{1}', {2})",
+              id, "2026-01-05T00:00:00.000Z", sql_literal(r.dump()))) == "");
 
   auto store = open_store(t.url());  // versions 2 (documents compressed) and 3 (names)
   CHECK(store->schema_version() == kSchemaVersion);

@@ -73,8 +73,9 @@ void MockCamera::schedule_free_run(SimTime start) {
 }
 
 void MockCamera::trigger_exposure(SimTime t) {
-  const double delay_ns = std::max(0.0, static_cast<double>(params_.trigger_delay.count()) +
-                                            trigger_rng_.normal(0.0, static_cast<double>(params_.trigger_jitter.count())));
+  const double delay_ns =
+      std::max(0.0, static_cast<double>(params_.trigger_delay.count()) +
+                        trigger_rng_.normal(0.0, static_cast<double>(params_.trigger_jitter.count())));
   const SimTime start = t + Duration{std::llround(delay_ns)};
   if (busy_until_ && start < *busy_until_) {
     return;  // the sensor is still exposing or reading out: the trigger is lost, as on real sensors

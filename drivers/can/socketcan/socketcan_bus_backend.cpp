@@ -1,4 +1,5 @@
-// `can: {driver: socketcan, interface: can0, send_timeout_ms: 10}`: a kernel CAN interface, read while the runtime waits.
+// `can: {driver: socketcan, interface: can0, send_timeout_ms: 10}`: a kernel CAN interface, read while the runtime
+// waits.
 
 #include "drivers/can/can_bus_registry.hpp"
 #include "drivers/can/socketcan/socketcan_bus.hpp"

@@ -20,10 +20,10 @@ EdgeInputBackend mock_pps_backend() {
                 section.node.fail("driver", "rfc2783 or gpiod (the mock GPS needs a simulated bench)");
               }
               auto input = std::make_unique<EdgeInput>();
-              input->edges = std::make_unique<SimEdgeSource>(
-                  *world, sim::kGpsPpsLine, "host-pps (mock)",
-                  SimStamping{.latency = Duration{std::llround(params.host_latency_ns)},
-                              .jitter = Duration{std::llround(params.host_jitter_ns)}});
+              input->edges =
+                  std::make_unique<SimEdgeSource>(*world, sim::kGpsPpsLine, "host-pps (mock)",
+                                                  SimStamping{.latency = Duration{std::llround(params.host_latency_ns)},
+                                                              .jitter = Duration{std::llround(params.host_jitter_ns)}});
               auto gps = std::make_unique<MockGps>(*world, params);
               gps->keep_running();
               input->receiver = std::move(gps);

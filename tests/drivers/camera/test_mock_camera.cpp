@@ -106,8 +106,8 @@ TEST_CASE("mock camera keys are checked with file, line and key") {
   SessionOptions so;
   so.bench_path = test::write_camera_bench("bad", spec);
   // The camera's keys are checked when the session starts, before anything is opened.
-  CHECK_THROWS_WITH(Session(so), Catch::Contains("camera.mock.shutter") && Catch::Contains("sideways") &&
-                                     Catch::Contains(".yaml:"));
+  CHECK_THROWS_WITH(Session(so),
+                    Catch::Contains("camera.mock.shutter") && Catch::Contains("sideways") && Catch::Contains(".yaml:"));
 }
 
 TEST_CASE("the LED is located from a flash/no-flash difference and bands are found with hysteresis") {

@@ -14,8 +14,8 @@
 #include "drivers/output/pulse_output_registry.hpp"
 #include "procedures/trigger_sync/trigger_line.hpp"
 #include "procedures/trigger_sync/trigger_sync_procedure.hpp"
-#include "tests/support/device_context.hpp"
 #include "tests/drivers/gpio/gpio_chip_emulation.hpp"
+#include "tests/support/device_context.hpp"
 
 using namespace timerig;
 using namespace timerig::drivers;
@@ -176,7 +176,8 @@ TEST_CASE("trigger line: a bench's gpiod trigger drives each camera trigger puls
   int collected = 0;
   const HostTime started = runtime.now();
   std::vector<procedures::trigger_sync::TriggerFired> triggers;
-  procedures::trigger_sync::fire_triggers(runtime, *output.device, options, triggers, [&] { ++collected; }, nullptr);
+  procedures::trigger_sync::fire_triggers(
+      runtime, *output.device, options, triggers, [&] { ++collected; }, nullptr);
   CHECK(collected > 0);
   CHECK(chip.values_set() == std::vector<int>{1, 0, 1, 0, 1, 0, 1, 0, 1, 0});
   REQUIRE(triggers.size() == 5);

@@ -220,7 +220,8 @@ TEST_CASE("timerig sync: a run that never converged fails (exit 1) and its recor
   // Five milliseconds of queueing each way: a 30 us sigma is out of reach in a few seconds.
   const std::string bench =
       write_bench("cli-never", "    drift_ppm: 3\n    link: {latency_us: 400, jitter_us: 5000}\n");
-  const auto cli = test::run_timerig("--quiet sync --bench " + bench + " --duration 4s --out " + (dir / "out").string());
+  const auto cli =
+      test::run_timerig("--quiet sync --bench " + bench + " --duration 4s --out " + (dir / "out").string());
   REQUIRE(cli.exit_code == 1);
   std::filesystem::path record_path;
   for (const auto& entry : std::filesystem::directory_iterator(dir / "out")) {

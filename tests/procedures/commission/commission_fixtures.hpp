@@ -73,7 +73,8 @@ inline SessionOptions mock_can_session(std::uint64_t seed) {
 }
 
 /// The simulated ESCs on a mock bench's bus (their truth: throttle, target, rpm).
-inline const std::vector<std::unique_ptr<can::mock::MockEsc>>& mock_escs(const procedures::commission::CommissionHardware& hw) {
+inline const std::vector<std::unique_ptr<can::mock::MockEsc>>& mock_escs(
+    const procedures::commission::CommissionHardware& hw) {
   return dynamic_cast<const can::mock::MockAirframeBus&>(*hw.bus).escs();
 }
 

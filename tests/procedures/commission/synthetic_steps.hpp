@@ -26,8 +26,9 @@ struct TelemetryShape {
 };
 
 /// Levels alternate low/high: `pairs` steps up and as many down, each held `hold_s`.
-inline std::vector<procedures::commission::StepData> telemetry_steps(const SyntheticActuator& a, const TelemetryShape& tel,
-                                                         int pairs, double hold_s, sim::Rng& rng) {
+inline std::vector<procedures::commission::StepData> telemetry_steps(const SyntheticActuator& a,
+                                                                     const TelemetryShape& tel, int pairs,
+                                                                     double hold_s, sim::Rng& rng) {
   std::vector<procedures::commission::StepData> out;
   const double period = 1.0 / tel.rate_hz;
   for (int i = 0; i < 2 * pairs; ++i) {
@@ -53,8 +54,8 @@ inline std::vector<procedures::commission::StepData> telemetry_steps(const Synth
 }
 
 /// Per-revolution mean speeds with `jitter_s` on every edge stamp.
-inline std::vector<procedures::commission::StepData> tachometer_steps(const SyntheticActuator& a, int pairs, double hold_s,
-                                                          double jitter_s, sim::Rng& rng) {
+inline std::vector<procedures::commission::StepData> tachometer_steps(const SyntheticActuator& a, int pairs,
+                                                                      double hold_s, double jitter_s, sim::Rng& rng) {
   std::vector<procedures::commission::StepData> out;
   for (int i = 0; i < 2 * pairs; ++i) {
     const bool up = i % 2 == 0;

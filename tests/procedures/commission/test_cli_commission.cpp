@@ -11,8 +11,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/support/paths.hpp"
 #include "tests/support/cli_runner.hpp"
+#include "tests/support/paths.hpp"
 #include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
@@ -22,7 +22,6 @@ struct Run {
   int status = 0;
   std::string out;
 };
-
 
 Run run(const std::filesystem::path& /*dir*/, const std::string& args) {
   const auto r = test::run_timerig(args);

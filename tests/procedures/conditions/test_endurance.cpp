@@ -119,7 +119,8 @@ TEST_CASE("endurance windows close on time and judge memory growth") {
   c.window = seconds(10);
   c.max_memory_growth = 2.0;
   std::size_t rss = 1000;
-  procedures::conditions::EnduranceWindows w(c, HostTime::from_ns(0), [&rss] { return std::optional<std::size_t>(rss += 500); });
+  procedures::conditions::EnduranceWindows w(c, HostTime::from_ns(0),
+                                             [&rss] { return std::optional<std::size_t>(rss += 500); });
   for (int s = 0; s < 60; ++s) {
     w.add(HostTime::from_ns(0) + seconds(s), milliseconds(5));
   }

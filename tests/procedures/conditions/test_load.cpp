@@ -18,7 +18,8 @@ config::Bench bench_with(const std::string& load) {
 }  // namespace
 
 TEST_CASE("the load section is read with file:line:key errors") {
-  const auto spec = procedures::conditions::parse_load(bench_with("load: {cpu_threads: 2, memory_mb: 8, io_mb_s: 1}\n"));
+  const auto spec =
+      procedures::conditions::parse_load(bench_with("load: {cpu_threads: 2, memory_mb: 8, io_mb_s: 1}\n"));
   CHECK(spec.cpu_threads == 2);
   CHECK(spec.describe() == "2 cpu threads, 8 MB memory, 1 MB/s io");
   CHECK(procedures::conditions::parse_load(bench_with("")).empty());

@@ -53,9 +53,9 @@ TEST_CASE("a stalled publisher raises a staleness alarm that clears when it resu
   c.stale_after = milliseconds(500);
   HealthMonitor m(c, sim::to_host(world.now()));
   const auto a = m.add_adapter("pipeline");
-  procedures::conditions::MockLatencyPipeline p(world, pc, std::nullopt, [&](const procedures::conditions::Delivery& d) {
-    m.observe(a, d.published, d.published - d.measured);
-  });
+  procedures::conditions::MockLatencyPipeline p(
+      world, pc, std::nullopt,
+      [&](const procedures::conditions::Delivery& d) { m.observe(a, d.published, d.published - d.measured); });
   p.run_until(SimTime::from_ns(0) + seconds(20));
   std::vector<bool> stale;
   for (int s = 1; s <= 20; ++s) {

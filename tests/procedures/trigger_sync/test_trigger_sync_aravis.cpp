@@ -20,7 +20,8 @@
 using namespace timerig;
 
 namespace {
-procedures::trigger_sync::TriggerSyncOptions software_trigger_options(std::size_t triggers, double rate_hz, Duration max_latency) {
+procedures::trigger_sync::TriggerSyncOptions software_trigger_options(std::size_t triggers, double rate_hz,
+                                                                      Duration max_latency) {
   procedures::trigger_sync::TriggerSyncOptions o;
   o.triggers = triggers;
   o.rate_hz = rate_hz;
