@@ -178,6 +178,33 @@ CREATE INDEX calibration_values_by_unit ON calibration_values (key, kind, starte
        rename_procedures,
        "",
        {"records", "record_documents"}},
+      // Version 4: the queries across the store (db units, drift, the fleet page) start from the
+      // list of series and of the records that calibrated each unit; kept beside the values as they
+      // are imported, they are index ranges instead of a DISTINCT over every value (240,000 rows at
+      // 10,000 commissionings of quads).
+      {4,
+       "series index: every (kind, key, quantity) the values name, and every record that calibrated a key",
+       R"sql(
+CREATE TABLE calibration_series (
+  id {id},
+  kind TEXT NOT NULL,
+  key TEXT NOT NULL,
+  quantity TEXT NOT NULL,
+  UNIQUE (key, quantity, kind)
+);
+CREATE TABLE calibrated_by (
+  id {id},
+  kind TEXT NOT NULL,
+  key TEXT NOT NULL,
+  record_row BIGINT NOT NULL REFERENCES records(id),
+  UNIQUE (key, kind, record_row)
+);
+INSERT INTO calibration_series (kind, key, quantity)
+  SELECT DISTINCT kind, key, quantity FROM calibration_values;
+INSERT INTO calibrated_by (kind, key, record_row)
+  SELECT DISTINCT kind, key, record_row FROM calibration_values;
+)sql",
+       {"calibration_series", "calibrated_by"}},
   };
   return list;
 }

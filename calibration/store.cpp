@@ -311,6 +311,10 @@ ImportResult Store::import_checked(const CheckedRecord& checked, const std::stri
           {SqlValue{record_row}, text(v.kind), text(v.key), sensor_model_id, unit_id, text(v.model), text(v.airframe),
            text(v.position), maybe(v.esc_node_id), text(v.quantity), SqlValue{v.value}, text(v.unit),
            maybe(v.uncertainty), maybe(v.ci95_low), maybe(v.ci95_high), text(p.started_utc)});
+      query("INSERT INTO calibration_series (kind, key, quantity) VALUES (?, ?, ?) ON CONFLICT DO NOTHING",
+            {text(v.kind), text(v.key), text(v.quantity)});
+      query("INSERT INTO calibrated_by (kind, key, record_row) VALUES (?, ?, ?) ON CONFLICT DO NOTHING",
+            {text(v.kind), text(v.key), SqlValue{record_row}});
       ++result.values_stored;
       if (std::find(result.keys.begin(), result.keys.end(), v.key) == result.keys.end()) {
         result.keys.push_back(v.key);
@@ -381,17 +385,18 @@ std::vector<StoredValue> Store::values_where(const std::string& condition, const
 std::vector<StoredValue> Store::all_values() { return values_where("1 = 1", {}); }
 
 std::vector<UnitSummary> Store::summaries(const std::string& condition, const std::vector<SqlValue>& params) {
-  // In the database, each unit's answer an index range (calibration_values_by_unit): its newest
-  // value (its installation), the newest model any value named, and how many records calibrated it.
-  // At ten thousand records this reads a few entries per unit instead of every value.
+  // In the database, each unit's answer an index range: its newest value (its installation) and
+  // the newest model any value named (calibration_values_by_unit), how many records calibrated it
+  // (calibrated_by). The keys come from the series list, not from a DISTINCT over every value. At
+  // ten thousand records this reads a few entries per unit instead of every value.
   const std::string newest = "ORDER BY l.started_utc DESC, l.record_row DESC, l.id DESC LIMIT 1";
   const auto rows = query(
       "SELECT k.kind, k.key, COALESCE((SELECT l.model FROM calibration_values l WHERE l.key = k.key AND l.kind = "
       "k.kind AND l.model <> '' " +
           newest +
-          "), ''), v.airframe, v.position, v.esc_node_id, (SELECT COUNT(DISTINCT c.record_row) FROM "
-          "calibration_values c WHERE c.key = k.key AND c.kind = k.kind), v.started_utc FROM (SELECT DISTINCT "
-          "v.kind, v.key FROM calibration_values v WHERE " +
+          "), ''), v.airframe, v.position, v.esc_node_id, (SELECT COUNT(*) FROM calibrated_by c WHERE c.key = "
+          "k.key AND c.kind = k.kind), v.started_utc FROM (SELECT DISTINCT v.kind, v.key FROM calibration_series v "
+          "WHERE " +
           condition +
           ") k JOIN calibration_values v ON v.id = (SELECT l.id FROM calibration_values l WHERE l.key = k.key AND "
           "l.kind = k.kind " +
@@ -509,7 +514,7 @@ std::vector<DriftFlag> Store::drift(const DriftTolerance& tolerance) {
   const auto newest = [](int offset) {
     return fmt::format(
         "SELECT {0}, v.kind, v.key, v.model, v.quantity, v.value, v.unit, v.uncertainty, r.record_id FROM (SELECT "
-        "DISTINCT key, quantity FROM calibration_values) s JOIN calibration_values v ON v.id = (SELECT l.id FROM "
+        "DISTINCT key, quantity FROM calibration_series) s JOIN calibration_values v ON v.id = (SELECT l.id FROM "
         "calibration_values l WHERE l.key = s.key AND l.quantity = s.quantity ORDER BY l.started_utc DESC, "
         "l.record_row DESC, l.id DESC LIMIT 1 OFFSET {0}) JOIN records r ON r.id = v.record_row",
         offset);

@@ -35,7 +35,7 @@ class StoreError : public DeviceError {
 };
 
 /// The schema version this binary creates and understands. A database with a newer one is refused.
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 
 /// One value of `results.calibration` (schema `$defs/calibration_value`).
 struct CalibrationValue {

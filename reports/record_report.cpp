@@ -323,6 +323,7 @@ ReportFiles write_report_beside(const std::string& record_path) {
 }
 
 nlohmann::json history_plots(const std::vector<nlohmann::json>& records, std::size_t min_points) {
+  constexpr double kUnknown = -1.0;  // a value stored without an uncertainty
   struct Point {
     double t;
     double value;
@@ -338,7 +339,9 @@ nlohmann::json history_plots(const std::vector<nlohmann::json>& records, std::si
         continue;
       }
       by_key[{str(v, "key"), str(v, "quantity")}].push_back(
-          {t, v.at("value").get<double>(), v.value("uncertainty", 0.0), str(v, "unit")});
+          {t, v.at("value").get<double>(),
+           v.contains("uncertainty") && v.at("uncertainty").is_number() ? v.at("uncertainty").get<double>() : kUnknown,
+           str(v, "unit")});
     }
   }
   json plots = json::array();
@@ -356,12 +359,18 @@ nlohmann::json history_plots(const std::vector<nlohmann::json>& records, std::si
                                 : unit_s == 86400.0 ? "days since first record"
                                 : unit_s == 3600.0  ? "hours since first record"
                                                     : "minutes since first record";
-    record::Series series{.label = key.second + " ± 1σ", .style = points.size() > 1 ? "line" : "points"};
+    // The 1-sigma band only where every value has one: a value stored without an uncertainty is
+    // not one known exactly, and a band pinched to zero there would say it is.
+    const bool banded = std::all_of(points.begin(), points.end(), [](const Point& p) { return p.sigma >= 0; });
+    record::Series series{.label = banded ? key.second + " ± 1σ" : key.second,
+                          .style = points.size() > 1 ? "line" : "points"};
     for (std::size_t i = 0; i < points.size(); ++i) {
       const auto& p = points[i];
       series.point(by_order ? static_cast<double>(i + 1) : (p.t - points.front().t) / unit_s, p.value);
-      series.lower.push_back(p.value - p.sigma);
-      series.upper.push_back(p.value + p.sigma);
+      if (banded) {
+        series.lower.push_back(p.value - p.sigma);
+        series.upper.push_back(p.value + p.sigma);
+      }
     }
     plots.push_back(record::Plot(safe_id("history-" + key.first + "-" + key.second),
                                  fmt::format("History of {} for {}", key.second, key.first), record::Plot::Kind::line,

@@ -153,6 +153,12 @@ TEST_CASE("a version 1 store is migrated: its records compressed byte for byte a
   REQUIRE(history.size() == 3);
   CHECK(history.front().values.at(0).value.value == 903.0);  // started first, stored last
   CHECK(store->show("acme-gs-640").latest.at(0).value.value == 901.0);
+  // The series index (version 4) holds what the values stored before named.
+  const auto units = store->units();
+  REQUIRE(units.size() == 1);
+  CHECK(units[0].key == "acme-gs-640");
+  CHECK(units[0].commissionings == 3);
+  CHECK(store->drift({0.001, 0.30, 3}).size() == 1);  // 901 against 902
   std::string unstamped;
   REQUIRE(t.raw("SELECT COUNT(*) FROM calibration_values WHERE started_utc <> (SELECT r.started_utc FROM records r "
                 "WHERE r.id = calibration_values.record_row)",

@@ -101,4 +101,9 @@ TEST_CASE("calibration values that recur across records get a history plot") {
   CHECK(same_time[0]["series"][0]["x"] == nlohmann::json::array({1.0, 2.0}));
   CHECK_THAT(same_time[0]["x_label"].get<std::string>(), Catch::Contains("record"));
   CHECK_THAT(render_plot_svg(plots[0]), Catch::Contains("id=\"plot-history-SIM-RIG-0001-oscillator_ppm\""));
+  // A value stored without an uncertainty: no band, rather than one pinched to zero at that value.
+  c["results"]["calibration"][0].erase("uncertainty");
+  const auto unbanded = history_plots({a, c})[0]["series"][0];
+  CHECK_FALSE(unbanded.contains("upper"));
+  CHECK(unbanded["label"] == "oscillator_ppm");
 }
