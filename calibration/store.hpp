@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/errors.hpp"
+#include "core/record/calibration_value.hpp"
 
 namespace timerig::calibration {
 
@@ -37,21 +38,9 @@ class StoreError : public DeviceError {
 /// The schema version this binary creates and understands. A database with a newer one is refused.
 inline constexpr int kSchemaVersion = 4;
 
-/// One value of `results.calibration` (schema `$defs/calibration_value`).
-struct CalibrationValue {
-  std::string kind;  ///< sensor_model | actuator_unit | rig_unit
-  std::string key;   ///< model name (sensor_model) or unit serial (actuator_unit, rig_unit)
-  std::string model;
-  std::string airframe;
-  std::string position;
-  std::optional<std::int64_t> esc_node_id;
-  std::string quantity;  ///< e.g. tau_up_ms
-  double value = 0.0;
-  std::string unit;
-  std::optional<double> uncertainty;  ///< one sigma, in `unit`
-  std::optional<double> ci95_low;
-  std::optional<double> ci95_high;
-};
+/// One value of `results.calibration` (schema `$defs/calibration_value`): the type a procedure
+/// writes is the type the store reads back.
+using CalibrationValue = record::CalibrationValue;
 
 /// Where a stored value came from.
 struct RecordProvenance {

@@ -6,3 +6,16 @@ fail() {
   echo "FAIL: $*"
   exit 1
 }
+# qemu_bench FIRMWARE: writes $work/qemu.yaml, the QEMU bench (fixtures/benches/qemu.yaml) running
+# FIRMWARE; skips the test (77) without the image or without QEMU. Needs $src.
+qemu_bench() {
+  [ -f "$1" ] || {
+    echo "skipped: no QEMU firmware image at $1"
+    exit 77
+  }
+  command -v qemu-system-arm >/dev/null || {
+    echo "skipped: qemu-system-arm not installed"
+    exit 77
+  }
+  sed "s|^  firmware: .*|  firmware: $1|" "$src/fixtures/benches/qemu.yaml" >"$work/qemu.yaml"
+}

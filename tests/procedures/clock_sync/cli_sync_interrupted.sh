@@ -9,9 +9,7 @@ src=$2
 firmware=$3
 # shellcheck source=../../support/cli_prelude.sh
 source "$src/tests/support/cli_prelude.sh"
-[ -f "$firmware" ] || { echo "skipped: no QEMU firmware image at $firmware"; exit 77; }
-command -v qemu-system-arm >/dev/null || { echo "skipped: qemu-system-arm not installed"; exit 77; }
-sed "s|^  firmware: .*|  firmware: $firmware|" "$src/fixtures/benches/qemu.yaml" >"$work/qemu.yaml"
+qemu_bench "$firmware"
 
 "$timerig" sync --bench "$work/qemu.yaml" --duration 600s --out "$work/out" >"$work/stdout" 2>"$work/stderr" &
 pid=$!

@@ -10,8 +10,7 @@ src=$2
 firmware=$3
 # shellcheck source=../support/cli_prelude.sh
 source "$src/tests/support/cli_prelude.sh"
-[ -f "$firmware" ] || { echo "skipped: no QEMU firmware image at $firmware"; exit 77; }
-sed "s|^  firmware: .*|  firmware: $firmware|" "$src/fixtures/benches/qemu.yaml" >"$work/qemu.yaml"
+qemu_bench "$firmware"
 
 "$timerig" monitor --bench "$work/qemu.yaml" --duration 8s --json-lines "$work/q.jsonl" >"$work/q.txt"
 rc=$?
