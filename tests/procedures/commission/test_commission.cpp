@@ -7,6 +7,7 @@
 #include "core/errors.hpp"
 #include "procedures/commission/commission.hpp"
 #include "tests/procedures/commission/commission_fixtures.hpp"
+#include "tests/support/sanitized_build.hpp"
 #include "tests/support/schema.hpp"
 
 using namespace timerig;
@@ -29,7 +30,7 @@ bool covers(const nlohmann::json& e, double truth) {
 }  // namespace
 
 TEST_CASE("commission: random mock airframes recover tau within 3 % and dead time within 1 ms, 95 % intervals cover") {
-  constexpr int kSeeds = 8;
+  constexpr int kSeeds = test::seeds_for_build(8, 2);
   int intervals = 0;
   int covered = 0;
   double worst_tau = 0;
@@ -72,8 +73,10 @@ TEST_CASE("commission: random mock airframes recover tau within 3 % and dead tim
   WARN(covered << " of " << intervals << " 95 % intervals cover the truth; worst tau error " << worst_tau * 100
                << " %, worst dead time error " << worst_dead_ms << " ms; " << lost
                << " tachometer edges lost on the rig link and counted around");
-  CHECK(intervals >= 100);
-  CHECK(covered >= 0.9 * intervals);
+  if (!test::kSanitizedBuild) {  // a rate over the eight airframes' intervals, not over two
+    CHECK(intervals >= 100);
+    CHECK(covered >= 0.9 * intervals);
+  }
 }
 
 namespace {
