@@ -11,6 +11,7 @@
 
 #include "calibration/sdf_patch.hpp"
 #include "tests/calibration/sdf_models.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace timerig;
 using namespace timerig::calibration;
@@ -24,11 +25,10 @@ struct Loaded {
 };
 
 Loaded load(const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / fmt::format("timerig-sdf-load-{}.sdf", ::getpid());
+  const auto path = test::scratch_dir("sdf-load") / "model.sdf";
   std::ofstream(path) << text;
   sdf::Root root;
   const sdf::Errors errors = root.Load(path.string());
-  std::filesystem::remove(path);
   Loaded out;
   out.errors = errors.size();
   if (!errors.empty()) {
