@@ -407,8 +407,20 @@ void check_against_truth(const nlohmann::json& record, const nlohmann::json& tru
   CHECK(within(r["exposure_us"], exposure_us, 50.0));
   CHECK(within(r["stamp_to_measure_us"], stamp_to_measure_us, 50.0));
   CHECK(within(r["line_time_us"], line_time_us, 0.02 * line_time_us));
-  CHECK(std::abs(r["measure_to_arrival_us"]["p50"].get<double>() - p50) < 0.02 * p50);
-  CHECK(std::abs(r["measure_to_arrival_us"]["p99"].get<double>() - p99) < 0.05 * p99);
+  // The arrival quantiles inherit the stamp offset's error (t_measure is the stamp plus it): each
+  // within 2 % (p50) or 5 % (p99) of the truth, or within 4 sigma of its published uncertainty.
+  const auto quantile_within = [&](const std::string& quantity, double expected, double floor) {
+    for (const auto& c : r["calibration"]) {
+      if (c["quantity"] == quantity) {
+        INFO(quantity << " " << c.dump());
+        return std::abs(c["value"].get<double>() - expected) < std::max(floor, 4.0 * c.value("uncertainty", 0.0));
+      }
+    }
+    FAIL("no calibration value " << quantity);
+    return false;
+  };
+  CHECK(quantile_within("measure_to_arrival_p50_us", p50, 0.02 * p50));
+  CHECK(quantile_within("measure_to_arrival_p99_us", p99, 0.05 * p99));
 }
 
 }  // namespace
