@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -323,11 +324,10 @@ ReportFiles write_report_beside(const std::string& record_path) {
 }
 
 nlohmann::json history_plots(const std::vector<nlohmann::json>& records, std::size_t min_points) {
-  constexpr double kUnknown = -1.0;  // a value stored without an uncertainty
   struct Point {
     double t;
     double value;
-    double sigma;
+    std::optional<double> sigma;  ///< none: stored without an uncertainty
     std::string unit;
   };
   std::map<std::pair<std::string, std::string>, std::vector<Point>> by_key;
@@ -340,7 +340,9 @@ nlohmann::json history_plots(const std::vector<nlohmann::json>& records, std::si
       }
       by_key[{str(v, "key"), str(v, "quantity")}].push_back(
           {t, v.at("value").get<double>(),
-           v.contains("uncertainty") && v.at("uncertainty").is_number() ? v.at("uncertainty").get<double>() : kUnknown,
+           v.contains("uncertainty") && v.at("uncertainty").is_number()
+               ? std::optional<double>(v.at("uncertainty").get<double>())
+               : std::nullopt,
            str(v, "unit")});
     }
   }
@@ -361,15 +363,15 @@ nlohmann::json history_plots(const std::vector<nlohmann::json>& records, std::si
                                                     : "minutes since first record";
     // The 1-sigma band only where every value has one: a value stored without an uncertainty is
     // not one known exactly, and a band pinched to zero there would say it is.
-    const bool banded = std::all_of(points.begin(), points.end(), [](const Point& p) { return p.sigma >= 0; });
+    const bool banded = std::all_of(points.begin(), points.end(), [](const Point& p) { return p.sigma.has_value(); });
     record::Series series{.label = banded ? key.second + " ± 1σ" : key.second,
                           .style = points.size() > 1 ? "line" : "points"};
     for (std::size_t i = 0; i < points.size(); ++i) {
       const auto& p = points[i];
       series.point(by_order ? static_cast<double>(i + 1) : (p.t - points.front().t) / unit_s, p.value);
       if (banded) {
-        series.lower.push_back(p.value - p.sigma);
-        series.upper.push_back(p.value + p.sigma);
+        series.lower.push_back(p.value - *p.sigma);
+        series.upper.push_back(p.value + *p.sigma);
       }
     }
     plots.push_back(record::Plot(safe_id("history-" + key.first + "-" + key.second),
