@@ -6,7 +6,7 @@
 set(TIMERIG_BACKEND_TARGETS
   timerig_camera_mock timerig_camera_v4l2 timerig_camera_aravis timerig_camera_libcamera
   timerig_output_mock timerig_gpio timerig_edges_mock timerig_edges_rfc2783
-  timerig_can_mock timerig_can_socketcan
+  timerig_can_mock timerig_can_socketcan timerig_pipeline_mock timerig_pipeline_camera
   timerig_rig_host_links timerig_rig_sim timerig_rig_qemu timerig_rig_links)
 
 # timerig_add_procedure(NAME SOURCES ... [LINKS ...]): a procedure's library on the session and

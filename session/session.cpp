@@ -9,6 +9,8 @@
 #include "core/sim/wiring.hpp"
 #include "drivers/edges/canonical_edge_source.hpp"
 #include "drivers/edges/mock/sim_edge_source.hpp"
+#include "drivers/pipeline/camera/camera_pipeline.hpp"
+#include "drivers/pipeline/mock/mock_latency_pipeline.hpp"
 #include "rig/host/rig_edge_source.hpp"
 #include "rig/sync/make_estimator.hpp"
 #include "timerig_version.hpp"
@@ -82,7 +84,8 @@ Session::Session(SessionOptions options)
 
 Session::~Session() {
   // The devices on the rig's channels and the pumps go before the rig, and the rig's clock sync
-  // stops before the rig itself.
+  // stops before the rig itself; the pipeline goes before the camera it may carry.
+  pipeline_.reset();
   camera_pump_.reset();
   camera_.reset();
   can_.reset();
@@ -128,6 +131,25 @@ drivers::camera::FrameSource& Session::camera() {
     camera_pump_ = runtime_->add_pump([camera = camera_->device.get()](Duration max_wait) { camera->pump(max_wait); });
   }
   return *camera_->device;
+}
+
+bool Session::has_pipeline() const { return world_ != nullptr || bench_.has("camera"); }
+
+drivers::pipeline::MessagePipeline& Session::pipeline() {
+  if (!pipeline_) {
+    if (world_) {
+      pipeline_ = drivers::pipeline::open_mock_pipeline(*world_, bench_);
+    } else if (bench_.has("camera")) {
+      auto& frames = camera();
+      pipeline_ = std::make_unique<drivers::pipeline::CameraPipeline>(
+          frames, *runtime_, drivers::pipeline::software_trigger_rate(camera_settings()));
+    } else {
+      throw BadInput(bench_.file() +
+                     ": no message pipeline: a real bench needs a camera: section (a simulated one has its "
+                     "mock pipeline)");
+    }
+  }
+  return *pipeline_;
 }
 
 const drivers::camera::CameraSettings& Session::camera_settings() const {

@@ -24,6 +24,7 @@
 #include "drivers/device_context.hpp"
 #include "drivers/edges/edge_input_registry.hpp"
 #include "drivers/output/pulse_output_registry.hpp"
+#include "drivers/pipeline/message_pipeline.hpp"
 #include "rig/host/rig_device.hpp"
 
 namespace timerig {
@@ -74,6 +75,12 @@ class Session final : public drivers::DeviceContext {
   [[nodiscard]] const drivers::camera::CameraSettings& camera_settings() const;
   /// The camera backends that have a trigger input, for a procedure that needs one.
   [[nodiscard]] static std::vector<std::string> cameras_with_trigger_input();
+  /// Whether the bench has a message pipeline: a simulated bench always does, a real one with a camera.
+  [[nodiscard]] bool has_pipeline() const;
+  /// The messages the bench publishes, for pipeline-latency and monitor: the simulated pipeline on
+  /// a simulated bench (`procedures.pipeline_latency`, else `camera.mock.pipeline`), the bench
+  /// camera's frames on a real one.
+  [[nodiscard]] drivers::pipeline::MessagePipeline& pipeline();
   [[nodiscard]] drivers::PulseOutput& led();
   [[nodiscard]] drivers::PulseOutput& trigger();
   /// The host's PPS input (its edges, and its receiver's quantization reports where it sends them).
@@ -127,6 +134,7 @@ class Session final : public drivers::DeviceContext {
   std::optional<drivers::Opened<can::CanBus>> can_;
   std::optional<drivers::Opened<drivers::camera::FrameSource>> camera_;
   Runtime::PumpRegistration camera_pump_;
+  std::unique_ptr<drivers::pipeline::MessagePipeline> pipeline_;
 };
 
 /// The conditions a procedure may run under.

@@ -23,16 +23,15 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include "core/config/bench.hpp"
 
+#include "core/config/bench.hpp"
 #include "core/stats/distribution.hpp"
+#include "drivers/pipeline/message_pipeline.hpp"
 
 namespace timerig::procedures::conditions {
 
-struct MockTraffic {
-  double traffic_hz = 0;
-  stats::DistributionPtr service;  ///< time each traffic message holds the shared link
-};
+/// `load.mock`: competing traffic on a simulated pipeline's shared link.
+using MockTraffic = drivers::pipeline::LinkTraffic;
 
 struct LoadSpec {
   int cpu_threads = 0;

@@ -8,5 +8,5 @@ target_link_libraries(timerig_monitor_metrics PUBLIC timerig_monitor timerig_rig
 set_property(GLOBAL APPEND PROPERTY TIMERIG_CLI_LIBS timerig_monitor_metrics)
 
 timerig_add_procedure(timerig_monitor_procedure SOURCES monitor_procedure.cpp
-                      LINKS timerig_monitor timerig_monitor_metrics timerig_live_adapters timerig_rig_host
+                      LINKS timerig_monitor timerig_monitor_metrics timerig_live_adapters timerig_pipeline timerig_rig_host
                             timerig_rig_sync)

@@ -7,8 +7,6 @@
 
 #include "core/errors.hpp"
 #include "procedures/conditions/conditions.hpp"
-#include "procedures/conditions/mock_pipeline.hpp"
-#include "procedures/live_adapters/camera_latency_feed.hpp"
 #include "procedures/live_adapters/rig_sync_probe.hpp"
 #include "procedures/monitor/clock_sync_metrics.hpp"
 #include "procedures/monitor/metrics_endpoint.hpp"
@@ -60,27 +58,28 @@ Result run(Session& session, const Options& options) {
   const HostTime start = rt.now();
   auto& health = health_slot.emplace(config, start);
   std::vector<std::string> names;
-  std::unique_ptr<procedures::conditions::MockLatencyPipeline> pipeline;
-  std::unique_ptr<procedures::live_adapters::CameraLatencyFeed> camera;
-  if (session.world() != nullptr) {
-    // The mock pipeline is the simulated bench's publishing adapter.
-    const std::size_t index = health.add_adapter("pipeline");
-    names.emplace_back("pipeline");
-    pipeline = std::make_unique<procedures::conditions::MockLatencyPipeline>(
-        *session.world(), procedures::conditions::pipeline_from_bench(bench), std::nullopt,
-        [&health, index](const procedures::conditions::Delivery& d) {
+  // The bench's message pipeline is its publishing adapter, named for its source ("pipeline" on a
+  // simulated bench, "camera" on a real one).
+  drivers::pipeline::MessagePipeline* pipeline = session.has_pipeline() ? &session.pipeline() : nullptr;
+  if (pipeline) {
+    const std::size_t index = health.add_adapter(pipeline->source());
+    names.emplace_back(pipeline->source());
+    pipeline->start(
+        start + duration,
+        [&health, index](const drivers::pipeline::Delivery& d) {
           health.observe(index, d.published, d.published - d.measured);
-        });
-    pipeline->run_until(sim::to_sim(start + duration));
-  } else if (bench.has("camera")) {
-    const std::size_t index = health.add_adapter("camera");
-    names.emplace_back("camera");
-    camera = std::make_unique<procedures::live_adapters::CameraLatencyFeed>(
-        session.camera(), rt, procedures::live_adapters::software_trigger_rate(session.camera_settings()),
-        [&health, index](const procedures::live_adapters::FrameLatency& f) {
-          health.observe(index, f.arrival, f.latency);
-        });
+        },
+        std::nullopt);
   }
+  // Stops the pipeline however the run ends: its sink feeds this run's locals.
+  struct StopPipeline {
+    drivers::pipeline::MessagePipeline* pipeline;
+    ~StopPipeline() {
+      if (pipeline != nullptr) {
+        pipeline->stop();
+      }
+    }
+  } stop_pipeline{pipeline};
   std::unique_ptr<procedures::live_adapters::RigSyncProbe> sync_probe;
   if (rig) {
     // Its window holds the exchanges' round trips; its staleness is the time since the last reply.
@@ -104,11 +103,8 @@ Result run(Session& session, const Options& options) {
     if (rig) {
       sync_metrics.emplace(*rig);
     }
-    if (pipeline && bench.has("camera")) {  // the simulated bench's pipeline carries its camera's frames
-      metrics->collector().set_camera("pipeline", bench.device("camera").node.string_or("model", "mock"));
-    }
-    if (camera) {
-      metrics->collector().set_camera("camera", camera->model());
+    if (pipeline && !pipeline->camera_model().empty()) {
+      metrics->collector().set_camera(pipeline->source(), pipeline->camera_model());
     }
     say(fmt::format("metrics: {}", metrics->url()));
   }
@@ -130,10 +126,7 @@ Result run(Session& session, const Options& options) {
       auto& c = metrics->collector();
       c.update(health, ticks);
       if (pipeline) {
-        c.set_dropped_frames("pipeline", pipeline->dropped());
-      }
-      if (camera) {
-        c.set_dropped_frames("camera", camera->counters().failed);
+        c.set_dropped_frames(pipeline->source(), pipeline->counters().lost);
       }
       if (sync_metrics) {
         c.set_sync(sync_metrics->at(t));
@@ -144,10 +137,12 @@ Result run(Session& session, const Options& options) {
   if (rig) {
     rig->sync().stop();
   }
-  if (camera) {
-    camera->stop();
-    say(fmt::format("camera {}: {} frame(s), {} without a driver stamp", camera->name(), camera->frames(),
-                    camera->unstamped()));
+  if (pipeline) {
+    pipeline->stop();
+    if (const auto d = pipeline->details(); d.contains("frames")) {
+      say(fmt::format("camera {}: {} frame(s), {} without a driver stamp", d["name"].get<std::string>(),
+                      d["frames"].get<std::uint64_t>(), d["unstamped"].get<std::uint64_t>()));
+    }
   }
   say(fmt::format("{} alarm(s)", health.alarms_raised()));
   return Result{health.alarms_raised()};

@@ -1,6 +1,6 @@
 timerig_add_test_suite(monitor_tests
   SOURCES test_health_monitor.cpp test_metrics_exporter.cpp
-  LIBS timerig_monitor timerig_live_adapters timerig_monitor_metrics PkgConfig::HTTPLIB
+  LIBS timerig_monitor timerig_live_adapters timerig_monitor_metrics timerig_pipeline_mock PkgConfig::HTTPLIB
   LABELS monitor)
 
 # `timerig monitor` on a mocked bench whose publisher stalls: 1 Hz JSON lines, a staleness alarm

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "core/sim/sim_world.hpp"
-#include "procedures/conditions/mock_pipeline.hpp"
+#include "drivers/pipeline/mock/mock_latency_pipeline.hpp"
 #include "procedures/monitor/health_monitor.hpp"
 
 using namespace timerig;
@@ -45,7 +45,7 @@ TEST_CASE("the sliding window forgets old latencies and the watchdog sees the p9
 
 TEST_CASE("a stalled publisher raises a staleness alarm that clears when it resumes") {
   sim::SimWorld world(3);
-  procedures::conditions::PipelineConfig pc;
+  drivers::pipeline::PipelineConfig pc;
   pc.rate_hz = 20;
   pc.stages.push_back({"stage", stats::make_uniform(milliseconds(2), milliseconds(4)), 0});
   pc.stalls.push_back({seconds(10), seconds(3)});
@@ -53,10 +53,10 @@ TEST_CASE("a stalled publisher raises a staleness alarm that clears when it resu
   c.stale_after = milliseconds(500);
   HealthMonitor m(c, sim::to_host(world.now()));
   const auto a = m.add_adapter("pipeline");
-  procedures::conditions::MockLatencyPipeline p(
-      world, pc, std::nullopt,
-      [&](const procedures::conditions::Delivery& d) { m.observe(a, d.published, d.published - d.measured); });
-  p.run_until(SimTime::from_ns(0) + seconds(20));
+  drivers::pipeline::MockLatencyPipeline p(world, pc);
+  p.start(
+      at_s(20), [&](const drivers::pipeline::Delivery& d) { m.observe(a, d.published, d.published - d.measured); },
+      std::nullopt);
   std::vector<bool> stale;
   for (int s = 1; s <= 20; ++s) {
     world.scheduler().run_until(SimTime::from_ns(0) + seconds(s));
