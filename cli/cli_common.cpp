@@ -6,16 +6,10 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "core/config/config_error.hpp"
 #include "core/errors.hpp"
 #include "reports/record_report.hpp"
 
 namespace timerig::cli {
-
-Verbosity& verbosity() {
-  static Verbosity v;
-  return v;
-}
 
 void add_session_options(CLI::App& sub, SessionOptions& options, bool bench_required) {
   auto* bench = sub.add_option("--bench", options.bench_path, "Bench description (YAML)");
@@ -60,24 +54,6 @@ Duration parse_duration(const std::string& text, const std::string& flag) {
         fmt::format("{}: got \"{}\", expected a non-negative duration such as 600s, 10m, 250ms", flag, text));
   }
   return from_seconds(value * scale);
-}
-
-int guarded(const std::function<int()>& body) {
-  try {
-    return body();
-  } catch (const config::ConfigError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return exit_code::bad_input;
-  } catch (const BadInput& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return exit_code::bad_input;
-  } catch (const DeviceError& e) {
-    fmt::print(stderr, "device error: {}\n", e.what());
-    return exit_code::device_failure;
-  } catch (const std::filesystem::filesystem_error& e) {
-    fmt::print(stderr, "I/O error: {}\n", e.what());
-    return exit_code::device_failure;
-  }
 }
 
 namespace {

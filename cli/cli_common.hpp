@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/cli_app.hpp"
 #include "core/record/record.hpp"
 #include "core/time/duration.hpp"
 #include "session/session.hpp"
@@ -23,9 +24,6 @@ std::unique_ptr<Session> open_session(SessionOptions options);
 /// "600s", "10m", "250ms", "1.5h", or a bare number of seconds.
 Duration parse_duration(const std::string& text, const std::string& flag);
 
-/// Runs a subcommand body and turns exceptions into an exit code with a one-line message on stderr.
-int guarded(const std::function<int()>& body);
-
 /// Writes a finished record into the session's --out folder with its HTML report and CSV beside it,
 /// prints where they went unless --quiet, and returns the record's path.
 std::string write_outputs(const record::Record& record, const Session& session);
@@ -40,12 +38,5 @@ void rewrite_record_files(const record::Record& record, const std::string& recor
 
 /// The exit code a finished record calls for.
 int exit_code_for(const record::Record& r);
-
-/// Global verbosity (-v / --quiet), applied to spdlog and inherited by sessions.
-struct Verbosity {
-  bool verbose = false;
-  bool quiet = false;
-};
-Verbosity& verbosity();
 
 }  // namespace timerig::cli

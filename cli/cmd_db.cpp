@@ -12,8 +12,9 @@
 #include "calibration/import_folder.hpp"
 #include "calibration/sdf_patch.hpp"
 #include "calibration/store.hpp"
-#include "cli/cli_common.hpp"
+#include "cli/cli_app.hpp"
 #include "cli/commands.hpp"
+#include "core/errors.hpp"
 #include "reports/fleet_page.hpp"
 
 namespace timerig::cli {

@@ -24,6 +24,8 @@ pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# libcap: the `timerig` front passes file capabilities on to timerig-bench (cli/front_main.cpp).
+pkg_check_modules(LIBCAP REQUIRED IMPORTED_TARGET libcap)
 # libjpeg-turbo: its libjpeg API (region decodes of MJPEG frames) and TurboJPEG (encoding them).
 pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)

@@ -11,7 +11,7 @@ packages=(
   qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi
   postgresql clang libclang-rt-14-dev
   chromium python3-jsonschema
-  libzstd-dev libtinyxml2-dev libcpp-httplib-dev libsdformat-dev prometheus
+  libzstd-dev libtinyxml2-dev libcpp-httplib-dev libsdformat-dev prometheus libcap-dev libcap2-bin
 )
 
 missing=()
