@@ -23,6 +23,14 @@ include(Warnings)
 include(Dependencies)
 include(Version)
 
+# lld links the ~150 executables (the test suites above all) three to four times faster than GNU
+# ld: a sixth of a clean build's time, most of an incremental one's. GNU ld where lld is missing.
+include(CheckLinkerFlag)
+check_linker_flag(CXX "-fuse-ld=lld" TIMERIG_HAVE_LLD)
+if(TIMERIG_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
+
 if(TIMERIG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -9,7 +9,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev
   umockdev libumockdev-dev pps-tools linux-libc-dev
   qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi
-  postgresql clang libclang-rt-14-dev
+  postgresql clang libclang-rt-14-dev lld
   chromium python3-jsonschema
   libzstd-dev libtinyxml2-dev libcpp-httplib-dev libsdformat-dev prometheus libcap-dev libcap2-bin
 )
