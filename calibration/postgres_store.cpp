@@ -61,6 +61,7 @@ class PostgresStore final : public Store {
   PostgresStore& operator=(const PostgresStore&) = delete;
 
   [[nodiscard]] std::string backend() const override { return "postgresql"; }
+  [[nodiscard]] bool has_lateral_joins() const override { return true; }
 
  protected:
   void execute_script(const std::string& sql) override {

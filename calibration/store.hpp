@@ -215,6 +215,8 @@ class Store {
   [[nodiscard]] virtual bool is_transient(const StoreError& e) const = 0;
   /// Gives the space of rows a migration moved back to the file system (outside any transaction).
   virtual void reclaim_space() {}
+  /// True when the dialect has LATERAL joins (PostgreSQL; SQLite has none).
+  [[nodiscard]] virtual bool has_lateral_joins() const { return false; }
 
   friend std::unique_ptr<Store> open_store_at(const std::string& url, int version);
 

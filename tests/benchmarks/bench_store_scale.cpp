@@ -4,7 +4,9 @@
 //     table; the goal is <= 60 KB;
 //  2. `db units`, `db history`, `db drift` at 10,000 records against 120 records in the same run,
 //     in the store (open + query) and through the CLI (whose start-up, timed on an empty store, is
-//     the floor); the goal is < 0.2 s at 10,000.
+//     the floor); the goal is < 0.2 s at 10,000. PostgreSQL is timed as a lab's server settles
+//     after a burst of imports: once autovacuum has analyzed the new rows (run here as VACUUM
+//     ANALYZE; the planner without statistics doubles `db units`).
 //   bench_store_scale TIMERIG SOURCE_DIR
 
 #include <libpq-fe.h>
@@ -69,6 +71,19 @@ double pg_database_bytes(const std::string& url) {
   PQclear(r);
   PQfinish(conn);
   return bytes;
+}
+
+/// What autovacuum does to a table a burst of imports grew, a minute later: statistics for the
+/// planner and the visibility map for index-only scans.
+void pg_settle(const std::string& url) {
+  PGconn* conn = PQconnectdb(url.c_str());
+  PGresult* r = PQexec(conn, "VACUUM ANALYZE");
+  const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+  PQclear(r);
+  PQfinish(conn);
+  if (!ok) {
+    throw std::runtime_error("VACUUM ANALYZE failed on " + url);
+  }
 }
 
 /// One real commissioning record of the mock quad, made by the CLI.
@@ -196,6 +211,9 @@ void scale(const std::string& backend, const std::string& timerig, const std::fu
       throw std::runtime_error(backend + ": an import failed");
     }
     fmt::print("{} {:>5} records imported in {:.1f} s\n", backend, n, since(start));
+    if (backend == "postgresql") {
+      pg_settle(url);
+    }
   }
   const auto small = query_times(timerig, small_url);
   const auto large = query_times(timerig, large_url);

@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <catch2/catch.hpp>
 
+#include <map>
 #include <random>
 #include <thread>
 
@@ -165,6 +166,39 @@ TEST_CASE("drift flags a unit that moved from its previous value or from its mod
   CHECK(store->drift({0.04, 0.30, 3}).size() == 3);
   CHECK(store->drift({0.5, 2.0, 3}).empty());
   CHECK_THROWS_AS(store->drift({0.0, 0.3, 3}), BadInput);
+}
+
+TEST_CASE("a unit's population is the model's other units: with an even count, the mean of the middle two") {
+  TestStore t;
+  auto store = open_store(t.url());
+  // Five units of one model, their tau_up 30, 31, 40, 32, 33 ms: the one at 40 has 30, 31, 32, 33
+  // to compare against (median 31.5, +27 %); every other unit has four neighbours including 40.
+  auto motors = test::quad_mock_motors();
+  motors.push_back({"MOT-A1005", "rear", 5, 0, 0});
+  const double taus[] = {30, 31, 40, 32, 33};
+  for (std::size_t i = 0; i < motors.size(); ++i) {
+    motors[i].tau_up_ms = taus[i];
+    motors[i].tau_down_ms = 50;
+  }
+  store->import_record(test::motor_record(kJan, motors));
+  const auto flags = store->drift({0.5, 0.2, 3});
+  REQUIRE(flags.size() == 1);
+  CHECK(flags[0].key == motors[2].serial);
+  CHECK(flags[0].against == "population");
+  CHECK(flags[0].reference == Approx(31.5));
+  CHECK(flags[0].relative == Approx(40.0 / 31.5 - 1.0));
+  // A tolerance of 4.7 % flags the ends too, each against its own others: 30 against {31, 32, 33,
+  // 40} (median 32.5, -7.7 %), 33 against {30, 31, 32, 40} (median 31.5, +4.8 %).
+  const auto tight = store->drift({0.5, 0.047, 3});
+  std::map<std::string, double> reference;
+  for (const auto& f : tight) {
+    reference[f.key] = f.reference;
+  }
+  CHECK(reference.at(motors[0].serial) == Approx(32.5));
+  CHECK(reference.at(motors[4].serial) == Approx(31.5));
+  CHECK(reference.at(motors[2].serial) == Approx(31.5));
+  CHECK(reference.count(motors[1].serial) == 0);  // 31 against a median of 32.5: -4.6 %
+  CHECK(reference.count(motors[3].serial) == 0);  // 32 against a median of 32: 0 %
 }
 
 TEST_CASE("a duplicate import is refused and changes nothing") {
