@@ -12,6 +12,7 @@
 #include "procedures/camera_latency/camera_latency.hpp"
 #include "tests/support/camera_bench.hpp"
 #include "tests/support/paths.hpp"
+#include "tests/support/sanitized_build.hpp"
 #include "tests/support/schema.hpp"
 
 using namespace timerig;
@@ -242,7 +243,7 @@ TEST_CASE("camera-latency through the sim rig's LED output: the sync error every
   // run carries nearly the same error, which their scatter cannot show and averaging cannot
   // remove. Without it the stamp offset claimed ~1 us against errors of 5-25 us.
   for (const bool global : {false, true}) {
-    for (const std::uint64_t seed : {1, 2, 3}) {
+    for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds_for_build(3, 1)); ++seed) {
       SessionOptions so;
       so.bench_path = demo_bench(global);
       so.seed = seed;

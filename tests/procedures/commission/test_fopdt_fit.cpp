@@ -4,6 +4,7 @@
 #include "procedures/commission/fopdt_fit.hpp"
 #include "procedures/commission/rpm_series.hpp"
 #include "tests/procedures/commission/synthetic_steps.hpp"
+#include "tests/support/sanitized_build.hpp"
 
 using namespace timerig;
 using namespace timerig::procedures::commission;
@@ -37,7 +38,8 @@ TEST_CASE("fopdt fit: held, late, noisy telemetry: tau unbiased, dead time carri
   const TelemetryShape tel{.rate_hz = 200, .hold = 3, .delay = 0.004, .noise = 40};
   int covered = 0;
   int total = 0;
-  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+  const int seeds = timerig::test::seeds_for_build(60, 6);
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {
     sim::Rng rng(seed);
     const auto fit = fit_fopdt(telemetry_steps(a, tel, 3, 0.6, rng));
     CHECK(std::abs(fit.tau_up.value / a.tau_up - 1) < 0.05);
@@ -50,7 +52,9 @@ TEST_CASE("fopdt fit: held, late, noisy telemetry: tau unbiased, dead time carri
     total += 3;
   }
   WARN(covered << " of " << total << " intervals cover the truth");
-  CHECK(covered >= 0.9 * total);
+  if (!timerig::test::kSanitizedBuild) {  // coverage over 6 seeds says little; the normal build checks 60
+    CHECK(covered >= 0.9 * total);
+  }
 }
 
 TEST_CASE("fopdt fit: the initial guess is close and the naive rise time folds dead time into tau") {
