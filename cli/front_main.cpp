@@ -40,21 +40,19 @@ void pass_capabilities_on() {
   if (caps == nullptr) {
     return;
   }
-  bool any = false;
+  // The permitted set, raised into the inheritable one (ambient needs both), then as ambient.
+  cap_value_t permitted[64];
+  int count = 0;
   const auto last = static_cast<cap_value_t>(cap_max_bits());
-  for (cap_value_t c = 0; c < last; ++c) {
-    cap_flag_value_t permitted = CAP_CLEAR;
-    if (cap_get_flag(caps, c, CAP_PERMITTED, &permitted) == 0 && permitted == CAP_SET) {
-      cap_set_flag(caps, CAP_INHERITABLE, 1, &c, CAP_SET);
-      any = true;
+  for (cap_value_t c = 0; c < last && count < 64; ++c) {
+    cap_flag_value_t flag = CAP_CLEAR;
+    if (cap_get_flag(caps, c, CAP_PERMITTED, &flag) == 0 && flag == CAP_SET) {
+      permitted[count++] = c;
     }
   }
-  if (any && cap_set_proc(caps) == 0) {
-    for (cap_value_t c = 0; c < last; ++c) {
-      cap_flag_value_t permitted = CAP_CLEAR;
-      if (cap_get_flag(caps, c, CAP_PERMITTED, &permitted) == 0 && permitted == CAP_SET) {
-        (void)cap_set_ambient(c, CAP_SET);
-      }
+  if (count > 0 && cap_set_flag(caps, CAP_INHERITABLE, count, permitted, CAP_SET) == 0 && cap_set_proc(caps) == 0) {
+    for (int i = 0; i < count; ++i) {
+      (void)cap_set_ambient(permitted[i], CAP_SET);
     }
   }
   cap_free(caps);

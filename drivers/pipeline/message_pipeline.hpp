@@ -66,6 +66,9 @@ class MessagePipeline {
   [[nodiscard]] virtual nlohmann::json stages() const = 0;
   /// What a record says of the source beyond the counters (a camera's name and frame counters), or null.
   [[nodiscard]] virtual nlohmann::json details() const = 0;
+  /// One line for the operator after a run ("camera X: N frame(s), M without a driver stamp"), or
+  /// empty when the counters say it all.
+  [[nodiscard]] virtual std::string summary() const = 0;
 };
 
 }  // namespace timerig::drivers::pipeline

@@ -139,9 +139,8 @@ Result run(Session& session, const Options& options) {
   }
   if (pipeline) {
     pipeline->stop();
-    if (const auto d = pipeline->details(); d.contains("frames")) {
-      say(fmt::format("camera {}: {} frame(s), {} without a driver stamp", d["name"].get<std::string>(),
-                      d["frames"].get<std::uint64_t>(), d["unstamped"].get<std::uint64_t>()));
+    if (const auto line = pipeline->summary(); !line.empty()) {
+      say(line);
     }
   }
   say(fmt::format("{} alarm(s)", health.alarms_raised()));

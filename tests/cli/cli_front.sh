@@ -60,8 +60,7 @@ else
     amb=$(setpriv --reuid=65534 --regid=65534 --clear-groups "$work/caps/timerig" sync | awk '{print $2}')
     # CAP_SYS_TIME is bit 25.
     [ "$amb" = "0000000002000000" ] || fail "ambient capabilities after the exec: got '$amb', expected CAP_SYS_TIME"
-    amb=$(setpriv --reuid=65534 --regid=65534 --clear-groups bash -c "cp '$work/caps/timerig-bench' /dev/null; \
-      '$work/caps/timerig-bench'" | awk '{print $2}')
+    amb=$(setpriv --reuid=65534 --regid=65534 --clear-groups "$work/caps/timerig-bench" | awk '{print $2}')
     [ "$amb" = "0000000000000000" ] || fail "the script alone already has ambient capabilities: $amb"
   fi
 fi

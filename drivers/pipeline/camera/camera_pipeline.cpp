@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "core/errors.hpp"
 
 namespace timerig::drivers::pipeline {
@@ -70,6 +72,10 @@ nlohmann::json CameraPipeline::details() const {
     out["software_trigger_hz"] = *trigger_hz_;
   }
   return out;
+}
+
+std::string CameraPipeline::summary() const {
+  return fmt::format("camera {}: {} frame(s), {} without a driver stamp", camera_->name(), frames_, unstamped_);
 }
 
 void CameraPipeline::pump() {

@@ -44,6 +44,7 @@ class CameraPipeline final : public MessagePipeline {
   [[nodiscard]] nlohmann::json stages() const override;
   /// {name, model, frames, unstamped, delivered, incomplete, failed, dropped, software_trigger_hz}
   [[nodiscard]] nlohmann::json details() const override;
+  [[nodiscard]] std::string summary() const override;
 
  private:
   void pump();

@@ -32,6 +32,7 @@ class MockLatencyPipeline final : public MessagePipeline {
   }
   [[nodiscard]] nlohmann::json stages() const override;
   [[nodiscard]] nlohmann::json details() const override { return nullptr; }
+  [[nodiscard]] std::string summary() const override { return {}; }
 
   /// Messages measured (published or dropped).
   [[nodiscard]] std::uint64_t messages() const { return messages_; }
