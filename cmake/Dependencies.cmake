@@ -26,9 +26,9 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # libcap: the `timerig` front passes file capabilities on to timerig-bench (cli/front_main.cpp).
 pkg_check_modules(LIBCAP REQUIRED IMPORTED_TARGET libcap)
-# libjpeg-turbo: its libjpeg API (region decodes of MJPEG frames) and TurboJPEG (encoding them).
+# libjpeg-turbo through its libjpeg API: region decodes of MJPEG frames, and encoding them (restart
+# markers need the libjpeg API; TurboJPEG 2.1 cannot write them).
 pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
-pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
 # yaml-cpp 0.7's config names its target without a namespace.
 if(TARGET yaml-cpp AND NOT TARGET yaml-cpp::yaml-cpp)

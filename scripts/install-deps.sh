@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libgpiod-dev libusb-1.0-0-dev libhidapi-dev libaravis-dev libcamera-dev
-  libopencv-dev libjpeg62-turbo-dev libturbojpeg0-dev libeigen3-dev catch2 libsqlite3-dev sqlite3 libpq-dev
+  libopencv-dev libjpeg62-turbo-dev libeigen3-dev catch2 libsqlite3-dev sqlite3 libpq-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev
   umockdev libumockdev-dev pps-tools linux-libc-dev
   qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi

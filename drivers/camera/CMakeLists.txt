@@ -11,10 +11,12 @@ add_library(timerig_pixels STATIC
   row_sums.cpp
   intensity_view.cpp
   intensity_reader.cpp
+  libjpeg_errors.cpp
+  jpeg_restart_cutter.cpp
   mjpeg_decoder.cpp
   frame_encoder.cpp
 )
-target_link_libraries(timerig_pixels PUBLIC opencv_core fmt::fmt PRIVATE PkgConfig::LIBJPEG PkgConfig::TURBOJPEG)
+target_link_libraries(timerig_pixels PUBLIC opencv_core fmt::fmt PRIVATE PkgConfig::LIBJPEG)
 
 add_library(timerig_camera STATIC
   camera_settings.cpp

@@ -4,10 +4,13 @@
 // pixels whose light is known. `light` is CV_32FC1 (rows x columns of the sensor, in 8-bit DN,
 // noise included); each sample is quantized at the format's depth (light x 2^(bits - 8), rounded,
 // clipped at 0 and full scale, as an ADC does). Chroma is neutral (128): the scene is grey.
-// MJPEG is YCbCr 4:2:2 at `jpeg_quality`, as UVC cameras send it (libjpeg-turbo's TurboJPEG).
+// MJPEG is baseline YCbCr 4:2:2, as UVC cameras send it, through libjpeg-turbo: at a quality and,
+// where asked, with restart markers every `restart_interval` MCUs (16x8 pixels), as many cameras'
+// encoders emit them.
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -16,10 +19,15 @@
 
 namespace timerig::drivers::camera {
 
+struct JpegOptions {
+  int quality = 85;          ///< 1..100
+  int restart_interval = 0;  ///< MCUs between restart markers (the DRI segment); 0: none
+};
+
 class FrameEncoder {
  public:
   /// `mono16_bits`: the significant bits a mono16 stream carries (10, 12 or 16).
-  explicit FrameEncoder(PixelFormat format, int jpeg_quality = 85, int mono16_bits = 12);
+  explicit FrameEncoder(PixelFormat format, JpegOptions jpeg = {}, int mono16_bits = 12);
   ~FrameEncoder();
   FrameEncoder(const FrameEncoder&) = delete;
   FrameEncoder& operator=(const FrameEncoder&) = delete;
@@ -31,12 +39,14 @@ class FrameEncoder {
   std::size_t encode(const cv::Mat& light, std::vector<std::uint8_t>& out, std::size_t stride = 0);
 
  private:
+  struct Compressor;  ///< libjpeg's compressor and its buffers (opaque)
+  void encode_jpeg(std::vector<std::uint8_t>& out);
+
   PixelFormat format_;
-  int quality_;
+  JpegOptions jpeg_options_;
   int bits_;
-  void* jpeg_ = nullptr;  // tjhandle
+  std::unique_ptr<Compressor> jpeg_;
   cv::Mat quantized_;
-  std::vector<std::uint8_t> chroma_;
 };
 
 }  // namespace timerig::drivers::camera

@@ -1,48 +1,18 @@
 #include "drivers/camera/mjpeg_decoder.hpp"
 
-// jpeglib.h needs size_t and FILE declared first.
 #include <algorithm>
-#include <csetjmp>
-#include <cstdio>
 #include <cstring>
 #include <vector>
-
-#include <jpeglib.h>
 
 #include <fmt/format.h>
 
 #include "drivers/camera/intensity_view.hpp"
+#include "drivers/camera/jpeg_restart_cutter.hpp"
+#include "drivers/camera/libjpeg_errors.hpp"
 
 namespace timerig::drivers::camera {
 
 namespace {
-
-// libjpeg reports fatal errors through error_exit, which must not return: it jumps back to the
-// decode call's setjmp. Warnings (corrupt or missing data that libjpeg papers over with grey or
-// zeros) are counted, the first one kept, and turned into an error after the decode.
-struct ErrorManager {
-  jpeg_error_mgr pub;
-  std::jmp_buf jump;
-  char message[JMSG_LENGTH_MAX];
-  char first_warning[JMSG_LENGTH_MAX];
-  int warnings;
-};
-
-void on_error(j_common_ptr cinfo) {
-  auto* err = reinterpret_cast<ErrorManager*>(cinfo->err);
-  (*cinfo->err->format_message)(cinfo, err->message);
-  std::longjmp(err->jump, 1);
-}
-
-void on_message(j_common_ptr cinfo, int level) {
-  if (level >= 0) {
-    return;  // trace messages
-  }
-  auto* err = reinterpret_cast<ErrorManager*>(cinfo->err);
-  if (err->warnings++ == 0) {
-    (*cinfo->err->format_message)(cinfo, err->first_warning);
-  }
-}
 
 enum class Decoded { ok, libjpeg_error, wrong_size, corrupt };
 
@@ -53,14 +23,13 @@ constexpr int kRowsPerRead = 16;
 struct MjpegDecoder::State {
   jpeg_decompress_struct cinfo{};
   ErrorManager err{};
+  JpegRestartCutter cutter;
   std::vector<JSAMPLE> row;
   int image_width = 0;
   int image_height = 0;
 
   State() {
-    cinfo.err = jpeg_std_error(&err.pub);
-    err.pub.error_exit = on_error;
-    err.pub.emit_message = on_message;
+    cinfo.err = install_error_manager(err);
     if (setjmp(err.jump) != 0) {
       throw std::runtime_error(std::string("libjpeg: cannot create a decompressor: ") + err.message);
     }
@@ -150,7 +119,12 @@ void MjpegDecoder::decode_luma(const std::uint8_t* jpeg, std::size_t size, int w
   out.create(region.height, region.width, CV_8UC1);
   // Cropped rows are at most the width rounded up to an iMCU (16 pixels).
   state_->row.resize(static_cast<std::size_t>(width + 16) * kRowsPerRead);
-  switch (decode_rows(*state_, jpeg, size, width, height, region, out.data, out.step[0])) {
+  // With restart markers, only the intervals over the region are entropy-decoded.
+  const auto cut = state_->cutter.cut(jpeg, size, width, height, region);
+  const Decoded decoded =
+      cut ? decode_rows(*state_, cut->data, cut->size, cut->width, cut->height, cut->region, out.data, out.step[0])
+          : decode_rows(*state_, jpeg, size, width, height, region, out.data, out.step[0]);
+  switch (decoded) {
     case Decoded::ok:
       return;
     case Decoded::libjpeg_error:

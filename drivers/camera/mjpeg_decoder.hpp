@@ -3,8 +3,11 @@
 // above the region are skipped (jpeg_skip_scanlines: entropy decoding only, no IDCT), columns
 // outside it are cropped (jpeg_crop_scanline: only the iMCU columns the region touches are
 // transformed), chroma is never transformed (grayscale output from YCbCr needs only the Y
-// component), and decoding stops after the region's last row. Frames from UVC cameras that omit
-// their Huffman tables get the standard ones, as libjpeg-turbo does for Motion-JPEG.
+// component), and decoding stops after the region's last row. A frame with restart markers is
+// first cut down to the restart intervals over the region (JpegRestartCutter), so the rows above
+// it and the columns beside it are not even entropy-decoded; without them every row down to the
+// region's last is. Frames from UVC cameras that omit their Huffman tables get the standard ones,
+// as libjpeg-turbo does for Motion-JPEG.
 //
 // A payload that is not a baseline JPEG of the expected size, is cut short (no end-of-image
 // marker) or makes libjpeg warn about corrupt data throws FrameDataError naming the problem; the

@@ -8,11 +8,13 @@
 // a format spends per pixel.
 // MJPEG: the region decode against a full cv::imdecode of the same frame (what reading it the
 // obvious way costs), on the mock camera's dark frames and on a textured scene that gives the
-// entropy decoder real work.
+// entropy decoder real work; without restart markers, and with one every MCU and every 4 MCUs
+// (where the decoder cuts the frame down to the intervals over the region).
 // Goals: every uncompressed format <= 1.5x mono8; MJPEG region decode >= 5x faster than
 // cv::imdecode; a 1080p60 MJPEG stream (16.7 ms per frame) on one core with room to spare. A region
-// decode still entropy-decodes every row down to the region's last (baseline JPEG has no way to
-// skip), so a strip over every row costs more than a spot in the middle.
+// decode without restart markers still entropy-decodes every row down to the region's last
+// (baseline JPEG has no way to skip), so a strip over every row costs more than a spot in the
+// middle; with them, only the intervals over the region are decoded.
 
 #include <algorithm>
 #include <cstdio>
@@ -88,8 +90,8 @@ struct Stream {
 };
 
 /// Distinct copies of one frame, at least 64 MB of them.
-Stream make_stream(PixelFormat format, const cv::Mat& light) {
-  FrameEncoder encoder(format, 85);
+Stream make_stream(PixelFormat format, const cv::Mat& light, int restart_interval = 0) {
+  FrameEncoder encoder(format, {85, restart_interval});
   std::vector<std::uint8_t> bytes;
   Frame frame;
   frame.stride = static_cast<int>(encoder.encode(light, bytes));
@@ -172,26 +174,33 @@ void run_size(int width, int height) {
   std::printf("  worst uncompressed LED-strip ratio %.2fx (goal <= 1.5x); (mono8's time of the same rounds)\n",
               worst_strip);
 
+  double worst_strip_gain = 1e300;
   for (const bool textured : {false, true}) {
-    Stream jpeg = make_stream(PixelFormat::mjpeg, textured ? textured_scene(width, height) : light);
-    const Frame& f = jpeg.frames[0];
-    const cv::Mat encoded(1, static_cast<int>(f.size), CV_8U, const_cast<std::uint8_t*>(f.data));
-    cv::Mat decoded;
-    const auto imdecode_once = [&] {
-      decoded = cv::imdecode(encoded, cv::IMREAD_COLOR);
-      sink = sink + decoded.at<cv::Vec3b>(0, 0)[0];
-    };
-    const int n = std::max(4, reps / 30);
-    const auto [imdecode, strip] = best_pair_us(imdecode_once, profiler(jpeg, Region::strip), n);
-    const auto [imdecode2, spot] = best_pair_us(imdecode_once, profiler(jpeg, Region::spot), n);
-    const double whole = best_us(profiler(jpeg, Region::whole), n);
-    const double full = std::min(imdecode, imdecode2);
-    std::printf(
-        "  mjpeg %-8s %6zu bytes: cv::imdecode %5.0f us; region decode: LED strip %5.0f us (%.1fx faster), "
-        "LED spot %5.0f us (%.1fx), whole luma %5.0f us (goal >= 5x); strip = %4.1f%% of a 60 fps period\n",
-        textured ? "textured" : "dark", f.size, full, strip, full / strip, spot, full / spot, whole,
-        strip / (1e6 / 60.0) * 100.0);
+    for (const int restart : {0, 1, 4}) {
+      Stream jpeg = make_stream(PixelFormat::mjpeg, textured ? textured_scene(width, height) : light, restart);
+      const Frame& f = jpeg.frames[0];
+      const cv::Mat encoded(1, static_cast<int>(f.size), CV_8U, const_cast<std::uint8_t*>(f.data));
+      cv::Mat decoded;
+      const auto imdecode_once = [&] {
+        decoded = cv::imdecode(encoded, cv::IMREAD_COLOR);
+        sink = sink + decoded.at<cv::Vec3b>(0, 0)[0];
+      };
+      const int n = std::max(4, reps / 30);
+      const auto [imdecode, strip] = best_pair_us(imdecode_once, profiler(jpeg, Region::strip), n);
+      const auto [imdecode2, spot] = best_pair_us(imdecode_once, profiler(jpeg, Region::spot), n);
+      const double whole = best_us(profiler(jpeg, Region::whole), n);
+      const double full = std::min(imdecode, imdecode2);
+      if (restart > 0) {
+        worst_strip_gain = std::min(worst_strip_gain, full / strip);
+      }
+      std::printf(
+          "  mjpeg %-8s RST/%d MCU %7zu bytes: cv::imdecode %5.0f us; region decode: LED strip %5.0f us (%4.1fx "
+          "faster), LED spot %5.0f us (%4.1fx), whole luma %5.0f us; strip = %4.1f%% of a 60 fps period\n",
+          textured ? "textured" : "dark", restart, f.size, full, strip, full / strip, spot, full / spot, whole,
+          strip / (1e6 / 60.0) * 100.0);
+    }
   }
+  std::printf("  worst LED-strip gain over cv::imdecode with restart markers %.1fx (goal >= 5x)\n", worst_strip_gain);
 }
 }  // namespace
 

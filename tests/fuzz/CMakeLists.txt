@@ -14,8 +14,9 @@ if(TIMERIG_FUZZ)
   set(_pixels ${CMAKE_SOURCE_DIR}/drivers/camera)
   add_executable(fuzz_frame_intensity fuzz_frame_intensity.cpp ${_pixels}/frame.cpp ${_pixels}/pixel_format.cpp
                  ${_pixels}/row_sums.cpp ${_pixels}/intensity_view.cpp ${_pixels}/intensity_reader.cpp
+                 ${_pixels}/libjpeg_errors.cpp ${_pixels}/jpeg_restart_cutter.cpp
                  ${_pixels}/mjpeg_decoder.cpp ${_pixels}/frame_encoder.cpp)
-  target_link_libraries(fuzz_frame_intensity PRIVATE opencv_core fmt::fmt PkgConfig::LIBJPEG PkgConfig::TURBOJPEG)
+  target_link_libraries(fuzz_frame_intensity PRIVATE opencv_core fmt::fmt PkgConfig::LIBJPEG)
   target_compile_options(fuzz_frame_intensity PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_frame_intensity PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()

@@ -93,7 +93,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       light.at<float>(r, c) = payload_size > 0 ? payload[(static_cast<std::size_t>(r) * w + c) % payload_size] : 0.0F;
     }
   }
-  FrameEncoder encoder(f.format, 1 + data[5] % 100);
+  FrameEncoder encoder(f.format, {1 + data[5] % 100, data[4] >> 6});
   std::vector<std::uint8_t> bytes;
   f.stride = static_cast<int>(encoder.encode(light, bytes));
   f.width = w;

@@ -24,7 +24,8 @@ struct MockCameraSpec {
   double led_gain = 180;
   double drop_prob = 0.002;
   std::string pixel_format = "mono8";
-  std::string extra;  ///< further bench sections
+  int jpeg_restart_interval = 0;  ///< mjpeg: MCUs between restart markers (0: none)
+  std::string extra;              ///< further bench sections
 };
 
 inline std::string write_camera_bench(const std::string& tag, const MockCameraSpec& s) {
@@ -51,11 +52,12 @@ camera:
     led_roi: {{x: 150, y: 0, width: 40, height: 240}}
     led_gain: {}
     pixel_format: {}
+    jpeg_restart_interval: {}
 led: {{driver: mock, mock: {{jitter_us: 2}}}}
 {}
 )",
                      s.exposure_us, s.shutter, s.line_time_us, s.stamp, s.stamp_offset_us, s.pipeline, s.drop_prob,
-                     s.led_gain, s.pixel_format, s.extra);
+                     s.led_gain, s.pixel_format, s.jpeg_restart_interval, s.extra);
   return path.string();
 }
 

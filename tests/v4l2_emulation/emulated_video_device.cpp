@@ -370,7 +370,10 @@ int EmulatedVideoDevice::stream_on() {
   }
   const auto code = cam::from_v4l2_fourcc(fourcc_);
   encoder_ =
-      code ? std::make_unique<cam::FrameEncoder>(code->format, sensor_->params.jpeg_quality, code->bit_depth) : nullptr;
+      code ? std::make_unique<cam::FrameEncoder>(
+                 code->format, cam::JpegOptions{sensor_->params.jpeg_quality, sensor_->params.jpeg_restart_interval},
+                 code->bit_depth)
+           : nullptr;
   streaming_ = true;
   stop_ = false;
   const std::uint64_t stream = ++streams_;

@@ -20,7 +20,7 @@ MockCamera::MockCamera(MockCameraParams params, sim::SimWorld& world)
       drop_rng_(world.rng("camera.drop")),
       trigger_rng_(world.rng("camera.trigger")),
       noise_rng_(world.rng("camera.noise").next_u64()),
-      encoder_(params_.pixel_format, params_.jpeg_quality),
+      encoder_(params_.pixel_format, {params_.jpeg_quality, params_.jpeg_restart_interval}),
       clock_({params_.clock_offset_s, params_.clock_drift_ppm, params_.clock_random_walk_ppm},
              world.rng("camera.clock")) {
   if (!params_.trigger_line.empty()) {

@@ -7,9 +7,11 @@ namespace timerig::drivers::camera {
 MockCameraParams MockCameraParams::parse(const config::ConfigNode& mock) {
   using config::Range;
   mock.expect_map();
-  mock.expect_keys({"width", "height", "fps", "exposure_us", "shutter", "line_time_us", "stamp", "stamp_offset_us",
-                    "clock", "pipeline", "noise", "drop_prob", "led_roi", "led_gain", "black_level", "trigger_line",
-                    "trigger", "pixel_format", "jpeg_quality"});
+  mock.expect_keys({"width",   "height",       "fps",          "exposure_us",
+                    "shutter", "line_time_us", "stamp",        "stamp_offset_us",
+                    "clock",   "pipeline",     "noise",        "drop_prob",
+                    "led_roi", "led_gain",     "black_level",  "trigger_line",
+                    "trigger", "pixel_format", "jpeg_quality", "jpeg_restart_interval"});
   MockCameraParams p;
   p.width = static_cast<int>(mock.integer_or("width", p.width, Range::between(8, 16384)));
   p.height = static_cast<int>(mock.integer_or("height", p.height, Range::between(8, 16384)));
@@ -75,6 +77,8 @@ MockCameraParams MockCameraParams::parse(const config::ConfigNode& mock) {
     p.pixel_format = *format;
   }
   p.jpeg_quality = static_cast<int>(mock.integer_or("jpeg_quality", p.jpeg_quality, Range::between(1, 100)));
+  p.jpeg_restart_interval =
+      static_cast<int>(mock.integer_or("jpeg_restart_interval", p.jpeg_restart_interval, Range::between(0, 65535)));
   const Duration period = from_seconds(1.0 / p.fps);
   if (p.exposure >= period) {
     mock.fail("exposure_us", fmt::format("an exposure shorter than the frame period ({} us at {} fps)",

@@ -24,6 +24,8 @@
 //   pixel_format                  the format frames are delivered in (pixel_format.hpp; default
 //                                 mono8; mono16 carries 12 bits)
 //   jpeg_quality                  1..100, for mjpeg (default 85)
+//   jpeg_restart_interval         MCUs (16x8 pixels) between restart markers, for mjpeg (default 0:
+//                                 none); what a camera's encoder writes in its DRI segment
 
 #include <string>
 #include <vector>
@@ -67,6 +69,7 @@ struct MockCameraParams {
   std::string model = "mock";
   PixelFormat pixel_format = PixelFormat::mono8;
   int jpeg_quality = 85;
+  int jpeg_restart_interval = 0;
 
   /// Reads the `mock:` block; errors name file, line and key.
   static MockCameraParams parse(const config::ConfigNode& mock);

@@ -3,8 +3,10 @@ timerig_add_test_suite(camera_tests
     test_mock_camera.cpp
     test_v4l2_stamps.cpp
     test_pixel_formats.cpp
+    test_jpeg_restart_cutter.cpp
     test_libcamera_stamps.cpp
   LIBS timerig_camera_latency timerig_camera_mock timerig_output_mock timerig_camera_v4l2 timerig_camera_libcamera
+       opencv_imgcodecs
   LABELS camera)
 
 # Real cameras: each live test reports "skipped" (77) with its reason when the machine has none.

@@ -41,7 +41,7 @@ struct Encoded {
 };
 
 Encoded encode(PixelFormat format, const cv::Mat& light, std::size_t stride = 0) {
-  FrameEncoder encoder(format, 90);
+  FrameEncoder encoder(format, {90, 0});
   Encoded e;
   e.frame.stride = static_cast<int>(encoder.encode(light, e.bytes, stride));
   e.frame.format = format;

@@ -148,6 +148,14 @@ TEST_CASE("camera-latency: a yuyv camera meets the mono8 accuracy") { rolling_in
 
 TEST_CASE("camera-latency: an mjpeg camera meets the mono8 accuracy") { rolling_in("mjpeg"); }
 
+// Restart markers every 2 MCUs: the detector decodes only the intervals over the LED strip.
+TEST_CASE("camera-latency: an mjpeg camera with restart markers meets the mono8 accuracy") {
+  test::MockCameraSpec spec;
+  spec.pixel_format = "mjpeg";
+  spec.jpeg_restart_interval = 2;
+  check_against_truth(run_case("mjpeg-restart", spec), true);
+}
+
 TEST_CASE("camera-latency: a bayer_rggb8 camera meets the mono8 accuracy") { rolling_in("bayer_rggb8"); }
 
 TEST_CASE("camera-latency: a bayer_rggb10p camera meets the mono8 accuracy, global shutter too") {
