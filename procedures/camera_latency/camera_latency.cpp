@@ -156,7 +156,8 @@ class Run {
   std::vector<float> profile_;
   double high_ = 0;
   double low_ = 0;
-  double e_end_hi_us_ = 0;  // upper bound of stamp -> end of the last row's exposure
+  double dark_row_sigma_ = 0;  // standard error of a row of dark_profile_, DN
+  double e_end_hi_us_ = 0;     // upper bound of stamp -> end of the last row's exposure
   std::size_t first_flash_frame_ = 0;
   std::size_t locate_frame_count_ = 0;
   int sensor_height_ = 0;
@@ -229,6 +230,7 @@ void Run::measure_profile(FrameInfo& info) {
   info.band = find_band(profile_, high_, low_);
   if (info.band) {
     info.band->centroid += roi_.y;
+    info.band->rows_first += roi_.y;
   }
 }
 
@@ -352,6 +354,9 @@ void Run::phase_locate() {
                    deviations.end());
   const double dark_n = static_cast<double>(dark_profiles.size());
   const double sigma = 1.4826 * deviations[deviations.size() / 2] * std::sqrt(dark_n / std::max(1.0, dark_n - 1.0));
+  // Every frame's profile has the dark profile taken off: its rows' own error, the row noise over
+  // the frames averaged, is one and the same in every flash.
+  dark_row_sigma_ = sigma / std::sqrt(dark_n);
   high_ = std::max(8.0 * sigma, 1.5);
   low_ = std::max(3.0 * sigma, 0.5);
   for (std::size_t i = 0; i < early_.size() && i < frames_.size(); ++i) {
@@ -478,6 +483,8 @@ std::vector<FlashObservation> Run::observations() {
     o.centroid_row = f.band->centroid;
     o.band_sum = f.band->sum;
     o.plateau = f.band->plateau;
+    o.rows_first = f.band->rows_first;
+    o.rows = f.band->rows;
     o.light = f.light;
     o.shared_sigma_us = to_microseconds(pulse.shared_uncertainty);
     o.touches_edge = f.band->first <= 0 || f.band->last >= roi_.height - 1;
@@ -560,7 +567,7 @@ void Run::analyse() {
   Estimate line_time;
   Estimate stamp_to_measure;
   if (rolling_) {
-    rolling_fit_ = fit_rolling(obs, centre_row);
+    rolling_fit_ = fit_rolling(obs, centre_row, dark_row_sigma_);
     if (!rolling_fit_) {
       throw LedFailure(
           fmt::format("only {} flashes lit a band clear of the frame's edges; at least 8 are needed "

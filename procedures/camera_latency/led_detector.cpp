@@ -86,8 +86,10 @@ std::optional<Band> find_band(const std::vector<float>& profile, double high, do
     band.first = first;
     band.last = last;
     double weighted = 0.0;
-    for (int i = std::max(0, first - margin); i <= std::min(n - 1, last + margin); ++i) {
+    band.rows_first = std::max(0, first - margin);
+    for (int i = band.rows_first; i <= std::min(n - 1, last + margin); ++i) {
       const double v = profile[static_cast<std::size_t>(i)];
+      band.rows.push_back(static_cast<float>(v));
       band.sum += v;
       weighted += v * i;
       band.peak = std::max(band.peak, v);
@@ -102,7 +104,7 @@ std::optional<Band> find_band(const std::vector<float>& profile, double high, do
     std::nth_element(top.begin(), top.begin() + static_cast<std::ptrdiff_t>(top.size() / 2), top.end());
     band.plateau = top[top.size() / 2];
     if (!best || band.sum > best->sum) {
-      best = band;
+      best = std::move(band);
     }
     r = last + 1;
   }

@@ -34,7 +34,14 @@ struct Band {
   double sum = 0.0;       ///< total light over the band and `margin` rows either side
   double centroid = 0.0;  ///< light-weighted mean row over the same rows
   double peak = 0.0;
-  double plateau = 0.0;  ///< median of the rows at >= 90 % of the peak: a fully lit row's light
+  /// Median of the rows at >= 90 % of the peak: a fully lit row's light to ~1e-3 (the partly lit
+  /// rows near the top of a rolling band's sloped edges pass that cut too and pull it low; an even
+  /// count takes the upper middle row), good for a threshold, not for the exposure's ratio.
+  double plateau = 0.0;
+  /// The light of every row summed above, the first at row `rows_first`: a caller that knows the
+  /// band's geometry (line time, pulse width) reads the fully lit rows from it.
+  int rows_first = 0;
+  std::vector<float> rows;
 };
 
 /// The strongest band of `profile` (background already subtracted), or nullopt when no row passes `high`.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <map>
 #include <numeric>
 
 namespace timerig::procedures::camera_latency {
@@ -43,9 +44,35 @@ Estimate mean_of(const std::vector<double>& v) {
   }
   return e;
 }
+
+/// The fully lit rows of a rolling-shutter band: those whose exposure window holds the whole flash,
+/// within (E - w) / 2L of the centroid row, less half a row so that no partly lit row gets in (the
+/// centroid is good to a small fraction of a row). `count` 0: no such row (an exposure barely
+/// longer than the flash).
+struct FullRows {
+  double light = 0.0;     ///< their mean light, DN
+  std::size_t first = 0;  ///< index into FlashObservation::rows
+  std::size_t count = 0;
+};
+
+FullRows full_rows(const FlashObservation& o, double exposure_us, double line_time_us) {
+  const double half = (exposure_us - o.width_us) / (2.0 * line_time_us) - 0.5;
+  FullRows out;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < o.rows.size(); ++i) {
+    if (std::abs(static_cast<double>(o.rows_first) + static_cast<double>(i) - o.centroid_row) <= half) {
+      out.first = out.count == 0 ? i : out.first;
+      out.count += 1;
+      sum += o.rows[i];
+    }
+  }
+  out.light = out.count > 0 ? sum / static_cast<double>(out.count) : 0.0;
+  return out;
+}
 }  // namespace
 
-std::optional<RollingFit> fit_rolling(const std::vector<FlashObservation>& obs, double centre_row) {
+std::optional<RollingFit> fit_rolling(const std::vector<FlashObservation>& obs, double centre_row,
+                                      double dark_row_sigma_dn) {
   std::vector<const FlashObservation*> used;
   for (const auto& o : obs) {
     if (!o.touches_edge && o.plateau > 0) {
@@ -89,13 +116,52 @@ std::optional<RollingFit> fit_rolling(const std::vector<FlashObservation>& obs, 
   const double shared = shared_sigma_us(obs);
   // From the scatter about the line (n - 2 degrees of freedom), then the error every flash shares.
   fit.stamp_to_measure_us = {mt + slope * dr, std::hypot(t * std::sqrt(s2 / n + dr * dr * s2 / sxx), shared)};
+  // A fully lit row's light: the mean of the rows that held the whole flash, placed by a first
+  // exposure from the band's peak-relative plateau (its error, well under a per cent, moves that
+  // span by far less than the half-row guard). The peak-relative plateau itself is no estimate to
+  // divide by: the median of the rows at >= 90 % of the peak takes in the top rows of the band's
+  // sloped edges (w / L rows each side), which collected only part of the flash, and for an even
+  // count of rows it is the upper of the two middle ones; each pulls it by up to ~1e-3 of the
+  // light, depending on how many rows the plateau and the edges hold -- the same way for every
+  // flash of a run, so the exposure was off by more than the flashes' scatter showed. The mean of
+  // the rows known to be fully lit has neither error (and a smaller scatter than a median).
   std::vector<double> exposures;
   for (const auto* o : used) {
     exposures.push_back(slope * o->band_sum / o->plateau);
   }
+  const double coarse = mean_of(exposures).value;
+  std::vector<FullRows> full(used.size());
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    full[i] = full_rows(*used[i], coarse, slope);
+    exposures[i] = slope * used[i]->band_sum / (full[i].count > 0 ? full[i].light : used[i]->plateau);
+  }
   fit.exposure_us = mean_of(exposures);
+  // The dark profile subtracted from every frame is the mean of a few dark frames; its error in a
+  // row is the same in every band that covers the row, so the flashes' scatter does not show it and
+  // their mean averages it only over the rows the bands spread across. To first order it moves a
+  // flash's exposure by E_i (sum of the band's row errors / band_sum - mean of the fully lit rows'
+  // errors / their light), and the mean exposure by sum_r c_r d_r with c_r the flashes' summed
+  // weights of row r: a sigma of dark_row_sigma * |c|.
+  std::map<long, double> weight;
+  const double inv_n = 1.0 / static_cast<double>(used.size());
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    const auto& o = *used[i];
+    for (std::size_t k = 0; k < o.rows.size(); ++k) {
+      weight[o.rows_first + static_cast<long>(k)] += inv_n * exposures[i] / o.band_sum;
+    }
+    for (std::size_t k = full[i].first; k < full[i].first + full[i].count; ++k) {
+      weight[o.rows_first + static_cast<long>(k)] -=
+          inv_n * exposures[i] / (static_cast<double>(full[i].count) * full[i].light);
+    }
+  }
+  double ww = 0.0;
+  for (const auto& [row, c] : weight) {
+    ww += c * c;
+  }
+  const double dark = dark_row_sigma_dn * std::sqrt(ww);
+  // The line time scales every flash's exposure alike.
   const double rel = fit.line_time_us.sigma / std::abs(slope);
-  fit.exposure_us.sigma = std::hypot(fit.exposure_us.sigma, rel * fit.exposure_us.value);
+  fit.exposure_us.sigma = std::hypot(fit.exposure_us.sigma, dark, rel * fit.exposure_us.value);
   return fit;
 }
 

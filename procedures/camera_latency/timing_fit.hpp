@@ -9,7 +9,9 @@
 // whose window is centred on the flash, so tau = (c + E/2) + L * centroid: a straight line over
 // flashes at random phase, whose slope is the line time and whose value at the centre row is the
 // stamp -> t_measure offset. Summed over the band, the light is gain * width * E / L, and a fully
-// lit row holds gain * width: E = L * sum / plateau.
+// lit row holds gain * width: E = L * sum / plateau. The fully lit rows are those whose window holds
+// the whole flash, |row - centroid| <= (E - w) / 2L; the rows of the band's sloped edges, w / L
+// each side, hold less.
 //
 // Global shutter: every row shares [c, c + E]. A flash straddling an edge delivers the fraction of
 // its width inside the window, which places that edge to a fraction of the pulse width: the start
@@ -38,8 +40,11 @@ struct FlashObservation {
   double tau_us = 0.0;    ///< flash centre - driver stamp
   double width_us = 0.0;  ///< flash width
   double centroid_row = 0.0;
-  double band_sum = 0.0;         ///< DN-rows
-  double plateau = 0.0;          ///< DN of a fully lit row
+  double band_sum = 0.0;  ///< DN-rows
+  double plateau = 0.0;   ///< DN of a fully lit row, roughly (Band::plateau)
+  /// The light of the band's rows (the rows band_sum adds), the first at row rows_first.
+  long rows_first = 0;
+  std::vector<float> rows;
   double light = 0.0;            ///< mean over all region rows, DN
   double shared_sigma_us = 0.0;  ///< the part of the flash time's error shared by every flash
   bool touches_edge = false;     ///< the band reaches the region's first or last row
@@ -72,8 +77,12 @@ struct FlashPhases {
   double period_us = 0.0;
 };
 
-/// nullopt with fewer than 8 observations clear of the region's edges.
-std::optional<RollingFit> fit_rolling(const std::vector<FlashObservation>& obs, double centre_row);
+/// nullopt with fewer than 8 observations clear of the region's edges. `dark_row_sigma_dn`: the
+/// standard error of each row of the dark profile subtracted from the frames (the row noise over
+/// the square root of the dark frames averaged), shared by every flash; 0 for observations with no
+/// dark reference.
+std::optional<RollingFit> fit_rolling(const std::vector<FlashObservation>& obs, double centre_row,
+                                      double dark_row_sigma_dn = 0.0);
 
 /// nullopt when no flash was fully inside the exposure.
 std::optional<GlobalFit> fit_global(const std::vector<FlashObservation>& obs, const FlashPhases& phases);

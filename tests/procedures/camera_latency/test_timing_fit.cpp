@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/sim/rng.hpp"
+#include "procedures/camera_latency/led_detector.hpp"
 #include "procedures/camera_latency/quantile_interval.hpp"
 #include "procedures/camera_latency/timing_fit.hpp"
 
@@ -43,7 +44,97 @@ std::vector<FlashObservation> global_flashes(const std::vector<double>& rises, d
   }
   return out;
 }
+
+/// A rolling shutter whose row r exposes over [r L, r L + E] after the stamp, seen by flashes of
+/// width `w` at random times: each row collects `full` DN times the fraction of the flash inside its
+/// window, plus its own noise (`row_noise`) and the error `dark` of the dark profile taken off every
+/// frame; the band goes through find_band as a frame's profile does.
+struct RollingSensor {
+  double exposure = 540;
+  double line = 25;
+  double w = 200;
+  double full = 100;
+  double row_noise = 0.4;
+  int rows = 200;
+};
+
+std::vector<FlashObservation> rolling_flashes(const RollingSensor& s, int n, const std::vector<double>& dark,
+                                              sim::Rng& rng) {
+  std::vector<FlashObservation> out;
+  std::vector<float> profile(static_cast<std::size_t>(s.rows));
+  while (static_cast<int>(out.size()) < n) {
+    // The flash centred on the window of a row well inside the frame, at any phase against the rows.
+    const double centre_row = rng.uniform(0.25 * s.rows, 0.75 * s.rows);
+    const double rise = s.line * centre_row + s.exposure / 2 - s.w / 2;
+    for (int r = 0; r < s.rows; ++r) {
+      const double inside = std::max(0.0, std::min(rise + s.w, s.line * r + s.exposure) - std::max(rise, s.line * r));
+      profile[static_cast<std::size_t>(r)] =
+          static_cast<float>(s.full * inside / s.w + rng.normal(0, s.row_noise) - dark[static_cast<std::size_t>(r)]);
+    }
+    const auto band = find_band(profile, std::max(8 * s.row_noise, 1.5), std::max(3 * s.row_noise, 0.5));
+    REQUIRE(band);
+    FlashObservation o;
+    o.tau_us = rise + s.w / 2;
+    o.width_us = s.w;
+    o.centroid_row = band->centroid;
+    o.band_sum = band->sum;
+    o.plateau = band->plateau;
+    o.rows_first = band->rows_first;
+    o.rows = band->rows;
+    out.push_back(o);
+  }
+  return out;
+}
 }  // namespace
+
+TEST_CASE("rolling fit: a fully lit row's light from the rows that held the whole flash") {
+  // A flash 8 rows long against an exposure of 21.6: the top 0.8 row of each sloped edge passes the
+  // band's 90 %-of-peak cut, and the median it feeds reads a fully lit row low.
+  const RollingSensor s;
+  sim::Rng rng(11);
+  const auto obs = rolling_flashes(s, 3000, std::vector<double>(static_cast<std::size_t>(s.rows), 0.0), rng);
+  const auto fit = fit_rolling(obs, 99.5);
+  REQUIRE(fit);
+  CHECK(fit->line_time_us.value == Approx(s.line).epsilon(1e-4));
+  CHECK(std::abs(fit->exposure_us.value - s.exposure) < 3 * fit->exposure_us.sigma);
+  CHECK(std::abs(fit->exposure_us.value - s.exposure) < 0.05);
+  double plateau = 0.0;
+  for (const auto& o : obs) {
+    plateau += o.plateau / static_cast<double>(obs.size());
+  }
+  CHECK(s.full - plateau > 0.02);  // the bias the fit avoids: ~0.3 us of exposure, some 25 sigma here
+}
+
+TEST_CASE("rolling fit: the dark profile's error, shared by every flash, is in the exposure's sigma") {
+  // Each run has its own dark profile error (0.3 DN a row, as 12 dark frames of 1 DN row noise
+  // leave it), the same in all of its 60 flashes.
+  const RollingSensor s{.row_noise = 0.05};
+  constexpr double kDark = 0.3;
+  constexpr int kRuns = 300;
+  sim::Rng rng(12);
+  double ss = 0.0;
+  double with = 0.0;
+  double without = 0.0;
+  for (int run = 0; run < kRuns; ++run) {
+    std::vector<double> dark(static_cast<std::size_t>(s.rows));
+    for (auto& d : dark) {
+      d = rng.normal(0, kDark);
+    }
+    const auto obs = rolling_flashes(s, 60, dark, rng);
+    const auto fit = fit_rolling(obs, 99.5, kDark);
+    const auto blind = fit_rolling(obs, 99.5);
+    REQUIRE(fit);
+    REQUIRE(blind);
+    ss += (fit->exposure_us.value - s.exposure) * (fit->exposure_us.value - s.exposure);
+    with += fit->exposure_us.sigma * fit->exposure_us.sigma;
+    without += blind->exposure_us.sigma * blind->exposure_us.sigma;
+  }
+  const double spread = std::sqrt(ss / kRuns);
+  INFO("spread " << spread << " us, sigma " << std::sqrt(with / kRuns) << " (without the dark term "
+                 << std::sqrt(without / kRuns) << ")");
+  CHECK(std::sqrt(with / kRuns) / spread == Approx(1.0).margin(0.15));
+  CHECK(std::sqrt(without / kRuns) / spread < 0.8);
+}
 
 TEST_CASE("quantile interval: the order statistics the binomial distribution puts 2.5 % beyond each side") {
   const auto v = sorted_uniform(100, 1);
