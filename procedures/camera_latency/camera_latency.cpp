@@ -96,6 +96,27 @@ FrameClock fit_frame_clock(const std::vector<FrameInfo>& frames) {
   return clock;
 }
 
+/// 0 .. n-1 in the order of their bit-reversed binary digits (the van der Corput sequence,
+/// skipping values >= n): every run of consecutive values is spread evenly over the sequence.
+std::vector<int> bit_reversed_order(int n) {
+  int bits = 0;
+  while ((1 << bits) < n) {
+    ++bits;
+  }
+  std::vector<int> out;
+  out.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < (1 << bits); ++k) {
+    int r = 0;
+    for (int b = 0; b < bits; ++b) {
+      r |= ((k >> b) & 1) << (bits - 1 - b);
+    }
+    if (r < n) {
+      out.push_back(r);
+    }
+  }
+  return out;
+}
+
 class Run {
  public:
   Run(Session& session, FrameSource& camera, drivers::PulseOutput& led, const Options& options)
@@ -425,17 +446,23 @@ void Run::phase_sweep() {
   HostTime last{};
   // A flash straddles an edge at S when it rises in (S - w, S): the sweep's rises cover that for
   // every S the coarse fit left possible, a tenth of the pulse beyond on either side. The two
-  // edges' flashes alternate over sweeps of one width, so that the flashes straddling either edge
-  // come at the same times and see the same wander of the LED's clock model (a rig's sync), which
-  // then cancels from the exposure, their difference.
+  // edges' flashes alternate, and the steps are taken in bit-reversed order rather than from one
+  // end of the range to the other: only the steps within a pulse width of an edge straddle it, and
+  // where an edge lies in its range is not known, so in stepping order the two edges' straddling
+  // flashes would come in two separate stretches of the sweep (seconds apart) and see different
+  // values of the LED clock model's wander (a rig's sync), which does not cancel from the
+  // exposure, their difference. In bit-reversed order any stretch of steps is spread evenly over
+  // the whole sweep: both edges' straddles sample the same times, and the wander left between
+  // them varies from flash to flash and shows in their scatter.
   const std::array<std::array<double, 2>, 2> ranges = {coarse->start_range_us, coarse->end_range_us};
   double half = 0;
   for (const auto& range : ranges) {
     half = std::max(half, 0.5 * (range[1] - range[0]) + 0.6 * w);
   }
+  const std::vector<int> order = bit_reversed_order(options_.sweep_flashes);
   for (int i = 0; i < options_.sweep_flashes && !rt_.stop_requested(); ++i) {
     for (const auto& range : ranges) {
-      const double frac = (i + 0.5) / options_.sweep_flashes;
+      const double frac = (order[static_cast<std::size_t>(i)] + 0.5) / options_.sweep_flashes;
       const double centre = 0.5 * (range[0] + range[1]) - 0.5 * w;
       const double rise = centre - half + frac * 2 * half;
       HostTime at = clock_.predict(target) + from_microseconds(rise);
@@ -480,6 +507,7 @@ std::vector<FlashObservation> Run::observations() {
     FlashObservation o;
     o.width_us = to_microseconds(pulse.width);
     o.tau_us = to_microseconds(pulse.fired - f.stamp) + o.width_us / 2;
+    o.time_us = to_microseconds(pulse.fired - frames_.front().stamp);
     o.centroid_row = f.band->centroid;
     o.band_sum = f.band->sum;
     o.plateau = f.band->plateau;

@@ -55,6 +55,49 @@ struct FullRows {
   std::size_t count = 0;
 };
 
+/// `ends[j] - starts[i]` over pairs (i, j) taken nearest in firing time first, each straddle in
+/// one pair at most and no two pairs over overlapping spans of time: pairs over disjoint spans see
+/// separate stretches of the LED clock model's wander, so their errors are independent and their
+/// scatter shows them. Straddles left without a partner are left out.
+std::vector<double> time_matched_differences(const std::vector<double>& starts, const std::vector<double>& start_t,
+                                             const std::vector<double>& ends, const std::vector<double>& end_t) {
+  struct Candidate {
+    double gap;
+    std::size_t i;
+    std::size_t j;
+  };
+  std::vector<Candidate> candidates;
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    for (std::size_t j = 0; j < ends.size(); ++j) {
+      candidates.push_back({std::abs(end_t[j] - start_t[i]), i, j});
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.gap < b.gap; });
+  std::vector<bool> used_start(starts.size(), false);
+  std::vector<bool> used_end(ends.size(), false);
+  std::vector<std::array<double, 2>> spans;
+  std::vector<double> out;
+  for (const auto& c : candidates) {
+    if (used_start[c.i] || used_end[c.j]) {
+      continue;
+    }
+    const double lo = std::min(start_t[c.i], end_t[c.j]);
+    const double hi = std::max(start_t[c.i], end_t[c.j]);
+    const bool overlaps = std::any_of(spans.begin(), spans.end(), [&](const std::array<double, 2>& s) {
+      return std::max(lo, s[0]) < std::min(hi, s[1]);
+    });
+    if (overlaps) {
+      continue;
+    }
+    used_start[c.i] = true;
+    used_end[c.j] = true;
+    spans.push_back({lo, hi});
+    out.push_back(ends[c.j] - starts[c.i]);
+  }
+  return out;
+}
+
 FullRows full_rows(const FlashObservation& o, double exposure_us, double line_time_us) {
   const double half = (exposure_us - o.width_us) / (2.0 * line_time_us) - 0.5;
   FullRows out;
@@ -207,6 +250,8 @@ std::optional<GlobalFit> fit_global(const std::vector<FlashObservation>& obs, co
   const double mid = 0.5 * (first_full + last_full + width_us);
   std::vector<double> starts;
   std::vector<double> ends;
+  std::vector<double> start_times;
+  std::vector<double> end_times;
   for (const auto& o : obs) {
     const double f = o.light / full;
     if (f <= kMinFraction || f >= kFullFraction) {
@@ -215,8 +260,10 @@ std::optional<GlobalFit> fit_global(const std::vector<FlashObservation>& obs, co
     const double rise = o.tau_us - o.width_us / 2;
     if (rise + o.width_us / 2 < mid) {
       starts.push_back(rise + o.width_us * (1.0 - f));
+      start_times.push_back(o.time_us);
     } else {
       ends.push_back(rise + f * o.width_us);
+      end_times.push_back(o.time_us);
     }
   }
   // The fired flash rises nearest an edge, on the same period as the exposure (centred on it).
@@ -274,6 +321,19 @@ std::optional<GlobalFit> fit_global(const std::vector<FlashObservation>& obs, co
   const double shared = shared_sigma_us(obs);
   fit.start_us = {start.value, std::hypot(start.sigma, shared)};
   fit.exposure_us = {end.value - start.value, std::hypot(start.sigma, end.sigma)};
+  // A shared error that wanders does not cancel from that difference of means: it keeps the
+  // difference between the error's means over the two sets' firing times, which need not be the
+  // same (a rig's sync moves by ~1 us over the seconds between two stretches of flashes), and the
+  // scatter within each set, fired over a short while, does not show it. An end straddle less the
+  // start straddle fired nearest it in time carries only the wander over their gap; the pairs
+  // share no flash and no span of time, so the scatter of their differences gives the sigma of
+  // their mean, that wander included.
+  if (shared > 0) {
+    const std::vector<double> d = time_matched_differences(starts, start_times, ends, end_times);
+    if (d.size() >= 2) {
+      fit.exposure_us = mean_of(d);
+    }
+  }
   fit.stamp_to_measure_us = {0.5 * (start.value + end.value),
                              std::hypot(0.5 * std::hypot(start.sigma, end.sigma), shared)};
   return fit;

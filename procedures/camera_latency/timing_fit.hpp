@@ -23,7 +23,9 @@
 // and one shared by all of them (the LED's clock model, e.g. a rig's clock sync), which averaging
 // does not reduce. It moves every edge alike: it is added once to the stamp -> t_measure offset and
 // cancels from the exposure and the line time, which are differences of edges measured over the
-// same span of time.
+// same span of time. That shared error wanders (a rig's sync by a few us over seconds): it cancels
+// from a difference of edges only between flashes fired close together, so a global shutter's
+// exposure with a shared error is the mean of start/end straddle pairs matched by firing time.
 
 #include <array>
 #include <optional>
@@ -37,7 +39,10 @@ struct Estimate {
 };
 
 struct FlashObservation {
-  double tau_us = 0.0;    ///< flash centre - driver stamp
+  double tau_us = 0.0;  ///< flash centre - driver stamp
+  /// When the flash fired, from an origin common to the run: flashes fired close together share
+  /// more of the LED clock model's wander (a rig's sync) than flashes fired far apart.
+  double time_us = 0.0;
   double width_us = 0.0;  ///< flash width
   double centroid_row = 0.0;
   double band_sum = 0.0;  ///< DN-rows

@@ -238,3 +238,68 @@ TEST_CASE("timing fits: the flashes' shared error goes once into the stamp offse
   CHECK(with->line_time_us.sigma == Approx(without->line_time_us.sigma));
   CHECK(with->exposure_us.sigma == Approx(without->exposure_us.sigma));
 }
+
+TEST_CASE("global fit: a shared error that wanders cancels from the exposure only between flashes fired together") {
+  // A global shutter over [1000, 4000] after the stamp, flashes of 200 us. Start and end straddles
+  // alternate every 0.15 s for 12 s, as the phase sweep fires them; 8 more start straddles come 30 s
+  // later (as random-phase flashes may). Every flash's reported time is off by the LED clock
+  // model's error: a random walk stepping every 0.5 s (0.5 us a step), shared, never in the
+  // flashes' own scatter. The difference of the two sets' means keeps the walk's move between the
+  // sets' times; time-matched pairs do not.
+  constexpr double kStart = 1000;
+  constexpr double kExposure = 3000;
+  constexpr double kWidth = 200;
+  constexpr int kRuns = 300;
+  int paired_covered = 0;
+  int means_covered = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    sim::Rng rng(1000 + static_cast<std::uint64_t>(run));
+    std::vector<double> walk(100, 0.0);
+    for (std::size_t k = 1; k < walk.size(); ++k) {
+      walk[k] = walk[k - 1] + rng.normal(0, 0.5);
+    }
+    std::vector<FlashObservation> obs;
+    std::vector<double> rises;
+    const auto flash = [&](double rise, double time_s) {
+      rises.push_back(rise);
+      const double inside = std::max(0.0, std::min(rise + kWidth, kStart + kExposure) - std::max(rise, kStart));
+      if (inside <= 0) {
+        return;
+      }
+      FlashObservation o;
+      o.time_us = time_s * 1e6;
+      o.tau_us = rise + kWidth / 2 + walk[static_cast<std::size_t>(time_s / 0.5)];
+      o.width_us = kWidth;
+      o.light = 100.0 * inside / kWidth + rng.normal(0, 0.1);
+      o.spans_region = true;
+      o.shared_sigma_us = 2.0;
+      obs.push_back(o);
+    };
+    for (int i = 0; i < 10; ++i) {
+      flash(1200 + 250.0 * i, 0.07 * i);  // fully inside
+    }
+    for (int i = 0; i < 40; ++i) {
+      flash(rng.uniform(750, 1050), 1.0 + 0.3 * i);
+      flash(rng.uniform(3750, 4050), 1.15 + 0.3 * i);
+    }
+    for (int i = 0; i < 8; ++i) {
+      flash(rng.uniform(820, 980), 42.0 + 0.3 * i);
+    }
+    const auto paired = fit_global(obs, FlashPhases{rises, 33333.0});
+    for (auto& o : obs) {
+      o.shared_sigma_us = 0;  // the same flashes as if their errors were each their own
+    }
+    const auto means = fit_global(obs, FlashPhases{rises, 33333.0});
+    REQUIRE(paired);
+    REQUIRE(means);
+    REQUIRE(paired->start_edges > 20);
+    REQUIRE(paired->end_edges > 5);
+    paired_covered += std::abs(paired->exposure_us.value - kExposure) <= 1.96 * paired->exposure_us.sigma ? 1 : 0;
+    means_covered += std::abs(means->exposure_us.value - kExposure) <= 1.96 * means->exposure_us.sigma ? 1 : 0;
+  }
+  const double paired_coverage = static_cast<double>(paired_covered) / kRuns;
+  const double means_coverage = static_cast<double>(means_covered) / kRuns;
+  CHECK(paired_coverage >= 0.9);
+  CHECK(paired_coverage <= 0.99);
+  CHECK(means_coverage < 0.8);  // the walk is there to be cancelled
+}
